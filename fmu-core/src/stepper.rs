@@ -1,0 +1,195 @@
+//! Exact time stepping of the linear model.
+//!
+//! Over a step of length `h` with the input `u(t) = u0 + s t` (s = 0 is the zero-order hold, s given is
+//! the first-order hold), the solution is `x(h) = Phi x0 + Gamma0 u0 + Gamma1 s` with
+//! `Phi = e^{A h}`, `Gamma0 = int_0^h e^{A (h - t)} B dt`, `Gamma1 = int_0^h e^{A (h - t)} B t dt`.
+//! All three are blocks of one matrix exponential of the augmented system
+//! `[x, u, s]' = [[A, B, 0], [0, 0, I], [0, 0, 0]] [x, u, s]`, so the step is exact to rounding for any
+//! `h`, also where the node's time constant is microseconds.
+
+use crate::model::{Input, MatA, MatB, State, StateSpace, N_INPUTS, N_STATES};
+use nalgebra::SMatrix;
+use std::fmt;
+
+const N_AUG: usize = N_STATES + 2 * N_INPUTS;
+
+/// The discrete-time matrices of one step size.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Discretization {
+    /// Step size h, s.
+    pub h: f64,
+    /// State transition `e^{A h}`.
+    pub phi: MatA,
+    /// Response to an input held over the step.
+    pub gamma0: MatB,
+    /// Response to the input's slope over the step.
+    pub gamma1: MatB,
+}
+
+impl Discretization {
+    /// Computes the exact discretization of `ss` for step `h` (> 0, finite).
+    pub fn new(ss: &StateSpace, h: f64) -> Self {
+        let mut m = SMatrix::<f64, N_AUG, N_AUG>::zeros();
+        m.fixed_view_mut::<N_STATES, N_STATES>(0, 0)
+            .copy_from(&(ss.a * h));
+        m.fixed_view_mut::<N_STATES, N_INPUTS>(0, N_STATES)
+            .copy_from(&(ss.b * h));
+        for i in 0..N_INPUTS {
+            m[(N_STATES + i, N_STATES + N_INPUTS + i)] = h;
+        }
+        let e = m.exp();
+        Discretization {
+            h,
+            phi: e.fixed_view::<N_STATES, N_STATES>(0, 0).into_owned(),
+            gamma0: e.fixed_view::<N_STATES, N_INPUTS>(0, N_STATES).into_owned(),
+            gamma1: e
+                .fixed_view::<N_STATES, N_INPUTS>(0, N_STATES + N_INPUTS)
+                .into_owned(),
+        }
+    }
+
+    /// One step from `x` with input `u0` at the start of the step and slope `slope` (units per second).
+    #[inline]
+    pub fn advance(&self, x: &State, u0: &Input, slope: &Input) -> State {
+        self.phi * x + self.gamma0 * u0 + self.gamma1 * slope
+    }
+
+    /// One zero-order-hold step: the input is held at `u` over the step.
+    #[inline]
+    pub fn advance_zoh(&self, x: &State, u: &Input) -> State {
+        self.phi * x + self.gamma0 * u
+    }
+}
+
+/// Why a step was refused.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StepError {
+    /// The step size must be finite and > 0, s.
+    StepSize(f64),
+    /// Input `index` (0 road displacement, 1 road velocity, then their slopes) must be finite.
+    Input {
+        /// Which input.
+        index: usize,
+        /// Its value.
+        value: f64,
+    },
+}
+
+impl fmt::Display for StepError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StepError::StepSize(h) => {
+                write!(f, "step size {h} s is invalid: must be finite and > 0")
+            }
+            StepError::Input { index, value } => {
+                write!(f, "input {index} = {value} is invalid: must be finite")
+            }
+        }
+    }
+}
+
+impl std::error::Error for StepError {}
+
+/// Integrates one model exactly, caching the discretization for the last step size used.
+#[derive(Clone, Debug)]
+pub struct ExactStepper {
+    ss: StateSpace,
+    cache: Option<Discretization>,
+}
+
+impl ExactStepper {
+    /// A stepper for `ss`; the discretization is built on the first step.
+    pub fn new(ss: StateSpace) -> Self {
+        ExactStepper { ss, cache: None }
+    }
+
+    /// The model being stepped.
+    pub fn model(&self) -> &StateSpace {
+        &self.ss
+    }
+
+    /// Replaces the model; the cached discretization is dropped.
+    pub fn set_model(&mut self, ss: StateSpace) {
+        if ss != self.ss {
+            self.ss = ss;
+            self.cache = None;
+        }
+    }
+
+    /// The discretization for `h`, rebuilt only when `h` differs from the cached one.
+    pub fn discretization(&mut self, h: f64) -> Result<&Discretization, StepError> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(StepError::StepSize(h));
+        }
+        let stale = self.cache.as_ref().is_none_or(|d| d.h != h);
+        if stale {
+            self.cache = Some(Discretization::new(&self.ss, h));
+        }
+        // The branch above has just filled the cache.
+        Ok(self.cache.as_ref().unwrap_or_else(|| unreachable!()))
+    }
+
+    /// Advances `x` by `h` with the input `u0 + slope t` (first-order hold; zero slope is the
+    /// zero-order hold).
+    pub fn step(
+        &mut self,
+        x: &mut State,
+        h: f64,
+        u0: &Input,
+        slope: &Input,
+    ) -> Result<(), StepError> {
+        for (index, &value) in u0.iter().chain(slope.iter()).enumerate() {
+            if !value.is_finite() {
+                return Err(StepError::Input { index, value });
+            }
+        }
+        let d = self.discretization(h)?;
+        *x = d.advance(x, u0, slope);
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::{Configuration, Params};
+
+    #[test]
+    fn cache_is_rebuilt_only_on_change() {
+        let ss = StateSpace::new(&Params::default(), Configuration::BodyFree);
+        let mut s = ExactStepper::new(ss);
+        let d1 = *s.discretization(1e-3).unwrap();
+        let d2 = *s.discretization(1e-3).unwrap();
+        assert_eq!(d1, d2);
+        let d3 = *s.discretization(2e-3).unwrap();
+        assert_ne!(d1.phi, d3.phi);
+        s.set_model(StateSpace::new(
+            &Params::default().with_c_s(1000.0),
+            Configuration::BodyFree,
+        ));
+        let d4 = *s.discretization(2e-3).unwrap();
+        assert_ne!(d3.phi, d4.phi);
+    }
+
+    #[test]
+    fn bad_step_and_input_are_refused_and_change_nothing() {
+        let ss = StateSpace::new(&Params::default(), Configuration::BodyFree);
+        let mut s = ExactStepper::new(ss);
+        let mut x = State::new(0.01, 0.0, 0.0, 0.0, 0.0);
+        let before = x;
+        let u = Input::zeros();
+        for h in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+            let e = s.step(&mut x, h, &u, &u).unwrap_err();
+            assert!(matches!(e, StepError::StepSize(v) if v.to_bits() == h.to_bits()));
+        }
+        let e = s
+            .step(&mut x, 1e-3, &Input::new(0.0, f64::NAN), &u)
+            .unwrap_err();
+        assert!(matches!(e, StepError::Input { index: 1, .. }));
+        let e = s
+            .step(&mut x, 1e-3, &u, &Input::new(f64::INFINITY, 0.0))
+            .unwrap_err();
+        assert!(matches!(e, StepError::Input { index: 2, .. }));
+        assert_eq!(x, before);
+    }
+}
