@@ -144,6 +144,21 @@ pub fn optimal_damping_closed_form(p: &Params) -> f64 {
     optimal_damping_at(p, natural_frequency_at_optimum(p))
 }
 
+/// The exact modal optimum of the body-fixed model in closed form (not in the paper):
+/// `c_s* = (k_s + k_tm) sqrt(w_0 / w_inf^3)`, N.s/m, with `w_0` and `w_inf` the hub frequency limits
+/// (rad/s) as `c_s -> 0` and `c_s -> inf` ([`hub_frequency_limits`]).
+///
+/// Divided by `m_u c_s`, the body-fixed characteristic polynomial is
+/// `s^3 + tau s^2 + w_inf^2 s + tau w_0^2` with `tau = (k_s + k_tm) / c_s`; the hub damping ratio of its
+/// complex pair is largest at `tau = sqrt(w_inf^3 / w_0)`. Equivalently, this is eq 9 evaluated at
+/// `w_inf` instead of eq 12's `w_n`, which is why eq 13 overestimates the optimum (see the README).
+/// We found this form while checking eq 13 and verify it against the eigenvalue search in the tests.
+pub fn optimal_damping_modal_closed_form(p: &Params) -> f64 {
+    let (f_0, f_inf) = hub_frequency_limits(p, Configuration::BodyFixed);
+    let (w_0, w_inf) = (2.0 * PI * f_0, 2.0 * PI * f_inf);
+    (p.k_s + p.k_tm) * (w_0 / w_inf.powi(3)).sqrt()
+}
+
 /// The body-fixed transmissibility as `w -> 0`: `1 / (1 + k_tm k_s / (k_t (k_tm + k_s)))`, whatever
 /// `c_s`.
 pub fn static_transmissibility(p: &Params) -> f64 {

@@ -3,7 +3,7 @@
 use crate::frequency::{body_frequency_limits, hub_frequency_limits, optimal_damping_closed_form};
 use crate::model::StateSpace;
 use crate::params::{Configuration, ParamError, Params};
-use nalgebra::{Complex, DMatrix};
+use nalgebra::{Complex, DMatrix, Matrix3, Vector3};
 use std::f64::consts::PI;
 use std::fmt;
 
@@ -136,8 +136,14 @@ impl std::error::Error for OptimumError {}
 /// Relative accuracy of [`exact_optimum`] in `c_s`.
 pub const OPTIMUM_RELATIVE_TOLERANCE: f64 = 1e-7;
 
-/// The exact optimal `c_s`: golden-section search for the maximum of the eigenvalue hub damping ratio,
-/// over `ln c_s` within a factor 100 either side of eq 13's estimate, to [`OPTIMUM_RELATIVE_TOLERANCE`].
+/// Width in `ln c_s` where golden-section search hands over to the parabola fit.
+const BRACKET_WIDTH: f64 = 1e-4;
+
+/// The exact optimal `c_s`: golden-section search for the maximum of the eigenvalue hub damping ratio
+/// over `ln c_s`, within a factor 100 either side of eq 13's estimate, down to a bracket of width
+/// 1e-4; then a least-squares parabola through 41 points of that bracket. Near its flat maximum the
+/// damping ratio changes by less than the rounding noise of the eigenvalues, so comparisons alone
+/// stall at about 1e-6; the fit averages the noise out and reaches [`OPTIMUM_RELATIVE_TOLERANCE`].
 /// The other parameters (including `c_t` and `c_tm`) are those of `p`; its `c_s` is ignored.
 pub fn exact_optimum(p: &Params, config: Configuration) -> Result<Optimum, OptimumError> {
     let probe = p.with_c_s(optimal_damping_closed_form(p).max(1.0));
@@ -150,7 +156,7 @@ pub fn exact_optimum(p: &Params, config: Configuration) -> Result<Optimum, Optim
     let mut x1 = b - inv_phi * (b - a);
     let mut x2 = a + inv_phi * (b - a);
     let (mut f1, mut f2) = (zeta(x1), zeta(x2));
-    while b - a > OPTIMUM_RELATIVE_TOLERANCE {
+    while b - a > BRACKET_WIDTH {
         if f1 < f2 {
             a = x1;
             x1 = x2;
@@ -165,14 +171,34 @@ pub fn exact_optimum(p: &Params, config: Configuration) -> Result<Optimum, Optim
             f1 = zeta(x1);
         }
     }
-    let ln_c = 0.5 * (a + b);
-    let edge = 10.0 * OPTIMUM_RELATIVE_TOLERANCE;
-    if ln_c - low.ln() < edge || high.ln() - ln_c < edge {
+    let mid = 0.5 * (a + b);
+    if mid - low.ln() < BRACKET_WIDTH || high.ln() - mid < BRACKET_WIDTH {
         return Err(OptimumError::NotInterior { low, high });
     }
+    let ln_c = mid + parabola_vertex(|dx| zeta(mid + dx), 0.5 * (b - a));
     let c_s = ln_c.exp();
     Ok(Optimum {
         c_s,
         zeta_hub: hub_damping_ratio(p, config, c_s),
     })
+}
+
+/// Abscissa of the vertex of the least-squares parabola through `f` sampled at 41 points of
+/// `[-half_width, half_width]`; 0 if the fit has no maximum inside.
+fn parabola_vertex(f: impl Fn(f64) -> f64, half_width: f64) -> f64 {
+    let mut normal = Matrix3::<f64>::zeros();
+    let mut rhs = Vector3::<f64>::zeros();
+    for i in -20..=20 {
+        // Scaled abscissa in [-1, 1] keeps the normal equations well conditioned.
+        let t = f64::from(i) / 20.0;
+        let basis = Vector3::new(1.0, t, t * t);
+        normal += basis * basis.transpose();
+        rhs += basis * f(t * half_width);
+    }
+    match normal.lu().solve(&rhs) {
+        Some(c) if c[2] < 0.0 && (-c[1] / (2.0 * c[2])).abs() <= 1.0 => {
+            -c[1] / (2.0 * c[2]) * half_width
+        }
+        _ => 0.0,
+    }
 }

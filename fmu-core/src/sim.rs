@@ -66,7 +66,7 @@ impl QuarterCar {
 
     /// Advances by `h` seconds with the road input held at `u`.
     pub fn step_zoh(&mut self, h: f64, u: &Input) -> Result<(), StepError> {
-        self.step(h, u, &Input::zeros())
+        self.stepper.step_zoh(&mut self.x, h, u)
     }
 
     /// The outputs for the present state and road input `u`.

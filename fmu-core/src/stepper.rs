@@ -129,8 +129,7 @@ impl ExactStepper {
         Ok(self.cache.as_ref().unwrap_or_else(|| unreachable!()))
     }
 
-    /// Advances `x` by `h` with the input `u0 + slope t` (first-order hold; zero slope is the
-    /// zero-order hold).
+    /// Advances `x` by `h` with the input `u0 + slope t` (first-order hold).
     pub fn step(
         &mut self,
         x: &mut State,
@@ -138,14 +137,30 @@ impl ExactStepper {
         u0: &Input,
         slope: &Input,
     ) -> Result<(), StepError> {
-        for (index, &value) in u0.iter().chain(slope.iter()).enumerate() {
-            if !value.is_finite() {
-                return Err(StepError::Input { index, value });
-            }
-        }
+        check_finite(u0, 0)?;
+        check_finite(slope, N_INPUTS)?;
         let d = self.discretization(h)?;
         *x = d.advance(x, u0, slope);
         Ok(())
+    }
+
+    /// Advances `x` by `h` with the input held at `u` (zero-order hold).
+    pub fn step_zoh(&mut self, x: &mut State, h: f64, u: &Input) -> Result<(), StepError> {
+        check_finite(u, 0)?;
+        let d = self.discretization(h)?;
+        *x = d.advance_zoh(x, u);
+        Ok(())
+    }
+}
+
+/// Refuses a non-finite input; `first` numbers the inputs in error messages.
+fn check_finite(u: &Input, first: usize) -> Result<(), StepError> {
+    match u.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(StepError::Input {
+            index: first + i,
+            value: u[i],
+        }),
+        None => Ok(()),
     }
 }
 

@@ -125,3 +125,29 @@ fn exact_optimum_is_the_maximum_of_the_hub_damping_ratio() {
     }
     const { assert!(OPTIMUM_RELATIVE_TOLERANCE <= 1e-6) };
 }
+
+/// The closed form of the body-fixed modal optimum against the eigenvalue search, over parameter sets
+/// far from Table 1 (masses, spring and stiffness ratios each varied).
+#[test]
+fn modal_closed_form_is_the_body_fixed_optimum() {
+    let mut checked = 0;
+    for m_u in [15.0, 37.0, 80.0] {
+        for k_s in [5e3, 30e3, 2e5] {
+            for ratio in [0.1, 0.25, 1.0, 4.0, 6.0] {
+                let p = Params {
+                    m_u,
+                    k_s,
+                    ..Params::default().with_stiffness_ratio(ratio)
+                };
+                let exact = exact_optimum(&p, Configuration::BodyFixed).unwrap().c_s;
+                let closed = fmu_core::frequency::optimal_damping_modal_closed_form(&p);
+                assert!(
+                    (closed / exact - 1.0).abs() < 1e-6,
+                    "{p:?}: {closed} vs {exact}"
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 45);
+}
