@@ -1,0 +1,30 @@
+//! FMI 2.0 modelDescription.xml: the types ([`types`]), an XML writer and reader ([`xml`]), the
+//! standard's rules checked in code ([`rules`]), and a GUID derived from the content ([`guid`]).
+//! No physics and no FFI.
+
+pub mod guid;
+pub mod rules;
+pub mod types;
+pub mod xml;
+
+pub use guid::derive_guid;
+pub use rules::{check, validate, Rule, Violation, Violations};
+pub use types::*;
+pub use xml::{from_xml, to_xml, XmlError};
+
+impl ModelDescription {
+    /// The variable called `name`, with its 1-based index.
+    pub fn variable(&self, name: &str) -> Option<(u32, &ScalarVariable)> {
+        (1u32..)
+            .zip(&self.model_variables.variables)
+            .find(|(_, v)| v.name == name)
+    }
+
+    /// The value reference of the variable called `name`.
+    pub fn value_reference(&self, name: &str) -> Option<u32> {
+        self.variable(name).map(|(_, v)| v.value_reference)
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,367 @@
+use super::*;
+
+fn real(name: &str, vr: u32, c: Causality, v: Variability, start: Option<f64>) -> ScalarVariable {
+    ScalarVariable {
+        name: name.into(),
+        value_reference: vr,
+        description: Some(format!("the {name}")),
+        causality: Some(c),
+        variability: Some(v),
+        initial: None,
+        kind: VariableKind::Real(RealAttributes {
+            unit: Some("m".into()),
+            start,
+            ..Default::default()
+        }),
+    }
+}
+
+/// A small valid Co-Simulation description: a parameter, an input, two outputs, a Boolean.
+fn sample() -> ModelDescription {
+    use Causality::*;
+    use Variability::*;
+    ModelDescription {
+        fmi_version: "2.0".into(),
+        model_name: "Sample".into(),
+        guid: "{x}".into(),
+        description: Some("a <sample> & more".into()),
+        author: None,
+        version: Some("1".into()),
+        generation_tool: Some("test".into()),
+        variable_naming_convention: Some(NamingConvention::Structured),
+        number_of_event_indicators: None,
+        model_exchange: None,
+        co_simulation: Some(CoSimulation {
+            model_identifier: "Sample".into(),
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            can_handle_variable_communication_step_size: true,
+            ..Default::default()
+        }),
+        unit_definitions: Some(UnitDefinitions {
+            units: vec![Unit {
+                name: "m".into(),
+                base_unit: Some(BaseUnit {
+                    m: 1,
+                    ..Default::default()
+                }),
+            }],
+        }),
+        log_categories: Some(LogCategories {
+            categories: vec![Category {
+                name: "logAll".into(),
+                description: None,
+            }],
+        }),
+        default_experiment: Some(DefaultExperiment {
+            start_time: Some(0.0),
+            stop_time: Some(2.0),
+            tolerance: None,
+            step_size: Some(1e-3),
+        }),
+        model_variables: ModelVariables {
+            variables: vec![
+                real("p.k", 0, Parameter, Fixed, Some(1.5)),
+                real("u", 1, Input, Continuous, Some(0.0)),
+                real("y", 2, Output, Continuous, None),
+                real("y2[1]", 3, Output, Continuous, None),
+                ScalarVariable {
+                    name: "flag".into(),
+                    value_reference: 0,
+                    description: None,
+                    causality: Some(Parameter),
+                    variability: Some(Fixed),
+                    initial: None,
+                    kind: VariableKind::Boolean(BooleanAttributes { start: Some(false) }),
+                },
+            ],
+        },
+        model_structure: ModelStructure {
+            outputs: Some(UnknownList {
+                unknowns: vec![
+                    Unknown {
+                        index: 3,
+                        dependencies: Some(SpaceList(vec![2])),
+                        dependencies_kind: Some(SpaceList(vec![DependencyKind::Fixed])),
+                    },
+                    Unknown {
+                        index: 4,
+                        dependencies: Some(SpaceList(vec![])),
+                        dependencies_kind: None,
+                    },
+                ],
+            }),
+            derivatives: None,
+            initial_unknowns: Some(UnknownList {
+                unknowns: vec![
+                    Unknown {
+                        index: 3,
+                        dependencies: None,
+                        dependencies_kind: None,
+                    },
+                    Unknown {
+                        index: 4,
+                        dependencies: None,
+                        dependencies_kind: None,
+                    },
+                ],
+            }),
+        },
+    }
+}
+
+#[test]
+fn sample_is_valid_and_round_trips() {
+    let md = sample();
+    assert_eq!(validate(&md), Ok(()));
+    let xml = to_xml(&md).unwrap();
+    assert!(xml.starts_with(r#"<?xml version="1.0" encoding="UTF-8"?>"#));
+    assert!(
+        xml.contains(r#"description="a &lt;sample&gt; &amp; more""#),
+        "{xml}"
+    );
+    assert!(
+        xml.contains(r#"dependencies="2" dependenciesKind="fixed""#),
+        "{xml}"
+    );
+    assert!(xml.contains(r#"<Boolean start="false"/>"#), "{xml}");
+    let back = from_xml(&xml).unwrap();
+    assert_eq!(back, md);
+    assert_eq!(back.value_reference("u"), Some(1));
+    assert_eq!(back.variable("y").map(|(i, _)| i), Some(3));
+}
+
+#[test]
+fn elements_are_in_schema_order() {
+    let xml = to_xml(&sample()).unwrap();
+    let order = [
+        "<CoSimulation",
+        "<UnitDefinitions",
+        "<LogCategories",
+        "<DefaultExperiment",
+        "<ModelVariables",
+        "<ModelStructure",
+    ];
+    let positions: Vec<usize> = order
+        .iter()
+        .map(|t| xml.find(t).unwrap_or_else(|| panic!("{t}")))
+        .collect();
+    assert!(positions.windows(2).all(|w| w[0] < w[1]), "{positions:?}");
+    let cs = ["<Outputs", "<InitialUnknowns"];
+    assert!(xml.find(cs[0]) < xml.find(cs[1]));
+}
+
+#[test]
+fn guid_is_stable_and_content_derived() {
+    let a = derive_guid(&sample()).unwrap();
+    assert_eq!(a, derive_guid(&sample()).unwrap());
+    let mut other = sample();
+    other.guid = "{something else}".into();
+    assert_eq!(
+        a,
+        derive_guid(&other).unwrap(),
+        "the guid field itself does not count"
+    );
+    other.model_variables.variables[0].description = Some("changed".into());
+    assert_ne!(a, derive_guid(&other).unwrap());
+    assert_eq!(a.len(), 38);
+    assert_eq!(&a[15..16], "8", "version nibble: {a}");
+}
+
+fn vars(md: &mut ModelDescription) -> &mut Vec<ScalarVariable> {
+    &mut md.model_variables.variables
+}
+
+/// Breaks one rule at a time and expects that rule, for that variable.
+#[test]
+fn each_broken_rule_is_named() {
+    type Breaker = fn(&mut ModelDescription);
+    let cases: Vec<(Breaker, Rule, Option<&str>)> = vec![
+        (|md| md.fmi_version = "3.0".into(), Rule::Header, None),
+        (
+            |md| md.co_simulation.as_mut().unwrap().model_identifier = "9bad".into(),
+            Rule::ModelIdentifier,
+            None,
+        ),
+        (
+            |md| vars(md)[3].name = "y".into(),
+            Rule::UniqueName,
+            Some("y"),
+        ),
+        (
+            |md| vars(md)[3].name = "y..z".into(),
+            Rule::StructuredName,
+            Some("y..z"),
+        ),
+        (
+            |md| vars(md)[3].value_reference = 2,
+            Rule::UniqueValueReference,
+            Some("y2[1]"),
+        ),
+        (
+            |md| vars(md)[0].variability = Some(Variability::Continuous),
+            Rule::CausalityVariability,
+            Some("p.k"),
+        ),
+        (
+            |md| vars(md)[4].variability = Some(Variability::Continuous),
+            Rule::ContinuousReal,
+            Some("flag"),
+        ),
+        (
+            |md| vars(md)[0].initial = Some(Initial::Calculated),
+            Rule::InitialAllowed,
+            Some("p.k"),
+        ),
+        (
+            |md| vars(md)[1].initial = Some(Initial::Exact),
+            Rule::InitialAllowed,
+            Some("u"),
+        ),
+        (
+            |md| {
+                if let VariableKind::Real(r) = &mut vars(md)[1].kind {
+                    r.start = None
+                }
+            },
+            Rule::StartValue,
+            Some("u"),
+        ),
+        (
+            |md| {
+                if let VariableKind::Real(r) = &mut vars(md)[2].kind {
+                    r.start = Some(1.0)
+                }
+            },
+            Rule::StartValue,
+            Some("y"),
+        ),
+        (
+            |md| {
+                if let VariableKind::Real(r) = &mut vars(md)[0].kind {
+                    r.max = Some(1.0)
+                }
+            },
+            Rule::Bounds,
+            Some("p.k"),
+        ),
+        (
+            |md| {
+                if let VariableKind::Real(r) = &mut vars(md)[0].kind {
+                    r.unit = Some("furlong".into())
+                }
+            },
+            Rule::UnitDeclared,
+            Some("p.k"),
+        ),
+        (
+            |md| {
+                md.model_structure.outputs.as_mut().unwrap().unknowns.pop();
+            },
+            Rule::Outputs,
+            Some("y2[1]"),
+        ),
+        (
+            |md| {
+                md.model_structure
+                    .outputs
+                    .as_mut()
+                    .unwrap()
+                    .unknowns
+                    .reverse()
+            },
+            Rule::Outputs,
+            None,
+        ),
+        (
+            |md| {
+                md.model_structure
+                    .initial_unknowns
+                    .as_mut()
+                    .unwrap()
+                    .unknowns
+                    .remove(0);
+            },
+            Rule::InitialUnknowns,
+            Some("y"),
+        ),
+        (
+            |md| {
+                md.model_structure.outputs.as_mut().unwrap().unknowns[0].dependencies =
+                    Some(SpaceList(vec![1]))
+            },
+            Rule::Dependencies,
+            Some("y"),
+        ),
+        (
+            |md| {
+                md.model_structure.outputs.as_mut().unwrap().unknowns[0].dependencies =
+                    Some(SpaceList(vec![99]))
+            },
+            Rule::Dependencies,
+            Some("y"),
+        ),
+        (
+            |md| {
+                md.model_structure.outputs.as_mut().unwrap().unknowns[0].dependencies_kind =
+                    Some(SpaceList(vec![]))
+            },
+            Rule::Dependencies,
+            Some("y"),
+        ),
+        (
+            |md| md.co_simulation.as_mut().unwrap().can_get_and_set_fmu_state = false,
+            Rule::Capabilities,
+            None,
+        ),
+        (
+            |md| md.default_experiment.as_mut().unwrap().stop_time = Some(-1.0),
+            Rule::DefaultExperiment,
+            None,
+        ),
+    ];
+    for (i, (breaker, rule, variable)) in cases.into_iter().enumerate() {
+        let mut md = sample();
+        breaker(&mut md);
+        let found = check(&md);
+        assert!(
+            found
+                .iter()
+                .any(|v| v.rule == rule && v.variable.as_deref() == variable),
+            "case {i}: want {rule:?} for {variable:?}, got {found:#?}"
+        );
+        let text = Violations(found).to_string();
+        assert!(text.contains(&format!("{rule:?}")), "{text}");
+        if let Some(v) = variable {
+            assert!(text.contains(&format!("'{v}'")), "{text}");
+        }
+    }
+}
+
+#[test]
+fn structured_names() {
+    for ok in [
+        "a",
+        "hub.z",
+        "a_b.c1",
+        "x[1]",
+        "x[1,2].y",
+        "der(hub.z)",
+        "der(x,2)",
+        "_p",
+    ] {
+        assert!(rules::is_structured_name(ok), "{ok}");
+    }
+    for bad in [
+        "", "1a", "a.", ".a", "a..b", "x[]", "x[a]", "der()", "a b", "a-b",
+    ] {
+        assert!(!rules::is_structured_name(bad), "{bad}");
+    }
+}
+
+#[test]
+fn reader_reports_malformed_xml() {
+    assert!(from_xml("<fmiModelDescription").is_err());
+    let e = from_xml("<other/>").unwrap_err();
+    assert!(e.to_string().starts_with("modelDescription.xml:"), "{e}");
+}

@@ -1,0 +1,592 @@
+//! The FMI 2.0 modelDescription vocabulary as serde types. Field order follows the XSD sequence, so
+//! the serialized XML is schema-ordered. Attributes are the fields renamed `@...`.
+
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+/// `fmiModelDescription`, the root element.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+#[serde(rename = "fmiModelDescription")]
+pub struct ModelDescription {
+    /// Always "2.0".
+    #[serde(rename = "@fmiVersion")]
+    pub fmi_version: String,
+    /// The model's name.
+    #[serde(rename = "@modelName")]
+    pub model_name: String,
+    /// The GUID the binary checks in fmi2Instantiate.
+    #[serde(rename = "@guid")]
+    pub guid: String,
+    /// One line about the model.
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub description: Option<String>,
+    /// Who wrote the model.
+    #[serde(rename = "@author", default, skip_serializing_if = "Option::is_none")]
+    pub author: Option<String>,
+    /// The model's version.
+    #[serde(rename = "@version", default, skip_serializing_if = "Option::is_none")]
+    pub version: Option<String>,
+    /// The tool that wrote this file.
+    #[serde(
+        rename = "@generationTool",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub generation_tool: Option<String>,
+    /// `flat` or `structured`.
+    #[serde(
+        rename = "@variableNamingConvention",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub variable_naming_convention: Option<NamingConvention>,
+    /// Number of event indicators (Model Exchange).
+    #[serde(
+        rename = "@numberOfEventIndicators",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub number_of_event_indicators: Option<u32>,
+    /// Model Exchange capabilities, if the FMU provides that interface.
+    #[serde(
+        rename = "ModelExchange",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub model_exchange: Option<ModelExchange>,
+    /// Co-Simulation capabilities, if the FMU provides that interface.
+    #[serde(
+        rename = "CoSimulation",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub co_simulation: Option<CoSimulation>,
+    /// Units used by the variables.
+    #[serde(
+        rename = "UnitDefinitions",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub unit_definitions: Option<UnitDefinitions>,
+    /// Log categories accepted by fmi2SetDebugLogging.
+    #[serde(
+        rename = "LogCategories",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub log_categories: Option<LogCategories>,
+    /// Suggested experiment.
+    #[serde(
+        rename = "DefaultExperiment",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub default_experiment: Option<DefaultExperiment>,
+    /// The variables, in index order (index = position + 1).
+    #[serde(rename = "ModelVariables")]
+    pub model_variables: ModelVariables,
+    /// Outputs, derivatives and initial unknowns by index.
+    #[serde(rename = "ModelStructure")]
+    pub model_structure: ModelStructure,
+}
+
+/// Variable naming convention.
+#[derive(Serialize, Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "camelCase")]
+pub enum NamingConvention {
+    /// Any name.
+    Flat,
+    /// `a.b`, `a[1]`, `der(x)`.
+    Structured,
+}
+
+// The capability flags shared by both interfaces are spelled out in each element: quick-xml's serde
+// reads flattened attributes as strings, which breaks the Boolean ones.
+
+/// `CoSimulation` element.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct CoSimulation {
+    /// Name of the binary.
+    #[serde(rename = "@modelIdentifier")]
+    pub model_identifier: String,
+    /// Needs an external tool.
+    #[serde(rename = "@needsExecutionTool", default)]
+    pub needs_execution_tool: bool,
+    /// Only one instance per process.
+    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess", default)]
+    pub can_be_instantiated_only_once_per_process: bool,
+    /// Does not use the host's memory callbacks.
+    #[serde(rename = "@canNotUseMemoryManagementFunctions", default)]
+    pub can_not_use_memory_management_functions: bool,
+    /// fmi2Get/SetFMUstate work.
+    #[serde(rename = "@canGetAndSetFMUstate", default)]
+    pub can_get_and_set_fmu_state: bool,
+    /// fmi2(De)SerializeFMUstate work.
+    #[serde(rename = "@canSerializeFMUstate", default)]
+    pub can_serialize_fmu_state: bool,
+    /// fmi2GetDirectionalDerivative works.
+    #[serde(rename = "@providesDirectionalDerivative", default)]
+    pub provides_directional_derivative: bool,
+    /// The step size may change between steps.
+    #[serde(rename = "@canHandleVariableCommunicationStepSize", default)]
+    pub can_handle_variable_communication_step_size: bool,
+    /// fmi2SetRealInputDerivatives is supported.
+    #[serde(rename = "@canInterpolateInputs", default)]
+    pub can_interpolate_inputs: bool,
+    /// Highest order of fmi2GetRealOutputDerivatives.
+    #[serde(rename = "@maxOutputDerivativeOrder", default)]
+    pub max_output_derivative_order: u32,
+    /// fmi2DoStep may return fmi2Pending.
+    #[serde(rename = "@canRunAsynchronuously", default)]
+    pub can_run_asynchronuously: bool,
+}
+
+/// `ModelExchange` element.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct ModelExchange {
+    /// Name of the binary.
+    #[serde(rename = "@modelIdentifier")]
+    pub model_identifier: String,
+    /// Needs an external tool.
+    #[serde(rename = "@needsExecutionTool", default)]
+    pub needs_execution_tool: bool,
+    /// Only one instance per process.
+    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess", default)]
+    pub can_be_instantiated_only_once_per_process: bool,
+    /// Does not use the host's memory callbacks.
+    #[serde(rename = "@canNotUseMemoryManagementFunctions", default)]
+    pub can_not_use_memory_management_functions: bool,
+    /// fmi2Get/SetFMUstate work.
+    #[serde(rename = "@canGetAndSetFMUstate", default)]
+    pub can_get_and_set_fmu_state: bool,
+    /// fmi2(De)SerializeFMUstate work.
+    #[serde(rename = "@canSerializeFMUstate", default)]
+    pub can_serialize_fmu_state: bool,
+    /// fmi2GetDirectionalDerivative works.
+    #[serde(rename = "@providesDirectionalDerivative", default)]
+    pub provides_directional_derivative: bool,
+    /// The FMU does not need fmi2CompletedIntegratorStep calls.
+    #[serde(rename = "@completedIntegratorStepNotNeeded", default)]
+    pub completed_integrator_step_not_needed: bool,
+}
+
+/// `UnitDefinitions`.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct UnitDefinitions {
+    /// Every unit.
+    #[serde(rename = "Unit", default)]
+    pub units: Vec<Unit>,
+}
+
+/// One `Unit`, with its SI base-unit exponents.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+pub struct Unit {
+    /// Unit name as used in `unit` attributes.
+    #[serde(rename = "@name")]
+    pub name: String,
+    /// Exponents of the SI base units.
+    #[serde(rename = "BaseUnit", default, skip_serializing_if = "Option::is_none")]
+    pub base_unit: Option<BaseUnit>,
+}
+
+/// SI base-unit exponents of a unit (zero exponents are left out).
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct BaseUnit {
+    /// Kilogram exponent.
+    #[serde(rename = "@kg", default, skip_serializing_if = "is_zero")]
+    pub kg: i32,
+    /// Metre exponent.
+    #[serde(rename = "@m", default, skip_serializing_if = "is_zero")]
+    pub m: i32,
+    /// Second exponent.
+    #[serde(rename = "@s", default, skip_serializing_if = "is_zero")]
+    pub s: i32,
+    /// Radian exponent.
+    #[serde(rename = "@rad", default, skip_serializing_if = "is_zero")]
+    pub rad: i32,
+}
+
+fn is_zero(v: &i32) -> bool {
+    *v == 0
+}
+
+/// `LogCategories`.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct LogCategories {
+    /// Every category.
+    #[serde(rename = "Category", default)]
+    pub categories: Vec<Category>,
+}
+
+/// One log `Category`.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+pub struct Category {
+    /// Category name, as passed to fmi2SetDebugLogging.
+    #[serde(rename = "@name")]
+    pub name: String,
+    /// What it logs.
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub description: Option<String>,
+}
+
+/// `DefaultExperiment`.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct DefaultExperiment {
+    /// Start time, s.
+    #[serde(
+        rename = "@startTime",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub start_time: Option<f64>,
+    /// Stop time, s.
+    #[serde(rename = "@stopTime", default, skip_serializing_if = "Option::is_none")]
+    pub stop_time: Option<f64>,
+    /// Relative tolerance.
+    #[serde(
+        rename = "@tolerance",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub tolerance: Option<f64>,
+    /// Suggested communication step size, s.
+    #[serde(rename = "@stepSize", default, skip_serializing_if = "Option::is_none")]
+    pub step_size: Option<f64>,
+}
+
+/// `ModelVariables`.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct ModelVariables {
+    /// Every variable; its 1-based position is its index in ModelStructure.
+    #[serde(rename = "ScalarVariable", default)]
+    pub variables: Vec<ScalarVariable>,
+}
+
+/// Causality of a variable.
+#[derive(Serialize, Deserialize, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[serde(rename_all = "camelCase")]
+pub enum Causality {
+    /// Set by the host before initialization (fixed) or also later (tunable).
+    Parameter,
+    /// Computed from parameters.
+    CalculatedParameter,
+    /// Set by the host.
+    Input,
+    /// Read by the host.
+    Output,
+    /// Internal.
+    Local,
+    /// Time.
+    Independent,
+}
+
+/// Variability of a variable.
+#[derive(Serialize, Deserialize, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[serde(rename_all = "camelCase")]
+pub enum Variability {
+    /// Never changes.
+    Constant,
+    /// Fixed after initialization.
+    Fixed,
+    /// Changes only at event instants or communication points, when set.
+    Tunable,
+    /// Changes only at events.
+    Discrete,
+    /// Changes continuously (Real only).
+    Continuous,
+}
+
+/// How the start value is used.
+#[derive(Serialize, Deserialize, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[serde(rename_all = "camelCase")]
+pub enum Initial {
+    /// The start value is the initial value.
+    Exact,
+    /// The start value is a guess.
+    Approx,
+    /// Computed during initialization; no start value.
+    Calculated,
+}
+
+/// `ScalarVariable`.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+pub struct ScalarVariable {
+    /// Unique name.
+    #[serde(rename = "@name")]
+    pub name: String,
+    /// Handle used in fmi2Get/Set calls, unique per type.
+    #[serde(rename = "@valueReference")]
+    pub value_reference: u32,
+    /// Meaning of the variable.
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub description: Option<String>,
+    /// Causality (default local).
+    #[serde(
+        rename = "@causality",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub causality: Option<Causality>,
+    /// Variability (default continuous).
+    #[serde(
+        rename = "@variability",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub variability: Option<Variability>,
+    /// Initial (default from causality and variability).
+    #[serde(rename = "@initial", default, skip_serializing_if = "Option::is_none")]
+    pub initial: Option<Initial>,
+    /// The type element with its attributes.
+    #[serde(rename = "$value")]
+    pub kind: VariableKind,
+}
+
+impl ScalarVariable {
+    /// Causality with the standard's default.
+    pub fn causality(&self) -> Causality {
+        self.causality.unwrap_or(Causality::Local)
+    }
+
+    /// Variability with the standard's default.
+    pub fn variability(&self) -> Variability {
+        self.variability.unwrap_or(Variability::Continuous)
+    }
+}
+
+/// The type of a variable with its type-specific attributes.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+pub enum VariableKind {
+    /// `Real`.
+    Real(RealAttributes),
+    /// `Integer`.
+    Integer(IntegerAttributes),
+    /// `Boolean`.
+    Boolean(BooleanAttributes),
+    /// `String`.
+    String(StringAttributes),
+}
+
+impl VariableKind {
+    /// The element name.
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            VariableKind::Real(_) => "Real",
+            VariableKind::Integer(_) => "Integer",
+            VariableKind::Boolean(_) => "Boolean",
+            VariableKind::String(_) => "String",
+        }
+    }
+
+    /// Whether a start value is given.
+    pub fn has_start(&self) -> bool {
+        match self {
+            VariableKind::Real(r) => r.start.is_some(),
+            VariableKind::Integer(i) => i.start.is_some(),
+            VariableKind::Boolean(b) => b.start.is_some(),
+            VariableKind::String(s) => s.start.is_some(),
+        }
+    }
+}
+
+/// Attributes of `Real`.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct RealAttributes {
+    /// Physical quantity.
+    #[serde(rename = "@quantity", default, skip_serializing_if = "Option::is_none")]
+    pub quantity: Option<String>,
+    /// Unit, declared in UnitDefinitions.
+    #[serde(rename = "@unit", default, skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
+    /// Lower bound.
+    #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<f64>,
+    /// Upper bound.
+    #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<f64>,
+    /// Nominal value.
+    #[serde(rename = "@nominal", default, skip_serializing_if = "Option::is_none")]
+    pub nominal: Option<f64>,
+    /// Start value.
+    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<f64>,
+    /// Index of the state this is the derivative of.
+    #[serde(
+        rename = "@derivative",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub derivative: Option<u32>,
+}
+
+/// Attributes of `Integer`.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct IntegerAttributes {
+    /// Lower bound.
+    #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<i32>,
+    /// Upper bound.
+    #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<i32>,
+    /// Start value.
+    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<i32>,
+}
+
+/// Attributes of `Boolean`.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct BooleanAttributes {
+    /// Start value.
+    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<bool>,
+}
+
+/// Attributes of `String`.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct StringAttributes {
+    /// Start value.
+    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<String>,
+}
+
+/// `ModelStructure`.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct ModelStructure {
+    /// Every output.
+    #[serde(rename = "Outputs", default, skip_serializing_if = "Option::is_none")]
+    pub outputs: Option<UnknownList>,
+    /// Every state derivative (Model Exchange).
+    #[serde(
+        rename = "Derivatives",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub derivatives: Option<UnknownList>,
+    /// Every unknown of initialization.
+    #[serde(
+        rename = "InitialUnknowns",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub initial_unknowns: Option<UnknownList>,
+}
+
+/// A list of `Unknown` elements.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct UnknownList {
+    /// The unknowns, in index order.
+    #[serde(rename = "Unknown", default)]
+    pub unknowns: Vec<Unknown>,
+}
+
+/// One `Unknown`: a variable by 1-based index, with what it depends on.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+pub struct Unknown {
+    /// 1-based index into ModelVariables.
+    #[serde(rename = "@index")]
+    pub index: u32,
+    /// Indices it depends on; `None` means "on everything".
+    #[serde(
+        rename = "@dependencies",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub dependencies: Option<SpaceList<u32>>,
+    /// Kind of each dependency.
+    #[serde(
+        rename = "@dependenciesKind",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub dependencies_kind: Option<SpaceList<DependencyKind>>,
+}
+
+/// How an unknown depends on another variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DependencyKind {
+    /// Any dependency.
+    Dependent,
+    /// Linear with a constant factor.
+    Constant,
+    /// Linear with a factor that depends on fixed parameters.
+    Fixed,
+    /// Linear with a factor that depends on tunable parameters.
+    Tunable,
+    /// Linear with a factor that changes only at events.
+    Discrete,
+}
+
+impl DependencyKind {
+    const NAMES: [(DependencyKind, &'static str); 5] = [
+        (DependencyKind::Dependent, "dependent"),
+        (DependencyKind::Constant, "constant"),
+        (DependencyKind::Fixed, "fixed"),
+        (DependencyKind::Tunable, "tunable"),
+        (DependencyKind::Discrete, "discrete"),
+    ];
+}
+
+/// A space-separated attribute list, such as `dependencies="3 5"`.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct SpaceList<T>(pub Vec<T>);
+
+/// A value that can stand in a space-separated attribute.
+pub trait ListItem: Sized {
+    /// Its text.
+    fn to_text(&self) -> String;
+    /// Parses its text.
+    fn from_text(s: &str) -> Option<Self>;
+}
+
+impl ListItem for u32 {
+    fn to_text(&self) -> String {
+        self.to_string()
+    }
+    fn from_text(s: &str) -> Option<Self> {
+        s.parse().ok()
+    }
+}
+
+impl ListItem for DependencyKind {
+    fn to_text(&self) -> String {
+        let name = DependencyKind::NAMES.iter().find(|(k, _)| k == self);
+        name.map_or("dependent", |(_, n)| n).to_string()
+    }
+    fn from_text(s: &str) -> Option<Self> {
+        DependencyKind::NAMES
+            .iter()
+            .find(|(_, n)| *n == s)
+            .map(|(k, _)| *k)
+    }
+}
+
+impl<T: ListItem> Serialize for SpaceList<T> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let parts: Vec<String> = self.0.iter().map(ListItem::to_text).collect();
+        s.serialize_str(&parts.join(" "))
+    }
+}
+
+impl<'de, T: ListItem> Deserialize<'de> for SpaceList<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let text = String::deserialize(d)?;
+        text.split_whitespace()
+            .map(|w| {
+                T::from_text(w)
+                    .ok_or_else(|| serde::de::Error::custom(format!("bad list item '{w}'")))
+            })
+            .collect::<Result<Vec<T>, _>>()
+            .map(SpaceList)
+    }
+}
