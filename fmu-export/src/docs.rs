@@ -1,0 +1,135 @@
+//! documentation/index.html: the model's own text, then everything derived from the variable table.
+
+use crate::model::FmuModel;
+use model_description as md;
+use std::fmt::Write;
+
+/// Escapes text for HTML.
+pub fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn start_text(kind: &md::VariableKind) -> String {
+    match kind {
+        md::VariableKind::Real(r) => r.start.map(|v| v.to_string()),
+        md::VariableKind::Integer(i) => i.start.map(|v| v.to_string()),
+        md::VariableKind::Boolean(b) => b.start.map(|v| v.to_string()),
+        md::VariableKind::String(s) => s.start.as_ref().map(|v| format!("\"{v}\"")),
+    }
+    .unwrap_or_default()
+}
+
+fn range_text(kind: &md::VariableKind) -> String {
+    let pair = |a: Option<String>, b: Option<String>| match (a, b) {
+        (None, None) => String::new(),
+        (a, b) => format!(
+            "[{}, {}]",
+            a.unwrap_or("-inf".into()),
+            b.unwrap_or("inf".into())
+        ),
+    };
+    match kind {
+        md::VariableKind::Real(r) => {
+            pair(r.min.map(|v| v.to_string()), r.max.map(|v| v.to_string()))
+        }
+        md::VariableKind::Integer(i) => {
+            pair(i.min.map(|v| v.to_string()), i.max.map(|v| v.to_string()))
+        }
+        _ => String::new(),
+    }
+}
+
+/// The variable table as an HTML table.
+pub fn variable_table(d: &md::ModelDescription) -> String {
+    let mut t = String::from(
+        "<table>\n<tr><th>name</th><th>causality</th><th>variability</th><th>type</th><th>unit</th>\
+         <th>start</th><th>range</th><th>value reference</th><th>description</th></tr>\n",
+    );
+    for v in &d.model_variables.variables {
+        let unit = match &v.kind {
+            md::VariableKind::Real(r) => r.unit.clone().unwrap_or_default(),
+            _ => String::new(),
+        };
+        let _ = writeln!(
+            t,
+            "<tr><td><code>{}</code></td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td>\
+             <td>{}</td><td>{}</td><td>{}</td></tr>",
+            escape(&v.name),
+            v.causality(),
+            v.variability(),
+            v.kind.type_name(),
+            escape(&unit),
+            escape(&start_text(&v.kind)),
+            escape(&range_text(&v.kind)),
+            v.value_reference,
+            escape(v.description.as_deref().unwrap_or("")),
+        );
+    }
+    t.push_str("</table>\n");
+    t
+}
+
+/// The whole page.
+pub fn documentation<M: FmuModel>(d: &md::ModelDescription) -> String {
+    let info = M::info();
+    let cs = d.co_simulation.clone().unwrap_or_default();
+    let e = info.default_experiment;
+    format!(
+        r#"<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>{name}</title>
+<style>
+body {{ font-family: sans-serif; max-width: 60em; margin: 2em auto; line-height: 1.4; }}
+table {{ border-collapse: collapse; font-size: 0.9em; }}
+td, th {{ border: 1px solid #bbb; padding: 0.2em 0.5em; text-align: left; vertical-align: top; }}
+code, pre {{ background: #f4f4f4; }}
+</style>
+</head>
+<body>
+<h1>{name}</h1>
+<p>{description}</p>
+<p>FMI 2.0 Co-Simulation FMU, model version {version}, GUID <code>{guid}</code>.
+Platforms: <code>binaries/linux64</code>.</p>
+{model_html}
+<h2>Variables</h2>
+<p>Every Real carries its SI unit. Value references are per type, in table order.</p>
+{table}
+<h2>Capabilities</h2>
+<ul>
+<li>Variable communication step size: {variable_step}; the FMU's time must match
+<code>currentCommunicationPoint</code> (relative 1e-9) and the step must be finite and &gt; 0.</li>
+<li>Get/set and serialization of the FMU state: {state}; serialized bytes carry a format tag, a
+version, this FMU's GUID, their length and a checksum, and anything else is refused.</li>
+<li>Input interpolation: {interpolate}; output derivatives up to order {out_der};
+directional derivatives: {dir_der}.</li>
+<li>Default experiment: start {start} s, stop {stop} s, communication step {step} s.</li>
+</ul>
+<h2>Errors and logging</h2>
+<p>Every call is checked against the FMI 2.0 Co-Simulation state machine and its arguments; a call
+refused for its state or its arguments returns <code>fmi2Error</code>, logs one line naming the
+function, the value and the rule, and changes nothing. Errors are logged whatever the debug-logging
+settings; the category <code>logCalls</code> traces every call when debug logging is on.</p>
+</body>
+</html>
+"#,
+        name = escape(info.model_name),
+        description = escape(info.description),
+        version = escape(info.version),
+        guid = escape(&d.guid),
+        model_html = info.documentation_html,
+        table = variable_table(d),
+        variable_step = cs.can_handle_variable_communication_step_size,
+        state = cs.can_get_and_set_fmu_state && cs.can_serialize_fmu_state,
+        interpolate = cs.can_interpolate_inputs,
+        out_der = cs.max_output_derivative_order,
+        dir_der = cs.provides_directional_derivative,
+        start = e.start_time,
+        stop = e.stop_time,
+        step = e.step_size,
+    )
+}

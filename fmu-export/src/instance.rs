@@ -1,0 +1,569 @@
+//! One FMU instance: the FMI-level state (lifecycle, time, logging, string buffers, FMU states) and
+//! the model it owns. Everything here is safe Rust; the ABI module turns host pointers into the
+//! slices and values these methods take, and their `Err` strings into fmi2Error and a log line.
+
+use crate::bytes::{Reader, Writer};
+use crate::describe::{derived, Derived};
+use crate::logging::Logger;
+use crate::model::{BaseType, FmuModel, Value, Variable};
+use crate::state_machine::State;
+use model_description::{Causality, Initial, Variability};
+use std::ffi::CString;
+use std::path::PathBuf;
+
+/// Result of an instance method: the error text becomes the log line.
+pub type CallResult<T = ()> = Result<T, String>;
+
+/// Tag at the start of every serialized FMU state.
+pub const STATE_MAGIC: &[u8; 8] = b"RSFMUST\0";
+/// Version of the serialized format.
+pub const STATE_FORMAT_VERSION: u32 = 1;
+
+/// A copy of an instance's state (fmi2GetFMUstate): the model and the FMI time, never aliased.
+#[derive(Clone)]
+pub struct Snapshot<M> {
+    model: M,
+    time: f64,
+    state: State,
+    dirty: bool,
+}
+
+/// FNV-1a, 64 bit: detects corruption of a serialized state (not an integrity guarantee against
+/// tampering, which a simulation state does not need).
+fn checksum(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+fn state_code(s: State) -> u32 {
+    State::ALL.iter().position(|&x| x == s).unwrap_or(0) as u32
+}
+
+/// An FMU instance.
+pub struct Instance<M: FmuModel> {
+    /// The logger, with the host's callback behind it.
+    pub logger: Logger,
+    /// Lifecycle state.
+    pub state: State,
+    time: f64,
+    stop_time: Option<f64>,
+    model: M,
+    resources: Option<PathBuf>,
+    /// Some variable was set since the model last brought its computed values up to date.
+    dirty: bool,
+    /// Strings handed to the host by fmi2GetString, valid until the next call of it.
+    strings: Vec<CString>,
+    /// FMU states handed to the host, owned here.
+    snapshots: Vec<Box<Snapshot<M>>>,
+    derived: &'static Derived,
+}
+
+/// Relative tolerance of the communication-point check.
+const TIME_TOLERANCE: f64 = 1e-9;
+
+fn near(a: f64, b: f64) -> bool {
+    (a - b).abs() <= TIME_TOLERANCE * a.abs().max(b.abs()).max(1.0)
+}
+
+impl<M: FmuModel> Instance<M> {
+    /// A new instance in state Instantiated.
+    pub fn new(logger: Logger, resources: Option<PathBuf>) -> CallResult<Self> {
+        let derived = derived::<M>()?;
+        let model = M::instantiate(resources.as_deref()).map_err(|e| e.to_string())?;
+        Ok(Instance {
+            logger,
+            state: State::Instantiated,
+            time: 0.0,
+            stop_time: None,
+            model,
+            resources,
+            dirty: true,
+            strings: vec![],
+            snapshots: vec![],
+            derived,
+        })
+    }
+
+    /// The GUID this binary was built for.
+    pub fn guid() -> CallResult<&'static str> {
+        Ok(derived::<M>()?.guid.as_str())
+    }
+
+    /// The FMU's own time.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The model, read-only (for tests and benchmarks of bindings).
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    fn variables() -> &'static [Variable<M>] {
+        &M::info().variables
+    }
+
+    /// The table row of value reference `vr` of type `t`, or an error naming what it is instead.
+    fn row(&self, vr: u32, t: BaseType) -> CallResult<&'static Variable<M>> {
+        let rows = self.derived.rows.get(&t).map_or(&[][..], Vec::as_slice);
+        if let Some(&row) = rows.get(vr as usize) {
+            return Ok(&Self::variables()[row]);
+        }
+        let other = self
+            .derived
+            .rows
+            .iter()
+            .find(|(_, r)| r.len() > vr as usize)
+            .map(|(ty, r)| (ty, Self::variables()[r[vr as usize]].name));
+        Err(match other {
+            Some((ty, name)) => {
+                format!("value reference {vr} is not a {t:?} variable ({ty:?} {vr} is '{name}')")
+            }
+            None => format!("unknown {t:?} value reference {vr}"),
+        })
+    }
+
+    fn refresh(&mut self) -> CallResult {
+        if self.dirty {
+            self.model.update().map_err(|e| e.to_string())?;
+            self.dirty = false;
+        }
+        Ok(())
+    }
+
+    /// fmi2SetupExperiment.
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> CallResult {
+        if !start.is_finite() {
+            return Err(format!("startTime {start} must be finite"));
+        }
+        if let Some(s) = stop {
+            if !(s.is_finite() && s >= start) {
+                return Err(format!(
+                    "stopTime {s} must be finite and >= startTime {start}"
+                ));
+            }
+        }
+        self.time = start;
+        self.stop_time = stop;
+        Ok(())
+    }
+
+    /// fmi2EnterInitializationMode.
+    pub fn enter_initialization(&mut self) -> CallResult {
+        self.state = State::InitializationMode;
+        Ok(())
+    }
+
+    /// fmi2ExitInitializationMode: the model checks its parameters and computes what depends on them.
+    pub fn exit_initialization(&mut self) -> CallResult {
+        self.dirty = true;
+        self.refresh()?;
+        self.state = State::StepComplete;
+        Ok(())
+    }
+
+    /// fmi2Terminate.
+    pub fn terminate(&mut self) -> CallResult {
+        self.state = State::Terminated;
+        Ok(())
+    }
+
+    /// fmi2Reset: back to Instantiated with every start value.
+    pub fn reset(&mut self) -> CallResult {
+        self.model = M::instantiate(self.resources.as_deref()).map_err(|e| e.to_string())?;
+        self.state = State::Instantiated;
+        self.time = 0.0;
+        self.stop_time = None;
+        self.dirty = true;
+        Ok(())
+    }
+
+    /// fmi2DoStep.
+    pub fn do_step(&mut self, t: f64, h: f64) -> CallResult {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(format!("communicationStepSize {h} must be finite and > 0"));
+        }
+        if !t.is_finite() || !near(t, self.time) {
+            return Err(format!(
+                "currentCommunicationPoint {t} does not match the FMU's time {} (relative tolerance {TIME_TOLERANCE})",
+                self.time
+            ));
+        }
+        if let Some(stop) = self.stop_time {
+            if self.time + h > stop && !near(self.time + h, stop) {
+                return Err(format!(
+                    "the step to {} would pass the stopTime {stop} given in fmi2SetupExperiment",
+                    self.time + h
+                ));
+            }
+        }
+        self.refresh()?;
+        if let Err(e) = self.model.do_step(self.time, h) {
+            self.state = State::Error;
+            return Err(format!("the step from t = {} failed: {e}", self.time));
+        }
+        self.time += h;
+        Ok(())
+    }
+
+    /// Checks that `v` may be set in the present state (FMI 2.0 section 4.2.4).
+    fn may_set(&self, v: &Variable<M>) -> CallResult {
+        let initial = v.initial.or(match (v.causality, v.variability) {
+            (Causality::Parameter, _) | (_, Variability::Constant) => Some(Initial::Exact),
+            (Causality::Input | Causality::Independent, _) => None,
+            _ => Some(Initial::Calculated),
+        });
+        let ok = v.value.has_setter()
+            && v.variability != Variability::Constant
+            && match self.state {
+                State::Instantiated => {
+                    v.causality == Causality::Input
+                        || matches!(initial, Some(Initial::Exact | Initial::Approx))
+                }
+                State::InitializationMode => {
+                    v.causality == Causality::Input || initial == Some(Initial::Exact)
+                }
+                State::StepComplete => {
+                    v.causality == Causality::Input
+                        || (v.causality == Causality::Parameter
+                            && v.variability == Variability::Tunable)
+                }
+                _ => false,
+            };
+        if ok {
+            return Ok(());
+        }
+        let rule = match self.state {
+            State::StepComplete => {
+                "after initialization only inputs and tunable parameters may be set"
+            }
+            State::InitializationMode => {
+                "in initialization mode only inputs and variables with initial=exact may be set"
+            }
+            _ => "only inputs and variables with a start value may be set",
+        };
+        Err(format!(
+            "'{}' ({:?}, {:?}) may not be set in state {}: {rule}",
+            v.name, v.causality, v.variability, self.state
+        ))
+    }
+
+    /// Sets `values` at `vrs` of base type `t`, all or nothing: every value is checked first, and the
+    /// model is restored if one of its setters refuses a value.
+    fn set<T: Copy>(
+        &mut self,
+        t: BaseType,
+        vrs: &[u32],
+        values: &[T],
+        check: impl Fn(&Variable<M>, T) -> CallResult,
+        apply: impl Fn(&Variable<M>, &mut M, T) -> CallResult,
+    ) -> CallResult {
+        let mut rows = Vec::with_capacity(vrs.len());
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let v = self.row(vr, t)?;
+            self.may_set(v)?;
+            check(v, value)?;
+            rows.push(v);
+        }
+        let backup = (vrs.len() > 1).then(|| self.model.clone());
+        for (v, &value) in rows.iter().zip(values) {
+            if let Err(e) = apply(v, &mut self.model, value) {
+                if let Some(b) = backup {
+                    self.model = b;
+                }
+                return Err(e);
+            }
+        }
+        self.dirty = true;
+        Ok(())
+    }
+
+    /// fmi2SetReal.
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
+        self.set(
+            BaseType::Real,
+            vrs,
+            values,
+            |v, x| {
+                let Value::Real { min, max, .. } = v.value else {
+                    unreachable!("row() returned a Real");
+                };
+                if !x.is_finite() {
+                    return Err(format!("'{}' = {x} is invalid: must be finite", v.name));
+                }
+                bounds(v.name, x, min, max)
+            },
+            |v, m, x| match v.value {
+                Value::Real { set: Some(set), .. } => set(m, x).map_err(|e| e.to_string()),
+                _ => Err(format!("'{}' cannot be set", v.name)),
+            },
+        )
+    }
+
+    /// fmi2SetInteger.
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> CallResult {
+        self.set(
+            BaseType::Integer,
+            vrs,
+            values,
+            |v, x| match v.value {
+                Value::Integer { min, max, .. } => bounds(v.name, x, min, max),
+                _ => unreachable!("row() returned an Integer"),
+            },
+            |v, m, x| match v.value {
+                Value::Integer { set: Some(set), .. } => set(m, x).map_err(|e| e.to_string()),
+                _ => Err(format!("'{}' cannot be set", v.name)),
+            },
+        )
+    }
+
+    /// fmi2SetBoolean.
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> CallResult {
+        self.set(
+            BaseType::Boolean,
+            vrs,
+            values,
+            |_, _| Ok(()),
+            |v, m, x| match v.value {
+                Value::Boolean { set: Some(set), .. } => set(m, x).map_err(|e| e.to_string()),
+                _ => Err(format!("'{}' cannot be set", v.name)),
+            },
+        )
+    }
+
+    /// fmi2SetString.
+    pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> CallResult {
+        self.set(
+            BaseType::String,
+            vrs,
+            values,
+            |_, _| Ok(()),
+            |v, m, x| match v.value {
+                Value::String { set: Some(set), .. } => set(m, x).map_err(|e| e.to_string()),
+                _ => Err(format!("'{}' cannot be set", v.name)),
+            },
+        )
+    }
+
+    fn get<T>(
+        &mut self,
+        t: BaseType,
+        vrs: &[u32],
+        out: &mut [T],
+        read: impl Fn(&Variable<M>, &M) -> T,
+    ) -> CallResult {
+        self.refresh()?;
+        let rows = vrs
+            .iter()
+            .map(|&vr| self.row(vr, t))
+            .collect::<CallResult<Vec<_>>>()?;
+        for (slot, v) in out.iter_mut().zip(rows) {
+            *slot = read(v, &self.model);
+        }
+        Ok(())
+    }
+
+    /// fmi2GetReal.
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
+        self.get(BaseType::Real, vrs, out, |v, m| match v.value {
+            Value::Real { get, .. } => get(m),
+            _ => unreachable!("row() returned a Real"),
+        })
+    }
+
+    /// fmi2GetInteger.
+    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> CallResult {
+        self.get(BaseType::Integer, vrs, out, |v, m| match v.value {
+            Value::Integer { get, .. } => get(m),
+            _ => unreachable!("row() returned an Integer"),
+        })
+    }
+
+    /// fmi2GetBoolean.
+    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> CallResult {
+        self.get(BaseType::Boolean, vrs, out, |v, m| match v.value {
+            Value::Boolean { get, .. } => get(m),
+            _ => unreachable!("row() returned a Boolean"),
+        })
+    }
+
+    /// fmi2GetString: the strings stay owned by the instance until its next fmi2GetString.
+    pub fn get_string(&mut self, vrs: &[u32]) -> CallResult<&[CString]> {
+        let mut texts = vec![String::new(); vrs.len()];
+        self.get(BaseType::String, vrs, &mut texts, |v, m| match v.value {
+            Value::String { get, .. } => get(m),
+            _ => unreachable!("row() returned a String"),
+        })?;
+        self.strings = texts
+            .into_iter()
+            .map(|s| CString::new(s).map_err(|e| format!("string value contains NUL: {e}")))
+            .collect::<CallResult<_>>()?;
+        Ok(&self.strings)
+    }
+
+    fn snapshot(&self) -> Snapshot<M> {
+        Snapshot {
+            model: self.model.clone(),
+            time: self.time,
+            state: self.state,
+            dirty: self.dirty,
+        }
+    }
+
+    fn restore_snapshot(&mut self, s: &Snapshot<M>) {
+        self.model = s.model.clone();
+        self.time = s.time;
+        self.state = s.state;
+        self.dirty = s.dirty;
+    }
+
+    /// Whether `ptr` is an FMU state this instance handed out and has not freed.
+    fn owned_snapshot(&self, ptr: *const ()) -> Option<usize> {
+        self.snapshots
+            .iter()
+            .position(|b| std::ptr::eq(&**b as *const Snapshot<M> as *const (), ptr))
+    }
+
+    /// fmi2GetFMUstate: a new state, or `existing` overwritten when it is one of ours.
+    pub fn get_fmu_state(&mut self, existing: *const ()) -> CallResult<*const ()> {
+        let snap = self.snapshot();
+        self.store_snapshot(snap, existing)
+    }
+
+    /// Keeps `snap` as a new FMU state, or in place of `existing` when that is one of ours.
+    fn store_snapshot(&mut self, snap: Snapshot<M>, existing: *const ()) -> CallResult<*const ()> {
+        let boxed = match self.owned_snapshot(existing) {
+            Some(i) => {
+                *self.snapshots[i] = snap;
+                &self.snapshots[i]
+            }
+            None if existing.is_null() => {
+                self.snapshots.push(Box::new(snap));
+                &self.snapshots[self.snapshots.len() - 1]
+            }
+            None => return Err(format!(
+                "FMUstate {existing:p} was not created by this instance (pass NULL for a new one)"
+            )),
+        };
+        Ok(&**boxed as *const Snapshot<M> as *const ())
+    }
+
+    fn known_snapshot(&self, ptr: *const ()) -> CallResult<usize> {
+        self.owned_snapshot(ptr)
+            .ok_or_else(|| format!("FMUstate {ptr:p} is not a live state of this instance"))
+    }
+
+    /// fmi2SetFMUstate.
+    pub fn set_fmu_state(&mut self, ptr: *const ()) -> CallResult {
+        let i = self.known_snapshot(ptr)?;
+        let s = (*self.snapshots[i]).clone();
+        self.restore_snapshot(&s);
+        Ok(())
+    }
+
+    /// fmi2FreeFMUstate (NULL is fine and does nothing).
+    pub fn free_fmu_state(&mut self, ptr: *const ()) -> CallResult {
+        if ptr.is_null() {
+            return Ok(());
+        }
+        let i = self.known_snapshot(ptr)?;
+        self.snapshots.swap_remove(i);
+        Ok(())
+    }
+
+    /// The serialized bytes of one of our FMU states.
+    pub fn serialize(&self, ptr: *const ()) -> CallResult<Vec<u8>> {
+        let s = &self.snapshots[self.known_snapshot(ptr)?];
+        let mut payload = Writer::new();
+        payload.f64(s.time);
+        payload.u32(state_code(s.state));
+        s.model.save(&mut payload);
+        let payload = payload.into_bytes();
+        let mut w = Writer::new();
+        w.raw(STATE_MAGIC);
+        w.u32(STATE_FORMAT_VERSION);
+        w.str(&self.derived.guid);
+        w.u64(payload.len() as u64);
+        w.u64(checksum(&payload));
+        w.raw(&payload);
+        Ok(w.into_bytes())
+    }
+
+    /// fmi2DeSerializeFMUstate: checks the header, then the payload, before anything is kept.
+    pub fn deserialize(&mut self, bytes: &[u8], existing: *const ()) -> CallResult<*const ()> {
+        let snap = self
+            .parse_state(bytes)
+            .map_err(|e| format!("serialized state refused: {e}"))?;
+        self.store_snapshot(snap, existing)
+    }
+
+    fn parse_state(&self, bytes: &[u8]) -> CallResult<Snapshot<M>> {
+        let e = |e: crate::model::ModelError| e.to_string();
+        let mut r = Reader::new(bytes);
+        if r.raw(STATE_MAGIC.len()).map_err(e)? != STATE_MAGIC {
+            return Err("it does not start with the format tag of this exporter".into());
+        }
+        let version = r.u32().map_err(e)?;
+        if version != STATE_FORMAT_VERSION {
+            return Err(format!(
+                "format version {version}, this FMU reads version {STATE_FORMAT_VERSION}"
+            ));
+        }
+        let guid = r.str().map_err(e)?;
+        if guid != self.derived.guid {
+            return Err(format!(
+                "it belongs to the FMU with GUID {guid}, this is {}",
+                self.derived.guid
+            ));
+        }
+        let len = r.u64().map_err(e)?;
+        let sum = r.u64().map_err(e)?;
+        if len != r.remaining() as u64 {
+            return Err(format!(
+                "payload length {len} does not match the {} bytes that follow",
+                r.remaining()
+            ));
+        }
+        let payload = r.raw(r.remaining()).map_err(e)?;
+        if checksum(payload) != sum {
+            return Err("checksum mismatch: the bytes are corrupted".into());
+        }
+        let mut p = Reader::new(payload);
+        let time = p.f64().map_err(e)?;
+        if !time.is_finite() {
+            return Err(format!("time {time} is not finite"));
+        }
+        let code = p.u32().map_err(e)?;
+        let state = *State::ALL
+            .get(code as usize)
+            .ok_or_else(|| format!("lifecycle state code {code} is unknown"))?;
+        let model = M::restore(&mut p, self.resources.as_deref()).map_err(e)?;
+        p.finish().map_err(e)?;
+        Ok(Snapshot {
+            model,
+            time,
+            state,
+            dirty: true,
+        })
+    }
+}
+
+fn bounds<T: PartialOrd + std::fmt::Display + Copy>(
+    name: &str,
+    x: T,
+    min: Option<T>,
+    max: Option<T>,
+) -> CallResult {
+    let low = min.is_some_and(|m| x < m);
+    let high = max.is_some_and(|m| x > m);
+    if low || high {
+        let show = |b: Option<T>| b.map_or("unbounded".to_string(), |v| v.to_string());
+        return Err(format!(
+            "'{name}' = {x} is outside its range [{}, {}]",
+            show(min),
+            show(max)
+        ));
+    }
+    Ok(())
+}

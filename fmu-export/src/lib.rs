@@ -1,0 +1,22 @@
+//! Generic FMI 2.0 Co-Simulation machinery for any Rust model: the variable table ([`model`]), the
+//! modelDescription derived from it ([`describe`]), the instance with its state machine, argument
+//! checks and FMU states ([`instance`], [`state_machine`]), logging ([`logging`]), the C entry points
+//! ([`abi`], [`export_fmu!`]), the documentation page ([`docs`]) and the packager ([`package`]).
+//! It knows nothing of any particular model.
+
+pub mod abi;
+pub mod bytes;
+pub mod describe;
+pub mod docs;
+mod export;
+pub mod instance;
+pub mod logging;
+pub mod model;
+pub mod package;
+pub mod resources;
+pub mod state_machine;
+
+pub use model::{
+    BaseType, Experiment, FmuModel, ModelError, ModelInfo, ModelResult, Value, Variable,
+};
+pub use model_description::{Causality, DependencyKind, Initial, Variability};

@@ -1,0 +1,52 @@
+//! `cargo run --release -p fmu-export -- package`: builds every FMU crate of the workspace in release
+//! and writes `target/fmu/<modelIdentifier>.fmu`, with a summary of each.
+
+use fmu_export::package::{build, discover, package, summary};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+const USAGE: &str = "usage: fmu-export package [--out DIR]
+  Builds every workspace crate with [package.metadata.fmu] and writes DIR/<modelIdentifier>.fmu
+  (DIR defaults to <target dir>/fmu).";
+
+fn run(args: &[String]) -> Result<(), String> {
+    let mut out: Option<PathBuf> = None;
+    let mut it = args.iter();
+    match it.next().map(String::as_str) {
+        Some("package") => {}
+        Some("--help" | "-h") => {
+            println!("{USAGE}");
+            return Ok(());
+        }
+        other => return Err(format!("unknown command {other:?}\n{USAGE}")),
+    }
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--out" => out = Some(it.next().ok_or("--out needs a folder")?.into()),
+            other => return Err(format!("unknown option '{other}'\n{USAGE}")),
+        }
+    }
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let (crates, target) = discover(&cargo)?;
+    if crates.is_empty() {
+        return Err("no workspace crate has [package.metadata.fmu]".into());
+    }
+    build(&cargo, &crates)?;
+    let out = out.unwrap_or_else(|| target.join("fmu"));
+    for c in &crates {
+        let p = package(c, &target, &out).map_err(|e| format!("{}: {e}", c.package))?;
+        println!("{}", summary(&p));
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("fmu-export: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,348 @@
+//! The packager: finds the FMU crates of a workspace (those with `[package.metadata.fmu]`), builds
+//! them, asks each built binary for its modelDescription and documentation, and writes the `.fmu`
+//! archive. Archives are byte-identical across builds of the same sources: entries in a fixed order,
+//! fixed timestamps and permissions.
+
+use model_description as md;
+use std::ffi::{c_char, CStr};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// A packaging failure, in words.
+pub type PackageResult<T> = Result<T, String>;
+
+/// An FMU crate of the workspace.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FmuCrate {
+    /// Cargo package name.
+    pub package: String,
+    /// Name of its cdylib target (the built file is `lib<name>.so`).
+    pub lib_name: String,
+    /// The FMU's model identifier (metadata `model-identifier`).
+    pub model_identifier: String,
+    /// Folder copied to `resources/` (metadata `resources`, relative to the crate).
+    pub resources: Option<PathBuf>,
+}
+
+/// The platform folder of this host.
+pub const PLATFORM: &str = "linux64";
+
+/// The FMU crates listed by `cargo metadata`, and the target directory.
+pub fn discover(cargo: &str) -> PackageResult<(Vec<FmuCrate>, PathBuf)> {
+    let out = Command::new(cargo)
+        .args(["metadata", "--format-version", "1", "--no-deps"])
+        .output()
+        .map_err(|e| format!("cannot run `{cargo} metadata`: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "`cargo metadata` failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    let meta: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .map_err(|e| format!("cannot read `cargo metadata` output: {e}"))?;
+    let target = meta["target_directory"]
+        .as_str()
+        .ok_or("cargo metadata has no target_directory")?;
+    let mut crates = vec![];
+    for p in meta["packages"].as_array().into_iter().flatten() {
+        let Some(fmu) = p["metadata"].get("fmu") else {
+            continue;
+        };
+        let package = p["name"].as_str().unwrap_or_default().to_string();
+        let model_identifier = fmu["model-identifier"]
+            .as_str()
+            .ok_or_else(|| format!("package {package}: metadata.fmu.model-identifier is missing"))?
+            .to_string();
+        let lib_name = p["targets"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .find(|t| {
+                t["kind"]
+                    .as_array()
+                    .is_some_and(|k| k.iter().any(|k| k == "cdylib"))
+            })
+            .and_then(|t| t["name"].as_str())
+            .ok_or_else(|| format!("package {package} has no cdylib target"))?
+            .replace('-', "_");
+        let dir = Path::new(p["manifest_path"].as_str().unwrap_or_default())
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_default();
+        let resources = fmu["resources"].as_str().map(|r| dir.join(r));
+        crates.push(FmuCrate {
+            package,
+            lib_name,
+            model_identifier,
+            resources,
+        });
+    }
+    crates.sort_by(|a, b| a.model_identifier.cmp(&b.model_identifier));
+    Ok((crates, PathBuf::from(target)))
+}
+
+/// Builds the crates' libraries in release mode.
+pub fn build(cargo: &str, crates: &[FmuCrate]) -> PackageResult<()> {
+    let mut cmd = Command::new(cargo);
+    cmd.args(["build", "--release", "--lib"]);
+    for c in crates {
+        cmd.args(["-p", &c.package]);
+    }
+    let status = cmd
+        .status()
+        .map_err(|e| format!("cannot run `{cargo} build`: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("`cargo build` failed ({status})"))
+    }
+}
+
+/// Reads a `fmu_export_*` text from a built binary.
+fn read_text(lib: &libloading::Library, symbol: &[u8]) -> PackageResult<String> {
+    let name = String::from_utf8_lossy(symbol);
+    // SAFETY: the symbol is exported by `export_fmu!` with exactly this signature: no arguments,
+    // returning a pointer to a NUL-terminated string that lives as long as the library.
+    let text = unsafe {
+        let f: libloading::Symbol<unsafe extern "C" fn() -> *const c_char> =
+            lib.get(symbol).map_err(|e| {
+                format!("the binary lacks {name}: {e} (was it built with export_fmu!?)")
+            })?;
+        let p = f();
+        if p.is_null() {
+            return Err(format!("{name} returned NULL"));
+        }
+        CStr::from_ptr(p).to_string_lossy().into_owned()
+    };
+    match text.strip_prefix("error: ") {
+        Some(e) => Err(e.to_string()),
+        None => Ok(text),
+    }
+}
+
+/// What the binary says about itself.
+pub struct SelfDescription {
+    /// modelDescription.xml.
+    pub xml: String,
+    /// The parsed description.
+    pub description: md::ModelDescription,
+    /// documentation/index.html.
+    pub html: String,
+}
+
+/// Loads the built binary and reads its description, checking it against every FMI 2.0 rule.
+pub fn self_description(binary: &Path) -> PackageResult<SelfDescription> {
+    // SAFETY: loading runs the library's initializers; a Rust cdylib built by `export_fmu!` has none
+    // beyond the standard library's.
+    let lib = unsafe { libloading::Library::new(binary) }
+        .map_err(|e| format!("cannot load {}: {e}", binary.display()))?;
+    let xml = read_text(&lib, b"fmu_export_model_description")
+        .map_err(|e| format!("{}: modelDescription refused: {e}", binary.display()))?;
+    let html = read_text(&lib, b"fmu_export_documentation")?;
+    let description = md::from_xml(&xml).map_err(|e| e.to_string())?;
+    md::validate(&description).map_err(|e| e.to_string())?;
+    Ok(SelfDescription {
+        xml,
+        description,
+        html,
+    })
+}
+
+/// Files below `dir`, as (path inside `prefix`, contents), sorted by name.
+fn folder_entries(dir: &Path, prefix: &str) -> PackageResult<Vec<(String, Vec<u8>, u32)>> {
+    let mut out = vec![];
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let entries = std::fs::read_dir(&d).map_err(|e| format!("{}: {e}", d.display()))?;
+        for entry in entries {
+            let path = entry.map_err(|e| e.to_string())?.path();
+            let meta = std::fs::symlink_metadata(&path).map_err(|e| e.to_string())?;
+            if meta.file_type().is_symlink() {
+                return Err(format!(
+                    "{}: links are not allowed in an FMU",
+                    path.display()
+                ));
+            }
+            if meta.is_dir() {
+                stack.push(path);
+            } else {
+                let rel = path
+                    .strip_prefix(dir)
+                    .map_err(|e| e.to_string())?
+                    .components()
+                    .map(|c| c.as_os_str().to_string_lossy().into_owned())
+                    .collect::<Vec<_>>()
+                    .join("/");
+                let bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+                out.push((format!("{prefix}/{rel}"), bytes, 0o644));
+            }
+        }
+    }
+    out.sort_by(|a, b| a.0.cmp(&b.0));
+    Ok(out)
+}
+
+/// Writes a zip archive of `entries` (name, bytes, unix permissions) with fixed timestamps, in the
+/// given order: the same entries give the same bytes.
+pub fn write_archive(path: &Path, entries: &[(String, Vec<u8>, u32)]) -> PackageResult<()> {
+    let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut zip = zip::ZipWriter::new(file);
+    for (name, bytes, mode) in entries {
+        if name.starts_with('/') || name.starts_with('.') || name.contains('\\') {
+            return Err(format!("archive entry name '{name}' is not allowed"));
+        }
+        let options = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated)
+            .last_modified_time(zip::DateTime::default())
+            .unix_permissions(*mode);
+        zip.start_file(name.as_str(), options)
+            .map_err(|e| format!("{name}: {e}"))?;
+        zip.write_all(bytes).map_err(|e| format!("{name}: {e}"))?;
+    }
+    zip.finish().map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// One packaged FMU.
+pub struct Packaged {
+    /// Where it was written.
+    pub path: PathBuf,
+    /// Its description.
+    pub description: md::ModelDescription,
+    /// Archive size, bytes.
+    pub size: u64,
+}
+
+/// Packages one built crate into `out_dir/<modelIdentifier>.fmu`.
+pub fn package(c: &FmuCrate, target_dir: &Path, out_dir: &Path) -> PackageResult<Packaged> {
+    let binary = target_dir
+        .join("release")
+        .join(format!("lib{}.so", c.lib_name));
+    let described = self_description(&binary)?;
+    let cs = described
+        .description
+        .co_simulation
+        .as_ref()
+        .ok_or("the description has no CoSimulation element")?;
+    if cs.model_identifier != c.model_identifier {
+        return Err(format!(
+            "package {} declares model-identifier {} but the binary says {}",
+            c.package, c.model_identifier, cs.model_identifier
+        ));
+    }
+    let so = std::fs::read(&binary).map_err(|e| format!("{}: {e}", binary.display()))?;
+    let mut entries = vec![
+        (
+            "modelDescription.xml".to_string(),
+            described.xml.into_bytes(),
+            0o644,
+        ),
+        (
+            format!("binaries/{PLATFORM}/{}.so", c.model_identifier),
+            so,
+            0o755,
+        ),
+        (
+            "documentation/index.html".to_string(),
+            described.html.into_bytes(),
+            0o644,
+        ),
+    ];
+    if let Some(dir) = &c.resources {
+        entries.extend(folder_entries(dir, "resources")?);
+    }
+    std::fs::create_dir_all(out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
+    let path = out_dir.join(format!("{}.fmu", c.model_identifier));
+    write_archive(&path, &entries)?;
+    let size = std::fs::metadata(&path).map_err(|e| e.to_string())?.len();
+    Ok(Packaged {
+        path,
+        description: described.description,
+        size,
+    })
+}
+
+/// A one-screen summary of a packaged FMU.
+pub fn summary(p: &Packaged) -> String {
+    use md::Causality::*;
+    let d = &p.description;
+    let vars = &d.model_variables.variables;
+    let count = |c: md::Causality| vars.iter().filter(|v| v.causality() == c).count();
+    let names = |c: md::Causality| {
+        vars.iter()
+            .filter(|v| v.causality() == c)
+            .map(|v| v.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let cs = d.co_simulation.clone().unwrap_or_default();
+    let mut s = format!(
+        "{}\n  model {} (GUID {}), {} bytes, platforms: {PLATFORM}\n",
+        p.path.display(),
+        d.model_name,
+        d.guid,
+        p.size
+    );
+    s += &format!("  {} variables:\n", vars.len());
+    for (label, c) in [
+        ("parameters", Parameter),
+        ("calculated", CalculatedParameter),
+        ("inputs", Input),
+        ("outputs", Output),
+    ] {
+        s += &format!("    {label:<10} {:>2}: {}\n", count(c), names(c));
+    }
+    s += &format!(
+        "  Co-Simulation: variable step {}, FMU state get/set {}, serialize {}, interpolate inputs {}, output derivatives {}, directional derivatives {}\n",
+        cs.can_handle_variable_communication_step_size,
+        cs.can_get_and_set_fmu_state,
+        cs.can_serialize_fmu_state,
+        cs.can_interpolate_inputs,
+        cs.max_output_derivative_order,
+        cs.provides_directional_derivative
+    );
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn archives_are_reproducible_and_names_checked() {
+        let dir = tempfile::tempdir().unwrap();
+        let entries = vec![
+            ("modelDescription.xml".to_string(), b"<x/>".to_vec(), 0o644),
+            ("binaries/linux64/M.so".to_string(), vec![0u8; 1000], 0o755),
+        ];
+        let (a, b) = (dir.path().join("a.fmu"), dir.path().join("b.fmu"));
+        write_archive(&a, &entries).unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(1100));
+        write_archive(&b, &entries).unwrap();
+        assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+        for bad in ["/abs", "./rel", "a\\b"] {
+            let e = write_archive(&a, &[(bad.to_string(), vec![], 0o644)]).unwrap_err();
+            assert!(e.contains(bad), "{e}");
+        }
+    }
+
+    #[test]
+    fn resource_folders_are_listed_in_order_with_forward_slashes() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::create_dir_all(dir.path().join("sub")).unwrap();
+        std::fs::write(dir.path().join("b.csv"), "b").unwrap();
+        std::fs::write(dir.path().join("a.csv"), "a").unwrap();
+        std::fs::write(dir.path().join("sub/c.txt"), "c").unwrap();
+        let names: Vec<String> = folder_entries(dir.path(), "resources")
+            .unwrap()
+            .into_iter()
+            .map(|e| e.0)
+            .collect();
+        assert_eq!(
+            names,
+            ["resources/a.csv", "resources/b.csv", "resources/sub/c.txt"]
+        );
+    }
+}

@@ -1,0 +1,78 @@
+//! The resource location handed to fmi2Instantiate: a `file:` URI (RFC 8089) to a local folder.
+
+use std::path::PathBuf;
+
+/// The local path of a `file:` URI: `file:///a/b`, `file:/a/b` and `file://localhost/a/b`, with
+/// percent-escapes decoded. Anything else is refused with the reason.
+pub fn file_uri_to_path(uri: &str) -> Result<PathBuf, String> {
+    let rest = uri
+        .strip_prefix("file:")
+        .ok_or_else(|| format!("resource location '{uri}' is not a file: URI"))?;
+    let path = if let Some(after) = rest.strip_prefix("//") {
+        let (host, path) = after.split_at(after.find('/').unwrap_or(after.len()));
+        if !(host.is_empty() || host.eq_ignore_ascii_case("localhost")) {
+            return Err(format!(
+                "resource location '{uri}' names the host '{host}'; only local files can be read"
+            ));
+        }
+        path
+    } else {
+        rest
+    };
+    if !path.starts_with('/') {
+        return Err(format!("resource location '{uri}' has no absolute path"));
+    }
+    let bytes = path.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' {
+            let hex = bytes
+                .get(i + 1..i + 3)
+                .and_then(|h| std::str::from_utf8(h).ok())
+                .and_then(|h| u8::from_str_radix(h, 16).ok())
+                .ok_or_else(|| format!("resource location '{uri}' has a bad %-escape at {i}"))?;
+            out.push(hex);
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    let text = String::from_utf8(out)
+        .map_err(|_| format!("resource location '{uri}' does not decode to UTF-8"))?;
+    Ok(PathBuf::from(text))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn accepted_forms() {
+        for (uri, path) in [
+            ("file:///tmp/x/resources", "/tmp/x/resources"),
+            ("file:/tmp/x/resources/", "/tmp/x/resources/"),
+            ("file://localhost/tmp/a%20b", "/tmp/a b"),
+            ("file:///t%C3%A9st", "/tést"),
+        ] {
+            assert_eq!(file_uri_to_path(uri).unwrap(), PathBuf::from(path), "{uri}");
+        }
+    }
+
+    #[test]
+    fn refused_forms_say_why() {
+        for (uri, why) in [
+            ("http://x/y", "not a file: URI"),
+            ("/tmp/x", "not a file: URI"),
+            ("file://server/share", "names the host 'server'"),
+            ("file:relative/path", "no absolute path"),
+            ("file:///a%2", "bad %-escape"),
+            ("file:///a%zz", "bad %-escape"),
+            ("file:///a%ff", "UTF-8"),
+        ] {
+            let e = file_uri_to_path(uri).unwrap_err();
+            assert!(e.contains(why), "{uri}: {e}");
+        }
+    }
+}
