@@ -110,17 +110,27 @@ impl<M: FmuModel> Instance<M> {
         if let Some(&row) = rows.get(vr as usize) {
             return Ok(&Self::variables()[row]);
         }
-        let other = self
+        let mut others: Vec<(BaseType, &str)> = self
             .derived
             .rows
             .iter()
-            .find(|(_, r)| r.len() > vr as usize)
-            .map(|(ty, r)| (ty, Self::variables()[r[vr as usize]].name));
-        Err(match other {
-            Some((ty, name)) => {
-                format!("value reference {vr} is not a {t:?} variable ({ty:?} {vr} is '{name}')")
-            }
-            None => format!("unknown {t:?} value reference {vr}"),
+            .filter_map(|(ty, r)| {
+                r.get(vr as usize)
+                    .map(|&row| (*ty, Self::variables()[row].name))
+            })
+            .collect();
+        others.sort_by_key(|(ty, _)| *ty as u8);
+        let others: Vec<String> = others
+            .iter()
+            .map(|(ty, name)| format!("{ty:?} {vr} is '{name}'"))
+            .collect();
+        Err(if others.is_empty() {
+            format!("unknown {t:?} value reference {vr}")
+        } else {
+            format!(
+                "value reference {vr} is not a {t:?} variable ({})",
+                others.join(", ")
+            )
         })
     }
 
@@ -442,9 +452,11 @@ impl<M: FmuModel> Instance<M> {
                 self.snapshots.push(Box::new(snap));
                 &self.snapshots[self.snapshots.len() - 1]
             }
-            None => return Err(format!(
+            None => {
+                return Err(format!(
                 "FMUstate {existing:p} was not created by this instance (pass NULL for a new one)"
-            )),
+            ))
+            }
         };
         Ok(&**boxed as *const Snapshot<M> as *const ())
     }

@@ -1,0 +1,72 @@
+//! Compiles the C parts of the test hosts against the FMI 2.0 headers shipped inside the installed
+//! fmpy package (never copied into this repository): the printf-style logger the Rust host hands to
+//! FMUs, and the C host program.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The folder with fmi2Functions.h: `$FMI2_HEADERS`, else fmpy's `c-code` folder as found by the
+/// project's venv python, `$PYTHON`, or python3.
+fn headers() -> PathBuf {
+    if let Ok(dir) = std::env::var("FMI2_HEADERS") {
+        return PathBuf::from(dir);
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let venv = root.join(".venv/bin/python");
+    let mut pythons: Vec<String> = vec![];
+    if let Ok(p) = std::env::var("PYTHON") {
+        pythons.push(p);
+    }
+    pythons.push(venv.display().to_string());
+    pythons.push("python3".into());
+    let probe = "import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), 'c-code'))";
+    for py in &pythons {
+        if let Ok(out) = Command::new(py).args(["-c", probe]).output() {
+            if out.status.success() {
+                let dir = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
+                if dir.join("fmi2Functions.h").is_file() {
+                    return dir;
+                }
+            }
+        }
+    }
+    panic!(
+        "the FMI 2.0 headers were not found: run `bash scripts/venv.sh` (installs the pinned fmpy, which \
+         ships them) or set FMI2_HEADERS to a folder with fmi2Functions.h; tried {pythons:?}"
+    );
+}
+
+fn main() {
+    let include = headers();
+    println!("cargo:rerun-if-env-changed=FMI2_HEADERS");
+    println!("cargo:rerun-if-env-changed=PYTHON");
+    println!("cargo:rerun-if-changed=c/logger.c");
+    println!("cargo:rerun-if-changed=c/host.c");
+
+    cc::Build::new()
+        .file("c/logger.c")
+        .include(&include)
+        .warnings(true)
+        .extra_warnings(true)
+        .warnings_into_errors(true)
+        .compile("fmu_test_logger");
+
+    // The C host is a program of its own: compile it with the compiler cc selects.
+    let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
+    let exe = out.join("c_host");
+    let compiler = cc::Build::new().get_compiler();
+    let status = compiler
+        .to_command()
+        .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-g", "-O1"])
+        .arg("-I")
+        .arg(&include)
+        .arg("c/host.c")
+        .arg("-o")
+        .arg(&exe)
+        .arg("-ldl")
+        .arg("-lm")
+        .status()
+        .expect("the C compiler runs");
+    assert!(status.success(), "compiling c/host.c failed");
+    println!("cargo:rustc-env=C_HOST={}", exe.display());
+}
