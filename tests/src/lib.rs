@@ -421,12 +421,14 @@ impl Instance<'_> {
     }
 
     /// fmi2SetFMUstate.
+    #[allow(clippy::not_unsafe_ptr_arg_deref)] // The FMU only compares the pointer with its own.
     pub fn set_state(&self, s: FmuState) -> fmi2Status {
         // SAFETY: a live component; the state pointer is only compared by the FMU.
         unsafe { (self.fmu.api.fmi2SetFMUstate)(self.c, s) }
     }
 
     /// The serialized bytes of a state.
+    #[allow(clippy::not_unsafe_ptr_arg_deref)] // The FMU only compares the pointer with its own.
     pub fn serialize(&self, s: FmuState) -> Vec<u8> {
         let mut size = 0usize;
         // SAFETY: a live component and valid out pointers of the sizes given.
