@@ -1,10 +1,30 @@
 #!/usr/bin/env bash
-# Runs every test of the project on a fresh machine: the Rust tests, the examples that reproduce the
-# paper, and (once the FMU exists) the Python tests through fmpy in a venv of pinned packages.
+# Runs every test on a fresh machine with the Rust toolchain and Python 3: the pinned Python venv,
+# the FMUs, the Rust tests (unit, C-ABI hosts in Rust and C), the reproducibility of the archives,
+# the paper's example, and the fmpy tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+python=$(bash scripts/venv.sh)
+export PYTHON="$python"   # tests/build.rs finds the FMI 2.0 headers inside this venv's fmpy
+
+echo "== building the FMUs"
+cargo run --release -p fmu-export -- package
+
+echo "== Rust tests"
 cargo test --workspace --all-targets
 cargo test --workspace --doc
-# The paper's results: prints every quantity and writes the plots.
+
+echo "== two builds give byte-identical FMUs"
+cargo clean --release -p zener-quarter-car -p damped-oscillator
+cargo run --release -p fmu-export -- package --out target/fmu-rebuild > /dev/null
+for f in target/fmu/*.fmu; do
+    cmp "$f" "target/fmu-rebuild/$(basename "$f")"
+    echo "identical: $(basename "$f")"
+done
+
+echo "== the paper's results"
 cargo run --release -p fmu-core --example paper -- target/paper
+
+echo "== fmpy tests"
+"$python" -m pytest -q tests/python

@@ -1,0 +1,21 @@
+import pathlib
+import pytest
+
+FMU_DIR = pathlib.Path(__file__).resolve().parents[2] / "target" / "fmu"
+
+
+def _fmu(name):
+    path = FMU_DIR / f"{name}.fmu"
+    if not path.exists():
+        pytest.fail(f"{path} is missing: run `cargo run --release -p fmu-export -- package` first")
+    return str(path)
+
+
+@pytest.fixture(scope="session")
+def zqc():
+    return _fmu("ZenerQuarterCar")
+
+
+@pytest.fixture(scope="session")
+def oscillator():
+    return _fmu("DampedOscillator")

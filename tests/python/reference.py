@@ -1,0 +1,104 @@
+"""The Zener quarter car written again from the equations, with numpy and scipy only: the independent
+reference the FMU is checked against. Nothing here calls the project's code.
+
+State x = [x1, x1', x2, xb, xb'] (hub, hub velocity, node, body, body velocity), input u = [y, y'].
+    node:  k_s (x1 - x2) + c_s (x1' - x2') = k_tm (x2 - xb) + c_tm (x2' - xb')   (massless)
+    hub:   m_u x1'' = k_t (y - x1) + c_t (y' - x1') - k_s (x1 - x2) - c_s (x1' - x2')
+    body:  m_s xb'' = k_tm (x2 - xb) + c_tm (x2' - xb')                         (xb = 0 if fixed)
+"""
+import numpy as np
+from scipy.linalg import expm
+from scipy.optimize import minimize_scalar
+
+TABLE_1 = dict(m_u=37.0, m_s=300.0, k_s=30e3, c_s=3000.0, k_t=425e3, c_t=0.0, k_tm=400e3, c_tm=0.0)
+
+
+def matrices(p, body_fixed):
+    """A (5x5) and B (5x2) of x' = A x + B u."""
+    m_u, m_s, k_s, c_s = p["m_u"], p["m_s"], p["k_s"], p["c_s"]
+    k_t, c_t, k_tm, c_tm = p["k_t"], p["c_t"], p["k_tm"], p["c_tm"]
+    d = c_s + c_tm
+    A = np.zeros((5, 5))
+    B = np.zeros((5, 2))
+    # x2' from the node balance.
+    node = np.array([k_s, c_s, -(k_s + k_tm), 0.0 if body_fixed else k_tm, 0.0 if body_fixed else c_tm]) / d
+    A[2] = node
+    # Suspension force k_s (x1 - x2) + c_s (x1' - x2'), written out per state.
+    f_s = np.array([k_s, c_s, -k_s, 0.0, 0.0]) - c_s * node
+    A[0, 1] = 1.0
+    A[1] = (np.array([-k_t, -c_t, 0.0, 0.0, 0.0]) - f_s) / m_u
+    B[1] = np.array([k_t, c_t]) / m_u
+    if not body_fixed:
+        A[3, 4] = 1.0
+        A[4] = f_s / m_s
+    return A, B
+
+
+def step_response(p, body_fixed, times, y0=0.01):
+    """Exact response at `times` to the road stepping to y0 at t = 0, from rest."""
+    A, B = matrices(p, body_fixed)
+    M = np.zeros((7, 7))
+    M[:5, :5] = A
+    M[:5, 5:] = B
+    z0 = np.array([0, 0, 0, 0, 0, y0, 0.0])
+    return np.array([(expm(M * t) @ z0)[:5] for t in times])
+
+
+def hub_body_transfer(p, body_fixed, omega):
+    """X1/Y and Xb/Y at omega (rad/s), from the two mass equations in the frequency domain."""
+    jw = 1j * omega
+    z_s = p["k_s"] + jw * p["c_s"]
+    z_tm = p["k_tm"] + jw * p["c_tm"]
+    z = z_s * z_tm / (z_s + z_tm)
+    z_t = p["k_t"] + jw * p["c_t"]
+    w2 = omega ** 2
+    if body_fixed:
+        hub = z_t / (z_t - w2 * p["m_u"] + z)
+        return hub, 0.0 * hub
+    body_over_hub = z / (z - w2 * p["m_s"])
+    hub = z_t / (z_t - w2 * p["m_u"] + z - z * body_over_hub)
+    return hub, hub * body_over_hub
+
+
+def modes(p, body_fixed):
+    """(hub (f_n Hz, zeta), body (f_n, zeta) or None) from the eigenvalues of A."""
+    A, _ = matrices(p, body_fixed)
+    n = 3 if body_fixed else 5
+    lam = np.linalg.eigvals(A[:n, :n])
+    pairs = sorted([l for l in lam if l.imag > 1e-9 * abs(l)], key=abs)
+    mode = lambda l: (abs(l) / (2 * np.pi), -l.real / abs(l))
+    hub = mode(pairs[-1])
+    body = mode(pairs[0]) if not body_fixed else None
+    return hub, body
+
+
+def exact_optimum(p, body_fixed):
+    """c_s maximizing the hub damping ratio: scipy's bounded Brent search on ln c_s."""
+    zeta = lambda ln_c: -modes(dict(p, c_s=np.exp(ln_c)), body_fixed)[0][1]
+    r = minimize_scalar(zeta, bounds=(np.log(100.0), np.log(1e5)), method="bounded",
+                        options=dict(xatol=1e-10))
+    return np.exp(r.x), -r.fun
+
+
+def eq13_corrected(p):
+    """Eq 13 with eq 11 derived again: c_s^2 w^2 at the optimum of eq 8 is k_sub^4 / (k_t + k_tm)^2."""
+    k_t, k_s, k_tm, m_u = p["k_t"], p["k_s"], p["k_tm"], p["m_u"]
+    poly = k_tm * k_s**2 + k_t * k_s**2 + k_tm**2 * k_s + 2 * k_t * k_tm * k_s + k_tm**2 * k_t
+    k_sub4 = (k_tm + k_t) * (k_tm + k_s) * np.sqrt((k_tm + k_t) * poly)
+    u = k_sub4 / (k_t + k_tm) ** 2
+    K = k_tm + k_s
+    k_eff = k_t + (k_tm * k_s * K + k_tm * u) / (K**2 + u)
+    return np.sqrt(k_sub4) * np.sqrt(m_u) / ((k_tm + k_t) * np.sqrt(k_eff))
+
+
+def cross_over(p):
+    """(f Hz, |X1/Y|) where every body-fixed curve meets, found numerically: the frequency where
+    |X1/Y| at c_s -> 0 equals |X1/Y| at c_s -> infinity, between the two resonances."""
+    from scipy.optimize import brentq
+    soft = lambda w: abs(hub_body_transfer(dict(p, c_s=1e-9, c_tm=0.0), True, w)[0])
+    hard = lambda w: abs(hub_body_transfer(dict(p, c_s=1e12, c_tm=0.0), True, w)[0])
+    K = p["k_s"] + p["k_tm"]
+    w_soft = np.sqrt((p["k_t"] + p["k_s"] * p["k_tm"] / K) / p["m_u"])
+    w_hard = np.sqrt((p["k_t"] + p["k_tm"]) / p["m_u"])
+    w = brentq(lambda w: soft(w) - hard(w), w_soft * 1.0001, w_hard * 0.9999, xtol=1e-13)
+    return w / (2 * np.pi), soft(w)

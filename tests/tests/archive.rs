@@ -1,0 +1,74 @@
+//! The packaged archives: layout, names, fixed timestamps, a stripped binary, and documentation that
+//! covers every variable.
+
+use fmu_host_tests::{fmu_dir, Fmu};
+use std::io::Read;
+
+fn entries(name: &str) -> Vec<(String, Vec<u8>, zip::DateTime)> {
+    let file = std::fs::File::open(fmu_dir().join(format!("{name}.fmu"))).expect("packaged FMU");
+    let mut zip = zip::ZipArchive::new(file).expect("a zip archive");
+    (0..zip.len())
+        .map(|i| {
+            let mut e = zip.by_index(i).expect("entry");
+            let mut bytes = vec![];
+            e.read_to_end(&mut bytes).expect("readable");
+            (
+                e.name().to_string(),
+                bytes,
+                e.last_modified().unwrap_or_default(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn layout_timestamps_and_stripped_binary() {
+    for name in ["ZenerQuarterCar", "DampedOscillator"] {
+        let e = entries(name);
+        let names: Vec<&str> = e.iter().map(|x| x.0.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "modelDescription.xml".to_string(),
+                format!("binaries/linux64/{name}.so"),
+                "documentation/index.html".to_string()
+            ]
+        );
+        assert!(
+            e.iter().all(|x| x.2 == zip::DateTime::default()),
+            "fixed timestamps"
+        );
+        let so = &e[1].1;
+        assert_eq!(&so[..4], b"\x7fELF");
+        let has = |needle: &[u8]| so.windows(needle.len()).any(|w| w == needle);
+        assert!(!has(b".symtab"), "{name}: the binary is stripped");
+        assert!(has(b"fmi2DoStep"), "{name}: dynamic symbols remain");
+    }
+}
+
+#[test]
+fn documentation_lists_every_variable_with_its_unit() {
+    let fmu = Fmu::packaged("ZenerQuarterCar");
+    let html = String::from_utf8(entries("ZenerQuarterCar")[2].1.clone()).expect("UTF-8");
+    for v in &fmu.description.model_variables.variables {
+        let row_start = html
+            .find(&format!("<tr><td><code>{}</code>", v.name))
+            .unwrap_or_else(|| panic!("{}", v.name));
+        let row = &html[row_start..row_start + html[row_start..].find("</tr>").expect("row end")];
+        if let model_description::VariableKind::Real(r) = &v.kind {
+            let unit = r.unit.as_deref().expect("every Real has a unit");
+            assert!(row.contains(&format!("<td>{unit}</td>")), "{row}");
+        }
+        assert!(row.contains(
+            v.description
+                .as_deref()
+                .expect("described")
+                .split(' ')
+                .next()
+                .unwrap()
+        ));
+    }
+    for fragment in ["Equations", "eq 11", "fmi2Error", &fmu.description.guid] {
+        assert!(html.contains(fragment), "{fragment}");
+    }
+}
