@@ -454,15 +454,10 @@ simple_call!(
     reset, Func::Reset, reset
 );
 
-fn vr_list(vr: &[fmi2ValueReference]) -> String {
-    let shown: Vec<String> = vr.iter().take(16).map(|v| v.to_string()).collect();
-    let more = if vr.len() > 16 { ", ..." } else { "" };
-    format!("[{}{more}]", shown.join(", "))
-}
-
-/// The getters and setters of one base type.
-macro_rules! get_set {
-    ($get:ident, $set:ident, $gfunc:expr, $sfunc:expr, $c_type:ty, $to_c:expr, $from_c:expr, $inst_get:ident, $inst_set:ident, $rust:ty) => {
+/// The getters and setters of a base type whose C type is its Rust type (fmi2Real, fmi2Integer):
+/// the host's arrays are used in place, with no copy and no allocation.
+macro_rules! get_set_in_place {
+    ($get:ident, $set:ident, $gfunc:expr, $sfunc:expr, $c_type:ty, $inst_get:ident, $inst_set:ident) => {
         /// fmi2Get* of this type.
         ///
         /// # Safety
@@ -482,13 +477,7 @@ macro_rules! get_set {
                     |inst| {
                         let vr = slice_in(vr, n, "vr")?;
                         let out = slice_out(value, n, "value")?;
-                        let mut tmp: Vec<$rust> = vec![Default::default(); n];
-                        inst.$inst_get(vr, &mut tmp)
-                            .map_err(|e| format!("{e} (vr {})", vr_list(vr)))?;
-                        for (o, v) in out.iter_mut().zip(tmp) {
-                            *o = $to_c(v);
-                        }
-                        Ok(Status::Ok)
+                        ok(inst.$inst_get(vr, out))
                     },
                 )
             }
@@ -512,11 +501,7 @@ macro_rules! get_set {
                     || format!("nvr={n}"),
                     |inst| {
                         let vr = slice_in(vr, n, "vr")?;
-                        let values = slice_in(value, n, "value")?
-                            .iter()
-                            .map(|&v| $from_c(v))
-                            .collect::<CallResult<Vec<$rust>>>()?;
-                        ok(inst.$inst_set(vr, &values))
+                        ok(inst.$inst_set(vr, slice_in(value, n, "value")?))
                     },
                 )
             }
@@ -524,42 +509,82 @@ macro_rules! get_set {
     };
 }
 
-get_set!(
+get_set_in_place!(
     get_real,
     set_real,
     Func::GetReal,
     Func::SetReal,
     fmi2Real,
-    |v| v,
-    Ok,
     get_real,
-    set_real,
-    f64
+    set_real
 );
-get_set!(
+get_set_in_place!(
     get_integer,
     set_integer,
     Func::GetInteger,
     Func::SetInteger,
     fmi2Integer,
-    |v| v,
-    Ok,
     get_integer,
-    set_integer,
-    i32
+    set_integer
 );
-get_set!(
-    get_boolean,
-    set_boolean,
-    Func::GetBoolean,
-    Func::SetBoolean,
-    fmi2Boolean,
-    |v: bool| if v { FMI2_TRUE } else { FMI2_FALSE },
-    |v| bool_from_c(v, "Boolean value"),
-    get_boolean,
-    set_boolean,
-    bool
-);
+
+/// fmi2GetBoolean.
+///
+/// # Safety
+/// As for [`instance`]; `vr` and `value` NULL or `n` valid elements.
+pub unsafe fn get_boolean<M: FmuModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut fmi2Boolean,
+) -> Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        call::<M>(
+            c,
+            Func::GetBoolean,
+            || format!("nvr={n}"),
+            |inst| {
+                let vr = slice_in(vr, n, "vr")?;
+                let out = slice_out(value, n, "value")?;
+                let mut values = vec![false; n];
+                inst.get_boolean(vr, &mut values)?;
+                for (o, v) in out.iter_mut().zip(values) {
+                    *o = if v { FMI2_TRUE } else { FMI2_FALSE };
+                }
+                Ok(Status::Ok)
+            },
+        )
+    }
+}
+
+/// fmi2SetBoolean: values other than fmi2True and fmi2False are refused.
+///
+/// # Safety
+/// As for [`instance`]; `vr` and `value` NULL or `n` valid elements.
+pub unsafe fn set_boolean<M: FmuModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2Boolean,
+) -> Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        call::<M>(
+            c,
+            Func::SetBoolean,
+            || format!("nvr={n}"),
+            |inst| {
+                let vr = slice_in(vr, n, "vr")?;
+                let values = slice_in(value, n, "value")?
+                    .iter()
+                    .map(|&v| bool_from_c(v, "Boolean value"))
+                    .collect::<CallResult<Vec<bool>>>()?;
+                ok(inst.set_boolean(vr, &values))
+            },
+        )
+    }
+}
 
 /// fmi2GetString: the pointers stay valid until the next fmi2GetString on this instance.
 ///

@@ -50,7 +50,7 @@ pub struct Instance<M: FmuModel> {
     stop_time: Option<f64>,
     model: M,
     resources: Option<PathBuf>,
-    /// Some variable was set since the model last brought its computed values up to date.
+    /// A parameter was set since the model last brought its computed values up to date.
     dirty: bool,
     /// Strings handed to the host by fmi2GetString, valid until the next call of it.
     strings: Vec<CString>,
@@ -269,23 +269,26 @@ impl<M: FmuModel> Instance<M> {
         check: impl Fn(&Variable<M>, T) -> CallResult,
         apply: impl Fn(&Variable<M>, &mut M, T) -> CallResult,
     ) -> CallResult {
-        let mut rows = Vec::with_capacity(vrs.len());
+        // Check everything first (no allocation: rows are looked up again below).
         for (&vr, &value) in vrs.iter().zip(values) {
             let v = self.row(vr, t)?;
             self.may_set(v)?;
             check(v, value)?;
-            rows.push(v);
         }
         let backup = (vrs.len() > 1).then(|| self.model.clone());
-        for (v, &value) in rows.iter().zip(values) {
+        let mut parameters = false;
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let v = self.row(vr, t)?;
             if let Err(e) = apply(v, &mut self.model, value) {
                 if let Some(b) = backup {
                     self.model = b;
                 }
                 return Err(e);
             }
+            parameters |= v.causality != Causality::Input;
         }
-        self.dirty = true;
+        // Inputs are read as they are; only parameters need the model's update.
+        self.dirty |= parameters;
         Ok(())
     }
 
@@ -364,12 +367,12 @@ impl<M: FmuModel> Instance<M> {
         read: impl Fn(&Variable<M>, &M) -> T,
     ) -> CallResult {
         self.refresh()?;
-        let rows = vrs
-            .iter()
-            .map(|&vr| self.row(vr, t))
-            .collect::<CallResult<Vec<_>>>()?;
-        for (slot, v) in out.iter_mut().zip(rows) {
-            *slot = read(v, &self.model);
+        // Every reference is checked before anything is written.
+        for &vr in vrs {
+            self.row(vr, t)?;
+        }
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            *slot = read(self.row(vr, t)?, &self.model);
         }
         Ok(())
     }

@@ -175,8 +175,9 @@ pub trait FmuModel: Clone + Sized + 'static {
     /// folder, when the host gave one.
     fn instantiate(resources: Option<&Path>) -> ModelResult<Self>;
 
-    /// Brings computed values up to date after variables were set (called before values are read,
-    /// at the end of initialization and before a step). Refuses inconsistent parameters.
+    /// Brings computed values up to date after parameters were set (called, when one was, before
+    /// values are read and before a step, and always at the end of initialization). Inputs do not
+    /// call for it: the model reads them as they are. Refuses inconsistent parameters.
     fn update(&mut self) -> ModelResult;
 
     /// Advances the model from `time` by `step` seconds, with the inputs as set.

@@ -272,6 +272,12 @@ impl FmuModel for ZenerQuarterCar {
     fn update(&mut self) -> ModelResult {
         self.params.validate().map_err(ModelError::from_display)?;
         let config = self.config();
+        let unchanged = self.analysis.is_some()
+            && config == self.car.config()
+            && self.params == *self.car.params();
+        if unchanged {
+            return Ok(());
+        }
         if config != self.car.config() {
             // Only before initialization ends (body_fixed is fixed): start again at rest.
             self.car = QuarterCar::new(self.params, config).map_err(ModelError::from_display)?;
