@@ -42,6 +42,31 @@ fn range_text(kind: &md::VariableKind) -> String {
     }
 }
 
+/// The variable table in Markdown, for READMEs (the packager writes it beside each FMU).
+pub fn variable_table_markdown(d: &md::ModelDescription) -> String {
+    let mut t = String::from(
+        "| name | causality | variability | type | unit | start | description |\n|---|---|---|---|---|---|---|\n",
+    );
+    for v in &d.model_variables.variables {
+        let unit = match &v.kind {
+            md::VariableKind::Real(r) => r.unit.clone().unwrap_or_default(),
+            _ => String::new(),
+        };
+        let _ = writeln!(
+            t,
+            "| `{}` | {:?} | {:?} | {} | {} | {} | {} |",
+            v.name,
+            v.causality(),
+            v.variability(),
+            v.kind.type_name(),
+            unit,
+            start_text(&v.kind),
+            v.description.as_deref().unwrap_or("").replace('|', "\\|"),
+        );
+    }
+    t
+}
+
 /// The variable table as an HTML table.
 pub fn variable_table(d: &md::ModelDescription) -> String {
     let mut t = String::from(

@@ -256,6 +256,9 @@ pub fn package(c: &FmuCrate, target_dir: &Path, out_dir: &Path) -> PackageResult
     std::fs::create_dir_all(out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
     let path = out_dir.join(format!("{}.fmu", c.model_identifier));
     write_archive(&path, &entries)?;
+    let table = crate::docs::variable_table_markdown(&described.description);
+    let md_path = out_dir.join(format!("{}.variables.md", c.model_identifier));
+    std::fs::write(&md_path, table).map_err(|e| format!("{}: {e}", md_path.display()))?;
     let size = std::fs::metadata(&path).map_err(|e| e.to_string())?.len();
     Ok(Packaged {
         path,

@@ -579,3 +579,32 @@ fn the_second_fmu_works_through_the_same_machinery() {
         );
     }
 }
+
+#[test]
+fn variable_communication_steps_give_the_same_trajectory() {
+    let fmu = zqc();
+    let (a, b) = (
+        fmu.instantiate("fixed", false),
+        fmu.instantiate("variable", false),
+    );
+    for i in [&a, &b] {
+        i.initialize();
+        assert_eq!(i.set_real(&[("road.z", 0.01)]), OK);
+    }
+    let (mut ta, mut tb) = (0.0, 0.0);
+    for _ in 0..100 {
+        assert_eq!(a.do_step(ta, 1e-3), OK);
+        ta += 1e-3;
+        for h in [3e-4, 7e-4] {
+            assert_eq!(b.do_step(tb, h), OK);
+            tb += h;
+        }
+    }
+    let (za, zb) = (
+        a.get_real(&["hub.z", "body.z"]),
+        b.get_real(&["hub.z", "body.z"]),
+    );
+    for (x, y) in za.iter().zip(&zb) {
+        assert!((x - y).abs() < 1e-13, "{x} vs {y}");
+    }
+}

@@ -1,0 +1,33 @@
+"""The README's fmpy snippet runs, and its variable table is the one generated from the FMU."""
+import contextlib
+import io
+import os
+import pathlib
+import re
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+README = (ROOT / "README.md").read_text()
+
+
+def test_readme_snippet_runs_and_prints_a_step_response(zqc):
+    section = README[README.index("## Using ZenerQuarterCar.fmu"):]
+    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    out = io.StringIO()
+    cwd = os.getcwd()
+    try:
+        os.chdir(ROOT)
+        with contextlib.redirect_stdout(out):
+            exec(compile(code, "README snippet", "exec"), {})
+    finally:
+        os.chdir(cwd)
+    lines = out.getvalue().splitlines()
+    assert len(lines) == 6, lines
+    assert lines[-2].startswith("t = 2.00 s") and "hub.z =  10.000 mm" in lines[-2], lines[-2]
+    assert re.match(r"optimal c_s for this car: \d+ N.s/m", lines[-1]), lines[-1]
+
+
+def test_readme_variable_table_is_the_generated_one(zqc):
+    start = README.index("<!-- variables:ZenerQuarterCar -->\n") + len("<!-- variables:ZenerQuarterCar -->\n")
+    end = README.index("<!-- end variables -->")
+    generated = (ROOT / "target/fmu/ZenerQuarterCar.variables.md").read_text()
+    assert README[start:end] == generated, "regenerate: copy target/fmu/ZenerQuarterCar.variables.md into README.md"
