@@ -140,23 +140,7 @@ fn eq_8_is_maximal_at_eq_9() {
             let w = 2.0 * PI * f;
             let base = Params::default().with_stiffness_ratio(ratio);
             let zeta = |c: f64| effective_damping_ratio(&base.with_c_s(c), w);
-            let grid: Vec<f64> = (0..=4000)
-                .map(|i| 10f64.powf(1.0 + 5.0 * i as f64 / 4000.0))
-                .collect();
-            let best = (1..grid.len() - 1)
-                .max_by(|&a, &b| zeta(grid[a]).total_cmp(&zeta(grid[b])))
-                .unwrap();
-            let (mut lo, mut hi) = (grid[best - 1], grid[best + 1]);
-            for _ in 0..100 {
-                let mid = (lo * hi).sqrt();
-                let slope = zeta(mid * (1.0 + 1e-7)) - zeta(mid * (1.0 - 1e-7));
-                if slope > 0.0 {
-                    lo = mid
-                } else {
-                    hi = mid
-                }
-            }
-            let numeric = (lo * hi).sqrt();
+            let numeric = common::maximize_log(zeta, (1.0, 6.0), 4000, 1e-7, 100);
             let eq9 = optimal_damping_at(&base, w);
             assert!(
                 (numeric / eq9 - 1.0).abs() < 1e-5,

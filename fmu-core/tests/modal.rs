@@ -98,22 +98,7 @@ fn exact_optimum_is_the_maximum_of_the_hub_damping_ratio() {
             let base = Params::default().with_stiffness_ratio(ratio);
             let zeta =
                 |c: f64| fastest_pair_damping(&roots(&characteristic(&base.with_c_s(c), config)));
-            let grid: Vec<f64> = (0..=400)
-                .map(|i| 10f64.powf(2.0 + 3.0 * i as f64 / 400.0))
-                .collect();
-            let best = (1..grid.len() - 1)
-                .max_by(|&a, &b| zeta(grid[a]).total_cmp(&zeta(grid[b])))
-                .unwrap();
-            let (mut lo, mut hi) = (grid[best - 1], grid[best + 1]);
-            for _ in 0..60 {
-                let mid = (lo * hi).sqrt();
-                if zeta(mid * (1.0 + 1e-6)) > zeta(mid * (1.0 - 1e-6)) {
-                    lo = mid
-                } else {
-                    hi = mid
-                }
-            }
-            let reference = (lo * hi).sqrt();
+            let reference = common::maximize_log(zeta, (2.0, 5.0), 400, 1e-6, 60);
             let opt = exact_optimum(&base, config).unwrap();
             assert!(
                 (opt.c_s / reference - 1.0).abs() < 1e-6,

@@ -148,10 +148,15 @@ fn allowed_pair(c: Causality, v: Variability) -> bool {
     )
 }
 
+/// The standard's default `initial` for a causality and variability, `None` where it takes none.
+pub fn default_initial(c: Causality, v: Variability) -> Option<Initial> {
+    initial_policy(c, v).map(|(_, d)| d)
+}
+
 /// The effective `initial` of a variable (explicit or default), `None` where it has none.
 pub fn effective_initial(v: &ScalarVariable) -> Option<Initial> {
     v.initial
-        .or_else(|| initial_policy(v.causality(), v.variability()).map(|(_, d)| d))
+        .or_else(|| default_initial(v.causality(), v.variability()))
 }
 
 fn is_c_identifier(s: &str) -> bool {

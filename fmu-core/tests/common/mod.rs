@@ -125,3 +125,31 @@ pub fn fastest_pair_damping(roots: &[C64]) -> f64 {
         .expect("an oscillatory pair");
     -r.re / r.norm()
 }
+
+/// The maximizer of a unimodal `f` over `[10^lo_exp, 10^hi_exp]`, found by a scan of `points`
+/// logarithmically spaced values, then by bisection on the sign of the slope (central difference at
+/// relative offset `probe`), `iterations` times.
+pub fn maximize_log(
+    f: impl Fn(f64) -> f64,
+    (lo_exp, hi_exp): (f64, f64),
+    points: usize,
+    probe: f64,
+    iterations: usize,
+) -> f64 {
+    let grid: Vec<f64> = (0..=points)
+        .map(|i| 10f64.powf(lo_exp + (hi_exp - lo_exp) * i as f64 / points as f64))
+        .collect();
+    let best = (1..grid.len() - 1)
+        .max_by(|&a, &b| f(grid[a]).total_cmp(&f(grid[b])))
+        .expect("a grid of at least three points");
+    let (mut lo, mut hi) = (grid[best - 1], grid[best + 1]);
+    for _ in 0..iterations {
+        let mid = (lo * hi).sqrt();
+        if f(mid * (1.0 + probe)) > f(mid * (1.0 - probe)) {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    (lo * hi).sqrt()
+}

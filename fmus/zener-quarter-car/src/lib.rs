@@ -43,23 +43,6 @@ impl ZenerQuarterCar {
         self.car.outputs(&self.road)[o.index()]
     }
 
-    fn analysis(&self) -> DesignAnalysis {
-        // `update` runs before every read, so the analysis exists whenever a value is read.
-        self.analysis.unwrap_or(DesignAnalysis {
-            c_opt_closed_form: f64::NAN,
-            c_opt_modal_closed_form: f64::NAN,
-            c_opt_exact: f64::NAN,
-            zeta_hub_max: f64::NAN,
-            f_hub: f64::NAN,
-            zeta_hub: f64::NAN,
-            f_body: f64::NAN,
-            zeta_body: f64::NAN,
-            f_crossover: f64::NAN,
-            t_crossover: f64::NAN,
-            t_static: f64::NAN,
-        })
-    }
-
     /// Sets one parameter after checking its own rule; rules between parameters wait for `update`.
     fn set_param(
         &mut self,
@@ -145,7 +128,8 @@ macro_rules! analysis {
                 start: None,
                 min: None,
                 max: None,
-                get: |m: &ZenerQuarterCar| m.analysis().$field,
+                // `update` runs before every read, so the analysis is there whenever one is made.
+                get: |m: &ZenerQuarterCar| m.analysis.map_or(f64::NAN, |a| a.$field),
                 set: None,
             },
             direct_inputs: &[],
