@@ -608,3 +608,33 @@ fn variable_communication_steps_give_the_same_trajectory() {
         assert!((x - y).abs() < 1e-13, "{x} vs {y}");
     }
 }
+
+#[test]
+fn misaligned_arrays_and_non_boolean_ints_are_refused() {
+    let fmu = zqc();
+    let inst = fmu.instantiate("abi", false);
+    inst.initialize();
+    let mut buffer = [0u8; 64];
+    // SAFETY: the pointer is in bounds but misaligned for f64; the FMU must refuse it before use.
+    unsafe {
+        let misaligned = buffer.as_mut_ptr().add(1).cast::<f64>();
+        let s = (fmu.api.fmi2GetReal)(inst.c, [0].as_ptr(), 1, misaligned);
+        refused(&inst, s, &["value", "is misaligned"]);
+    }
+    let vr = [fmu.vr("body_fixed")];
+    // SAFETY: valid arrays of length 1.
+    unsafe {
+        assert_eq!(inst.enter_init(), ERROR, "already initialized");
+        assert_eq!(inst.reset(), OK);
+        let s = (fmu.api.fmi2SetBoolean)(inst.c, vr.as_ptr(), 1, [2].as_ptr());
+        refused(
+            &inst,
+            s,
+            &["Boolean value = 2 is neither fmi2True (1) nor fmi2False (0)"],
+        );
+        assert_eq!(
+            (fmu.api.fmi2SetBoolean)(inst.c, vr.as_ptr(), 1, [1].as_ptr()),
+            OK
+        );
+    }
+}
