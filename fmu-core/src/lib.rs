@@ -6,16 +6,19 @@
 //! - [`params`]: the parameters (Table 1 defaults) and their validation;
 //! - [`model`]: the linear state-space model and its outputs;
 //! - [`stepper`]: exact zero- and first-order-hold time stepping;
+//! - [`damper`], [`piecewise`]: the adjustable nonlinear shock absorber and its stepping;
 //! - [`frequency`]: transfer functions and the paper's closed forms (eqs 5-13, eq 11 corrected);
 //! - [`modal`]: eigenvalue modal analysis (eq 14) and the exact optimal damping;
 //! - [`analysis`]: the design summary;
 //! - [`sim`]: a quarter car in time.
 
 pub mod analysis;
+pub mod damper;
 pub mod frequency;
 pub mod modal;
 pub mod model;
 pub mod params;
+pub mod piecewise;
 pub mod sim;
 pub mod stepper;
 

@@ -1,15 +1,19 @@
 //! A quarter car in time: parameters, configuration, state and its exact stepper.
 
+use crate::damper::DamperMap;
 use crate::model::{Input, Outputs, State, StateSpace};
 use crate::params::{Configuration, ParamError, Params};
+use crate::piecewise::PiecewiseStepper;
 use crate::stepper::{ExactStepper, StepError};
 
-/// One simulated quarter car, starting at rest in static equilibrium.
+/// One simulated quarter car, starting at rest in static equilibrium, with the linear shock absorber
+/// `c_s` or, when built [`QuarterCar::with_map`], the nonlinear curves of a damper map.
 #[derive(Clone, Debug)]
 pub struct QuarterCar {
     params: Params,
     config: Configuration,
     stepper: ExactStepper,
+    mapped: Option<PiecewiseStepper>,
     x: State,
 }
 
@@ -21,8 +25,35 @@ impl QuarterCar {
             params,
             config,
             stepper: ExactStepper::new(StateSpace::new(&params, config)),
+            mapped: None,
             x: State::zeros(),
         })
+    }
+
+    /// A quarter car at rest whose shock absorber follows `map` (at its middle setting, 11); `c_s`
+    /// is then only used by the linear model of [`QuarterCar::model`].
+    pub fn with_map(
+        params: Params,
+        config: Configuration,
+        map: DamperMap,
+    ) -> Result<Self, ParamError> {
+        let mut car = QuarterCar::new(params, config)?;
+        car.mapped = Some(PiecewiseStepper::new(&params, config, map));
+        Ok(car)
+    }
+
+    /// The map stepper, when the shock absorber follows a map.
+    pub fn mapped(&self) -> Option<&PiecewiseStepper> {
+        self.mapped.as_ref()
+    }
+
+    /// Selects the map's curve for `setting` (0..=22) from the next step on; the state is kept.
+    /// Without a map there is nothing to select and this is an error.
+    pub fn set_setting(&mut self, setting: usize) -> Result<(), StepError> {
+        match &mut self.mapped {
+            Some(m) => m.set_setting(setting),
+            None => Err(StepError::NoMap),
+        }
     }
 
     /// The parameters.
@@ -59,18 +90,27 @@ impl QuarterCar {
         self.x = x;
     }
 
-    /// Advances by `h` seconds with the road input `u0 + slope t` over the step.
+    /// Advances by `h` seconds with the road input `u0 + slope t` over the step (linear damper only).
     pub fn step(&mut self, h: f64, u0: &Input, slope: &Input) -> Result<(), StepError> {
-        self.stepper.step(&mut self.x, h, u0, slope)
+        match self.mapped {
+            Some(_) => Err(StepError::FirstOrderHoldWithMap),
+            None => self.stepper.step(&mut self.x, h, u0, slope),
+        }
     }
 
     /// Advances by `h` seconds with the road input held at `u`.
     pub fn step_zoh(&mut self, h: f64, u: &Input) -> Result<(), StepError> {
-        self.stepper.step_zoh(&mut self.x, h, u)
+        match &mut self.mapped {
+            Some(m) => m.step(&mut self.x, h, u),
+            None => self.stepper.step_zoh(&mut self.x, h, u),
+        }
     }
 
     /// The outputs for the present state and road input `u`.
     pub fn outputs(&self, u: &Input) -> Outputs {
-        self.model().outputs(&self.x, u)
+        match &self.mapped {
+            Some(m) => m.outputs(&self.x, u),
+            None => self.model().outputs(&self.x, u),
+        }
     }
 }

@@ -66,6 +66,12 @@ impl Discretization {
 pub enum StepError {
     /// The step size must be finite and > 0, s.
     StepSize(f64),
+    /// A damper setting outside 0..=22.
+    Setting(usize),
+    /// A damper setting was selected, but the shock absorber is linear (no map).
+    NoMap,
+    /// The first-order hold is not available with the nonlinear damper map.
+    FirstOrderHoldWithMap,
     /// Input `index` (0 road displacement, 1 road velocity, then their slopes) must be finite.
     Input {
         /// Which input.
@@ -80,6 +86,15 @@ impl fmt::Display for StepError {
         match self {
             StepError::StepSize(h) => {
                 write!(f, "step size {h} s is invalid: must be finite and > 0")
+            }
+            StepError::Setting(s) => {
+                write!(f, "damper setting {s} is invalid: must be from 0 to 22")
+            }
+            StepError::NoMap => {
+                f.write_str("no damper map is in use, so there is no setting to select")
+            }
+            StepError::FirstOrderHoldWithMap => {
+                f.write_str("the first-order hold is not available with the damper map")
             }
             StepError::Input { index, value } => {
                 write!(f, "input {index} = {value} is invalid: must be finite")

@@ -283,9 +283,11 @@ impl<M: FmuModel> Instance<M> {
                 }
                 return Err(e);
             }
-            parameters |= v.causality != Causality::Input;
+            parameters |=
+                !(v.causality == Causality::Input && v.variability == Variability::Continuous);
         }
-        // Inputs are read as they are; only parameters need the model's update.
+        // Continuous inputs are read as they are; parameters and discrete inputs (which may switch
+        // what the model computes) go through the model's update.
         self.dirty |= parameters;
         Ok(())
     }

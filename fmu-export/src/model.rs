@@ -175,9 +175,10 @@ pub trait FmuModel: Clone + Sized + 'static {
     /// folder, when the host gave one.
     fn instantiate(resources: Option<&Path>) -> ModelResult<Self>;
 
-    /// Brings computed values up to date after parameters were set (called, when one was, before
-    /// values are read and before a step, and always at the end of initialization). Inputs do not
-    /// call for it: the model reads them as they are. Refuses inconsistent parameters.
+    /// Brings computed values up to date after parameters or discrete inputs were set (called, when
+    /// one was, before values are read and before a step, and always at the end of initialization).
+    /// Continuous inputs do not call for it: the model reads them as they are. Refuses inconsistent
+    /// parameters.
     fn update(&mut self) -> ModelResult;
 
     /// Advances the model from `time` by `step` seconds, with the inputs as set.

@@ -20,7 +20,8 @@ def test_readme_snippet_runs_and_prints_a_step_response(zqc):
             exec(compile(code, "README snippet", "exec"), {})
     finally:
         os.chdir(cwd)
-    lines = out.getvalue().splitlines()
+    # fmpy warns about inputs the signal leaves out (they keep their start values).
+    lines = [l for l in out.getvalue().splitlines() if not l.startswith("Warning: missing input")]
     assert len(lines) == 6, lines
     assert lines[-2].startswith("t = 2.00 s") and "hub.z =  10.000 mm" in lines[-2], lines[-2]
     assert re.match(r"optimal c_s for this car: \d+ N.s/m", lines[-1]), lines[-1]

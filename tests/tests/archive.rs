@@ -26,14 +26,15 @@ fn layout_timestamps_and_stripped_binary() {
     for name in ["ZenerQuarterCar", "DampedOscillator"] {
         let e = entries(name);
         let names: Vec<&str> = e.iter().map(|x| x.0.as_str()).collect();
-        assert_eq!(
-            names,
-            [
-                "modelDescription.xml".to_string(),
-                format!("binaries/linux64/{name}.so"),
-                "documentation/index.html".to_string()
-            ]
-        );
+        let mut want = vec![
+            "modelDescription.xml".to_string(),
+            format!("binaries/linux64/{name}.so"),
+            "documentation/index.html".to_string(),
+        ];
+        if name == "ZenerQuarterCar" {
+            want.push("resources/damper_map.csv".to_string());
+        }
+        assert_eq!(names, want);
         assert!(
             e.iter().all(|x| x.2 == zip::DateTime::default()),
             "fixed timestamps"

@@ -183,13 +183,14 @@ fn unknown_and_wrongly_typed_value_references() {
     unsafe {
         let s = (fmu.api.fmi2GetReal)(inst.c, [9999].as_ptr(), 1, v.as_mut_ptr());
         refused(&inst, s, &["unknown Real value reference 9999"]);
-        // ZenerQuarterCar has one Boolean (body_fixed, vr 0) and no Integer.
-        let s = (fmu.api.fmi2GetInteger)(inst.c, [0].as_ptr(), 1, i.as_mut_ptr());
-        refused(
-            &inst,
-            s,
-            &["value reference 0 is not a Integer variable", "body_fixed"],
-        );
+        // ZenerQuarterCar has two Booleans (body_fixed, damper.use_map) and one Integer.
+        let s = (fmu.api.fmi2GetInteger)(inst.c, [1].as_ptr(), 1, i.as_mut_ptr());
+        let why = [
+            "value reference 1 is not a Integer variable",
+            "Real 1 is 'm_s'",
+            "Boolean 1 is 'damper.use_map'",
+        ];
+        refused(&inst, s, &why);
         let s = (fmu.api.fmi2GetBoolean)(inst.c, [3].as_ptr(), 1, i.as_mut_ptr());
         refused(&inst, s, &["is not a Boolean variable", "Real 3 is 'k_t'"]);
     }

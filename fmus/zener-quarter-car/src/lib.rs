@@ -1,6 +1,7 @@
 //! ZenerQuarterCar.fmu: maps one variable table onto fmu-core's quarter car. Everything FMI is in
 //! fmu-export; everything physical in fmu-core; this file only says which variable is which.
 
+use fmu_core::damper::{Curve, DamperMap, SETTINGS};
 use fmu_core::modal::{exact_optimum, Optimum};
 use fmu_core::params::{check, Rule};
 use fmu_core::{Configuration, DesignAnalysis, Input, Output, Params, QuarterCar, State};
@@ -9,8 +10,21 @@ use fmu_export::{
     Causality, DependencyKind, Experiment, FmuModel, ModelError, ModelInfo, ModelResult, Value,
     Variability, Variable,
 };
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
+
+/// The default map, shipped in the FMU's resources folder.
+const DEFAULT_MAP: &str = "damper_map.csv";
+/// The default setting: the middle of 0..=22.
+const DEFAULT_SETTING: i32 = 11;
+
+/// What the car was built for: when one of these changes (only before initialization ends, as they
+/// are fixed), the car starts again at rest.
+#[derive(Clone, Debug, PartialEq)]
+struct Structure {
+    config: Configuration,
+    map: Option<String>,
+}
 
 /// The model behind the FMU: parameters as set, the road input as held, and the simulated car.
 #[derive(Clone, Debug)]
@@ -28,6 +42,20 @@ pub struct ZenerQuarterCar {
     /// The exact optimum and what it was found for: it does not depend on `c_s`, so tuning `c_s`
     /// does not search again.
     optimum: Option<(Params, Configuration, Optimum)>,
+    /// The parameters and configuration the analysis is for.
+    analysed_for: Option<(Params, Configuration)>,
+    /// The present damper setting, 0..=22 (used with the map).
+    setting: i32,
+    /// Whether the shock absorber follows the map rather than `c_s`.
+    use_map: bool,
+    /// The map file as named by the host: relative to the resources folder, or absolute.
+    map_name: String,
+    /// The FMU's resources folder, if the host gave one.
+    resources: Option<PathBuf>,
+    /// The loaded map and the name it was loaded from.
+    map: Option<(String, DamperMap)>,
+    /// What `car` was built for.
+    built_for: Option<Structure>,
 }
 
 impl ZenerQuarterCar {
@@ -59,6 +87,50 @@ impl ZenerQuarterCar {
     fn set_road(&mut self, index: usize, value: f64) -> ModelResult {
         self.road[index] = value;
         Ok(())
+    }
+
+    /// Loads `map_name` unless it is the map already loaded.
+    fn load_map(&mut self) -> ModelResult<DamperMap> {
+        if let Some((name, map)) = &self.map {
+            if *name == self.map_name {
+                return Ok(map.clone());
+            }
+        }
+        let named = Path::new(&self.map_name);
+        let path = if named.is_absolute() {
+            named.to_path_buf()
+        } else {
+            let dir = self.resources.as_ref().ok_or_else(|| {
+                ModelError(format!(
+                    "damper.map '{}' is relative to the resources folder, but the host gave no \
+                     fmuResourceLocation (or it does not exist)",
+                    self.map_name
+                ))
+            })?;
+            dir.join(named)
+        };
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            ModelError(format!(
+                "damper map {}: cannot be read: {e}",
+                path.display()
+            ))
+        })?;
+        let map = DamperMap::parse(&text, &path.display().to_string())
+            .map_err(ModelError::from_display)?;
+        self.map = Some((self.map_name.clone(), map.clone()));
+        Ok(map)
+    }
+
+    /// The parameters the analysis uses: with the map, `c_s` is the present setting's low-speed
+    /// coefficient (mean of compression and rebound).
+    fn effective_params(&self) -> Params {
+        match (&self.map, self.use_map) {
+            (Some((_, map)), true) => {
+                let curve = map.curves()[self.setting as usize];
+                self.params.with_c_s(curve.low_speed_mean())
+            }
+            _ => self.params,
+        }
     }
 }
 
@@ -188,7 +260,57 @@ fn variables() -> Vec<Variable<ZenerQuarterCar>> {
             },
             direct_inputs: &[],
         },
-        parameter!("c_s", c_s, Rule::NonNegative, "N.s/m", Tunable, "Shock absorber damping coefficient; tunable between steps"),
+        parameter!("c_s", c_s, Rule::NonNegative, "N.s/m", Tunable, "Shock absorber damping coefficient of the linear damper (damper.use_map false); tunable between steps"),
+        Variable {
+            name: "damper.use_map",
+            description: "false: the linear shock absorber c_s (the paper's model); true: the force from damper.map at damper.setting",
+            causality: Causality::Parameter,
+            variability: Fixed,
+            initial: None,
+            value: Value::Boolean {
+                start: Some(false),
+                get: |m| m.use_map,
+                set: Some(|m, v| {
+                    m.use_map = v;
+                    Ok(())
+                }),
+            },
+            direct_inputs: &[],
+        },
+        Variable {
+            name: "damper.map",
+            description: "The damper map (CSV): a file in the FMU's resources folder, or an absolute path; read when initialization ends",
+            causality: Causality::Parameter,
+            variability: Fixed,
+            initial: None,
+            value: Value::String {
+                start: Some(DEFAULT_MAP),
+                get: |m| m.map_name.clone(),
+                set: Some(|m, v| {
+                    m.map_name = v.to_string();
+                    Ok(())
+                }),
+            },
+            direct_inputs: &[],
+        },
+        Variable {
+            name: "damper.setting",
+            description: "Damper setting, 0 (softest) to 22 (hardest), with damper.use_map; may change at any communication point",
+            causality: Causality::Input,
+            variability: Variability::Discrete,
+            initial: None,
+            value: Value::Integer {
+                start: Some(DEFAULT_SETTING),
+                min: Some(0),
+                max: Some(SETTINGS as i32 - 1),
+                get: |m| m.setting,
+                set: Some(|m, v| {
+                    m.setting = v;
+                    Ok(())
+                }),
+            },
+            direct_inputs: &[],
+        },
         road_input("road.z", "m", "Road displacement under the tyre, up positive, from static equilibrium", |m| m.road[0], |m, v| m.set_road(0, v)),
         road_input("road.v", "m/s", "Road vertical velocity (matters only when c_t > 0)", |m| m.road[1], |m, v| m.set_road(1, v)),
         output!("hub.z", HubZ, "m", &[], "Hub displacement x1, up positive, from static equilibrium"),
@@ -239,7 +361,7 @@ impl FmuModel for ZenerQuarterCar {
         })
     }
 
-    fn instantiate(_resources: Option<&Path>) -> ModelResult<Self> {
+    fn instantiate(resources: Option<&Path>) -> ModelResult<Self> {
         let params = Params::default();
         let car =
             QuarterCar::new(params, Configuration::BodyFree).map_err(ModelError::from_display)?;
@@ -250,36 +372,62 @@ impl FmuModel for ZenerQuarterCar {
             car,
             analysis: None,
             optimum: None,
+            analysed_for: None,
+            setting: DEFAULT_SETTING,
+            use_map: false,
+            map_name: DEFAULT_MAP.to_string(),
+            resources: resources.map(Path::to_path_buf),
+            map: None,
+            built_for: None,
         })
     }
 
     fn update(&mut self) -> ModelResult {
-        self.params.validate().map_err(ModelError::from_display)?;
         let config = self.config();
-        let unchanged = self.analysis.is_some()
-            && config == self.car.config()
-            && self.params == *self.car.params();
-        if unchanged {
-            return Ok(());
-        }
-        if config != self.car.config() {
-            // Only before initialization ends (body_fixed is fixed): start again at rest.
-            self.car = QuarterCar::new(self.params, config).map_err(ModelError::from_display)?;
-        } else if self.params != *self.car.params() {
+        let map = if self.use_map {
+            Some(self.load_map()?)
+        } else {
+            None
+        };
+        let effective = self.effective_params();
+        effective.validate().map_err(ModelError::from_display)?;
+        let structure = Structure {
+            config,
+            map: self.use_map.then(|| self.map_name.clone()),
+        };
+        if self.built_for.as_ref() != Some(&structure) {
+            // Only before initialization ends (these are fixed): start again at rest.
+            self.car = match map {
+                Some(m) => QuarterCar::with_map(effective, config, m),
+                None => QuarterCar::new(effective, config),
+            }
+            .map_err(ModelError::from_display)?;
+            self.built_for = Some(structure);
+        } else if !self.use_map && effective != *self.car.params() {
+            // A tuned c_s keeps the state.
             self.car
-                .set_params(self.params)
+                .set_params(effective)
                 .map_err(ModelError::from_display)?;
         }
-        let key = self.params.with_c_s(0.0);
+        if self.use_map {
+            self.car
+                .set_setting(self.setting as usize)
+                .map_err(ModelError::from_display)?;
+        }
+        if self.analysed_for == Some((effective, config)) {
+            return Ok(());
+        }
+        let key = effective.with_c_s(0.0);
         let optimum = match self.optimum {
             Some((p, c, o)) if p == key && c == config => o,
             _ => {
-                let o = exact_optimum(&self.params, config).map_err(ModelError::from_display)?;
+                let o = exact_optimum(&effective, config).map_err(ModelError::from_display)?;
                 self.optimum = Some((key, config, o));
                 o
             }
         };
-        self.analysis = Some(DesignAnalysis::with_optimum(&self.params, config, optimum));
+        self.analysis = Some(DesignAnalysis::with_optimum(&effective, config, optimum));
+        self.analysed_for = Some((effective, config));
         Ok(())
     }
 
@@ -296,6 +444,29 @@ impl FmuModel for ZenerQuarterCar {
         out.bool(self.body_fixed);
         self.road.iter().for_each(|&v| out.f64(v));
         self.car.state().iter().for_each(|&v| out.f64(v));
+        out.i32(self.setting);
+        out.bool(self.use_map);
+        out.str(&self.map_name);
+        // The map itself travels with the state, so a restored run does not depend on the file.
+        match &self.map {
+            Some((name, map)) if self.use_map => {
+                out.bool(true);
+                out.str(name);
+                for c in map.curves() {
+                    for v in [
+                        c.c_comp_low,
+                        c.v_comp_knee,
+                        c.c_comp_high,
+                        c.c_reb_low,
+                        c.v_reb_knee,
+                        c.c_reb_high,
+                    ] {
+                        out.f64(v);
+                    }
+                }
+            }
+            _ => out.bool(false),
+        }
     }
 
     fn restore(r: &mut Reader<'_>, resources: Option<&Path>) -> ModelResult<Self> {
@@ -328,7 +499,42 @@ impl FmuModel for ZenerQuarterCar {
                 "serialized state: body states must be 0 with body_fixed".into(),
             ));
         }
-        m.car = QuarterCar::new(m.params, m.config()).map_err(ModelError::from_display)?;
+        m.setting = r.i32()?;
+        if !(0..SETTINGS as i32).contains(&m.setting) {
+            return Err(ModelError(format!(
+                "serialized state: damper setting {} is not in 0..=22",
+                m.setting
+            )));
+        }
+        m.use_map = r.bool()?;
+        m.map_name = r.str()?.to_string();
+        if r.bool()? {
+            let name = r.str()?.to_string();
+            let mut curves = [Curve::linear(1.0); SETTINGS];
+            for c in curves.iter_mut() {
+                let mut v = [0.0; 6];
+                for x in v.iter_mut() {
+                    *x = r.f64()?;
+                }
+                *c = Curve {
+                    c_comp_low: v[0],
+                    v_comp_knee: v[1],
+                    c_comp_high: v[2],
+                    c_reb_low: v[3],
+                    v_reb_knee: v[4],
+                    c_reb_high: v[5],
+                };
+            }
+            let map = DamperMap::from_curves(curves, "serialized state")
+                .map_err(ModelError::from_display)?;
+            m.map = Some((name, map));
+        }
+        if m.use_map && m.map.as_ref().is_none_or(|(n, _)| *n != m.map_name) {
+            return Err(ModelError(
+                "serialized state: the damper map is missing".into(),
+            ));
+        }
+        m.update()?;
         m.car.set_state(x);
         Ok(m)
     }

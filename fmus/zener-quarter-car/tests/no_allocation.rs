@@ -36,8 +36,22 @@ impl LogSink for Silent {
 fn per_step_calls_do_not_allocate() {
     let inst = Instance::<M>::new(Logger::new(Box::new(Silent), false), None).unwrap();
     let c: abi::fmi2Component = Box::into_raw(Box::new(inst)).cast();
-    let road = [9u32]; // road.z: the tenth Real of the table
-    let outputs: Vec<u32> = (11..23).collect();
+    let d = fmu_export::describe::describe::<M>().unwrap();
+    let vr = |name: &str| d.value_reference(name).unwrap();
+    let road = [vr("road.z")];
+    let outputs: Vec<u32> = [
+        "hub.z", "hub.v", "hub.a", "body.z", "body.v", "body.a", "mount.z",
+    ]
+    .into_iter()
+    .chain([
+        "spring.compression",
+        "damper.velocity",
+        "damper.force",
+        "mount.force",
+        "tyre.force",
+    ])
+    .map(vr)
+    .collect();
     let mut values = vec![0.0; outputs.len()];
     // SAFETY: `c` is a live instance freed once at the end; every array has the length given.
     unsafe {

@@ -1,0 +1,244 @@
+//! Time stepping with the nonlinear (bilinear) shock absorber of a [`DamperMap`].
+//!
+//! Within one piece of the force curve, `F = c v + f0`, the quarter car is linear with `c_s = c` plus a
+//! constant force `f0` at the node: an affine system, stepped exactly by the matrix exponential of
+//! `[[A, B, g], [0, 0, 0]]`. The piece changes where the damper velocity crosses zero or a knee. Each
+//! communication step is covered by sub-steps of at most [`MAX_SUB_STEP`]; a sub-step that ends in
+//! another piece is halved, down to [`SWITCH_RESOLUTION_LEVELS`] further levels (a switch located to
+//! about 1e-10 s), always with cached exponentials of dyadic fractions of the step. The force is
+//! continuous across a switch, so the error of the located switch is of second order in that time.
+
+use crate::damper::{Curve, DamperMap, Piece, SETTINGS};
+use crate::model::{
+    state, Input, MatA, MatB, Output, Outputs, State, StateSpace, N_INPUTS, N_STATES,
+};
+use crate::params::{Configuration, Params};
+use crate::stepper::StepError;
+use nalgebra::SMatrix;
+
+/// Longest sub-step, s: no velocity switch is looked for inside one.
+pub const MAX_SUB_STEP: f64 = 1e-4;
+/// Halvings below the base sub-step used to locate a switch.
+pub const SWITCH_RESOLUTION_LEVELS: usize = 20;
+/// At most `2^MAX_BASE_LEVEL` sub-steps per step: steps longer than about 6.5 s use longer sub-steps
+/// (each still exact within its piece; switches inside one sub-step are then found only at its end).
+pub const MAX_BASE_LEVEL: usize = 16;
+
+/// The affine model of one piece: `x' = A x + B u + g`, `y = C x + D u + e`.
+#[derive(Clone, Debug)]
+struct PieceModel {
+    piece: Piece,
+    ss: StateSpace,
+    g: State,
+    e: Outputs,
+}
+
+impl PieceModel {
+    /// With `F = c v + f0` the node balance gives `(c + c_tm) x2' = [linear part] + f0`, so the constant
+    /// parts are `f0 / (c + c_tm)` in `x2'`, `-f0 / (c + c_tm)` in the damper velocity, and
+    /// `f0 c_tm / (c + c_tm)` in the force through the suspension (and so in the damper and mount
+    /// forces and, divided by the masses, in the accelerations).
+    fn new(p: &Params, config: Configuration, piece: Piece) -> Self {
+        let ss = StateSpace::new(&p.with_c_s(piece.slope), config);
+        let d = piece.slope + p.c_tm;
+        let force = piece.offset * p.c_tm / d;
+        let mut g = State::zeros();
+        let mut e = Outputs::zeros();
+        g[state::MOUNT_Z] = piece.offset / d;
+        g[state::HUB_V] = -force / p.m_u;
+        if !config.body_fixed() {
+            g[state::BODY_V] = force / p.m_s;
+        }
+        e[Output::DamperVelocity.index()] = -piece.offset / d;
+        e[Output::DamperForce.index()] = force;
+        e[Output::MountForce.index()] = force;
+        e[Output::HubA.index()] = g[state::HUB_V];
+        e[Output::BodyA.index()] = g[state::BODY_V];
+        PieceModel { piece, ss, g, e }
+    }
+
+    fn velocity(&self, x: &State) -> f64 {
+        let i = Output::DamperVelocity.index();
+        (self.ss.c.row(i) * x)[0] + self.e[i]
+    }
+
+    fn holds(&self, v: f64) -> bool {
+        self.piece.low <= v && v <= self.piece.high
+    }
+}
+
+/// Exact discretization of an affine piece over one sub-step.
+#[derive(Clone, Copy, Debug)]
+struct AffineStep {
+    phi: MatA,
+    gamma: MatB,
+    constant: State,
+}
+
+impl AffineStep {
+    fn new(m: &PieceModel, h: f64) -> Self {
+        const N: usize = N_STATES + N_INPUTS + 1;
+        let mut a = SMatrix::<f64, N, N>::zeros();
+        a.fixed_view_mut::<N_STATES, N_STATES>(0, 0)
+            .copy_from(&(m.ss.a * h));
+        a.fixed_view_mut::<N_STATES, N_INPUTS>(0, N_STATES)
+            .copy_from(&(m.ss.b * h));
+        a.fixed_view_mut::<N_STATES, 1>(0, N - 1)
+            .copy_from(&(m.g * h));
+        let e = a.exp();
+        AffineStep {
+            phi: e.fixed_view::<N_STATES, N_STATES>(0, 0).into_owned(),
+            gamma: e.fixed_view::<N_STATES, N_INPUTS>(0, N_STATES).into_owned(),
+            constant: e.fixed_view::<N_STATES, 1>(0, N - 1).into_owned(),
+        }
+    }
+
+    #[inline]
+    fn advance(&self, x: &State, u: &Input) -> State {
+        self.phi * x + self.gamma * u + self.constant
+    }
+}
+
+/// The four pieces of one setting, with their discretizations for the present step size.
+#[derive(Clone, Debug)]
+struct SettingModels {
+    pieces: [PieceModel; 4],
+    /// `steps[piece][level]` advances by `h / 2^level`; empty until first used with this `h`.
+    steps: Vec<[AffineStep; 4]>,
+}
+
+/// Steps a quarter car whose shock absorber follows a [`DamperMap`].
+#[derive(Clone, Debug)]
+pub struct PiecewiseStepper {
+    map: DamperMap,
+    settings: Vec<SettingModels>,
+    /// The step size the discretizations are for, and the level of the base sub-step.
+    h: f64,
+    base_level: usize,
+    /// The piece the state was in at the end of the last step (a hint for the next).
+    piece: usize,
+    /// The present setting, 0..=22.
+    setting: usize,
+}
+
+impl PiecewiseStepper {
+    /// A stepper for `params` (its `c_s` is not used) with `map`'s curves. The parameters must be
+    /// valid with any of the map's slopes in place of `c_s` (they are: slopes are > 0).
+    pub fn new(params: &Params, config: Configuration, map: DamperMap) -> Self {
+        let settings = map
+            .curves()
+            .iter()
+            .map(|c| SettingModels {
+                pieces: c.pieces().map(|p| PieceModel::new(params, config, p)),
+                steps: vec![],
+            })
+            .collect();
+        PiecewiseStepper {
+            map,
+            settings,
+            h: f64::NAN,
+            base_level: 0,
+            piece: 2,
+            setting: SETTINGS / 2,
+        }
+    }
+
+    /// The present setting.
+    pub fn setting(&self) -> usize {
+        self.setting
+    }
+
+    /// Selects the curve of `setting` from now on; outside 0..=22 it is refused and nothing changes.
+    pub fn set_setting(&mut self, setting: usize) -> Result<(), StepError> {
+        if setting >= SETTINGS {
+            return Err(StepError::Setting(setting));
+        }
+        self.setting = setting;
+        Ok(())
+    }
+
+    /// The map.
+    pub fn map(&self) -> &DamperMap {
+        &self.map
+    }
+
+    /// The present curve.
+    pub fn curve(&self) -> &Curve {
+        &self.map.curves()[self.setting]
+    }
+
+    /// The piece of `setting` that holds the state `x` (the node equation has one solution).
+    fn piece_of(&self, setting: usize, x: &State) -> usize {
+        let pieces = &self.settings[setting].pieces;
+        let first = self.piece.min(3);
+        let order = [first, 0, 1, 2, 3];
+        order
+            .into_iter()
+            .find(|&i| pieces[i].holds(pieces[i].velocity(x)))
+            .unwrap_or(first)
+    }
+
+    /// The outputs at state `x`, input `u`, with the present curve.
+    pub fn outputs(&self, x: &State, u: &Input) -> Outputs {
+        let m = &self.settings[self.setting].pieces[self.piece_of(self.setting, x)];
+        m.ss.c * x + m.ss.d * u + m.e
+    }
+
+    fn prepare(&mut self, h: f64, setting: usize) {
+        if h != self.h {
+            self.h = h;
+            let level = (h / MAX_SUB_STEP).log2().ceil().max(0.0);
+            self.base_level = (level as usize).min(MAX_BASE_LEVEL);
+            for s in &mut self.settings {
+                s.steps.clear();
+            }
+        }
+        let levels = self.base_level + SWITCH_RESOLUTION_LEVELS + 1;
+        let s = &mut self.settings[setting];
+        if s.steps.is_empty() {
+            s.steps = (0..levels)
+                .map(|k| {
+                    let tau = h * 0.5f64.powi(k as i32);
+                    [0, 1, 2, 3].map(|p| AffineStep::new(&s.pieces[p], tau))
+                })
+                .collect();
+        }
+    }
+
+    /// Advances `x` by one sub-step of level `k`, halving where the piece changes.
+    fn advance(&self, setting: usize, x: &mut State, u: &Input, piece: &mut usize, k: usize) {
+        let s = &self.settings[setting];
+        let next = s.steps[k][*piece].advance(x, u);
+        let m = &s.pieces[*piece];
+        if m.holds(m.velocity(&next)) {
+            *x = next;
+        } else if k + 1 == s.steps.len() {
+            *x = next;
+            *piece = self.piece_of(setting, x);
+        } else {
+            self.advance(setting, x, u, piece, k + 1);
+            self.advance(setting, x, u, piece, k + 1);
+        }
+    }
+
+    /// Advances `x` by `h` with the road input held at `u` and the present curve.
+    pub fn step(&mut self, x: &mut State, h: f64, u: &Input) -> Result<(), StepError> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(StepError::StepSize(h));
+        }
+        if let Some(index) = u.iter().position(|v| !v.is_finite()) {
+            return Err(StepError::Input {
+                index,
+                value: u[index],
+            });
+        }
+        let setting = self.setting;
+        self.prepare(h, setting);
+        let mut piece = self.piece_of(setting, x);
+        for _ in 0..(1usize << self.base_level) {
+            self.advance(setting, x, u, &mut piece, self.base_level);
+        }
+        self.piece = piece;
+        Ok(())
+    }
+}

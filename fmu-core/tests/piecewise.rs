@@ -1,0 +1,190 @@
+//! The nonlinear damper's stepping against an independent integration: RK4 on the same ODE, with the
+//! node equation solved by inverting the force curve directly (not through the affine piece models).
+
+use fmu_core::damper::{Curve, DamperMap};
+use fmu_core::model::Output;
+use fmu_core::{Configuration, Input, Params, QuarterCar, State};
+
+fn curve() -> Curve {
+    Curve {
+        c_comp_low: 1800.0,
+        v_comp_knee: 0.05,
+        c_comp_high: 600.0,
+        c_reb_low: 2700.0,
+        v_reb_knee: 0.06,
+        c_reb_high: 900.0,
+    }
+}
+
+/// The damper velocity solving the node balance `F(v) + c_tm v = rhs` (F monotone): inverted piece by
+/// piece from the force values at the knees.
+fn node_velocity(c: &Curve, c_tm: f64, rhs: f64) -> f64 {
+    let g = |v: f64| c.force(v) + c_tm * v;
+    let knees = [-c.v_reb_knee, 0.0, c.v_comp_knee];
+    let (slope, v0) = if rhs < g(knees[0]) {
+        (c.c_reb_high, knees[0])
+    } else if rhs < g(knees[1]) {
+        (c.c_reb_low, knees[0])
+    } else if rhs <= g(knees[2]) {
+        (c.c_comp_low, knees[1])
+    } else {
+        (c.c_comp_high, knees[2])
+    };
+    v0 + (rhs - g(v0)) / (slope + c_tm)
+}
+
+/// x' of the nonlinear quarter car, written from the equations.
+fn derivative(p: &Params, fixed: bool, c: &Curve, x: &State, u: &Input) -> State {
+    let (x1, v1, x2, xb, vb) = (x[0], x[1], x[2], x[3], x[4]);
+    // k_s (x1 - x2) + F(v) = k_tm (x2 - xb) + c_tm (x2' - xb'), x2' = v1 - v.
+    let rhs = p.k_tm * (x2 - xb) - p.k_s * (x1 - x2) + p.c_tm * (v1 - vb);
+    let v = node_velocity(c, p.c_tm, rhs);
+    let suspension = p.k_s * (x1 - x2) + c.force(v);
+    let tyre = p.k_t * (u[0] - x1) + p.c_t * (u[1] - v1);
+    let mut d = State::new(v1, (tyre - suspension) / p.m_u, v1 - v, 0.0, 0.0);
+    if !fixed {
+        d[3] = vb;
+        d[4] = suspension / p.m_s;
+    }
+    d
+}
+
+fn rk4(p: &Params, fixed: bool, c: &Curve, x: &mut State, u: &Input, h: f64, n: usize) {
+    let f = |x: &State| derivative(p, fixed, c, x, u);
+    for _ in 0..n {
+        let k1 = f(x);
+        let k2 = f(&(*x + k1 * (h / 2.0)));
+        let k3 = f(&(*x + k2 * (h / 2.0)));
+        let k4 = f(&(*x + k3 * h));
+        *x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+    }
+}
+
+/// A road that makes the damper cross both knees and zero many times.
+fn road(t: f64) -> Input {
+    let z = 0.02 * (2.0 * std::f64::consts::PI * 3.0 * t).sin()
+        + 0.01 * (2.0 * std::f64::consts::PI * 17.0 * t).sin();
+    Input::new(z, 0.0)
+}
+
+#[test]
+fn piecewise_steps_match_rk4_across_many_switches() {
+    for (fixed, c_tm) in [(true, 0.0), (false, 0.0), (false, 300.0)] {
+        let p = Params {
+            c_tm,
+            ..Params::default()
+        };
+        let config = if fixed {
+            Configuration::BodyFixed
+        } else {
+            Configuration::BodyFree
+        };
+        let c = curve();
+        let mut car = QuarterCar::with_map(p, config, DamperMap::uniform(c)).unwrap();
+        let mut reference = State::zeros();
+        let h = 1e-3;
+        let (mut worst, mut crossings, mut last_piece) = (0.0f64, 0, 2usize);
+        for k in 0..400 {
+            let u = road(k as f64 * h);
+            car.step_zoh(h, &u).unwrap();
+            rk4(&p, fixed, &c, &mut reference, &u, h / 2000.0, 2000);
+            worst = worst.max((car.state()[0] - reference[0]).abs());
+            let piece = c.piece_of(car.outputs(&u)[Output::DamperVelocity.index()]);
+            crossings += usize::from(piece != last_piece);
+            last_piece = piece;
+        }
+        assert!(
+            crossings > 20,
+            "the test exercises the switches: {crossings}"
+        );
+        assert!(
+            worst < 1e-9,
+            "fixed={fixed} c_tm={c_tm}: hub.z differs by {worst:e} m"
+        );
+    }
+}
+
+#[test]
+fn outputs_follow_the_curve() {
+    let p = Params {
+        c_tm: 200.0,
+        ..Params::default()
+    };
+    let c = curve();
+    let mut car = QuarterCar::with_map(p, Configuration::BodyFree, DamperMap::uniform(c)).unwrap();
+    for k in 0..300 {
+        let u = road(k as f64 * 1e-3);
+        car.step_zoh(1e-3, &u).unwrap();
+        let y = car.outputs(&u);
+        let v = y[Output::DamperVelocity.index()];
+        let f = y[Output::DamperForce.index()];
+        assert!(
+            (f - c.force(v)).abs() <= 1e-9 * f.abs().max(1.0),
+            "F({v}) = {f}, curve {}",
+            c.force(v)
+        );
+        let d = derivative(&p, false, &c, car.state(), &u);
+        assert!(
+            (v - (car.state()[1] - d[2])).abs() < 1e-12,
+            "damper velocity is x1' - x2'"
+        );
+        assert!((y[Output::HubA.index()] - d[1]).abs() < 1e-9 * d[1].abs().max(1.0));
+        let mount = p.k_tm * (car.state()[2] - car.state()[3]) + p.c_tm * (d[2] - car.state()[4]);
+        assert!((y[Output::MountForce.index()] - mount).abs() < 1e-9 * mount.abs().max(1.0));
+    }
+}
+
+#[test]
+fn a_linear_map_equals_the_linear_exact_path() {
+    for config in [Configuration::BodyFixed, Configuration::BodyFree] {
+        let p = Params::default();
+        let mut mapped =
+            QuarterCar::with_map(p, config, DamperMap::uniform(Curve::linear(p.c_s))).unwrap();
+        let mut linear = QuarterCar::new(p, config).unwrap();
+        for k in 0..2000 {
+            let u = road(k as f64 * 1e-3);
+            mapped.step_zoh(1e-3, &u).unwrap();
+            linear.step_zoh(1e-3, &u).unwrap();
+        }
+        let (a, b) = (mapped.state(), linear.state());
+        let scale = b.amax();
+        assert!((a - b).amax() <= 1e-9 * scale, "{:e}", (a - b).amax());
+    }
+}
+
+#[test]
+fn a_setting_change_keeps_the_state_and_bad_settings_are_refused() {
+    let p = Params::default();
+    let mut map_text = format!("{}\n", fmu_core::damper::HEADER);
+    for s in 0..23 {
+        let c = 500.0 + 400.0 * s as f64;
+        map_text += &format!("{s},{c},0.1,{},{},0.1,{}\n", c / 2.0, 1.5 * c, 0.75 * c);
+    }
+    let map = DamperMap::parse(&map_text, "test").unwrap();
+    let mut car = QuarterCar::with_map(p, Configuration::BodyFixed, map.clone()).unwrap();
+    assert_eq!(car.mapped().unwrap().setting(), 11);
+    let u = Input::new(0.01, 0.0);
+    for _ in 0..50 {
+        car.step_zoh(1e-3, &u).unwrap();
+    }
+    let before = *car.state();
+    car.set_setting(0).unwrap();
+    assert_eq!(*car.state(), before, "no jump in the states");
+    assert_eq!(car.mapped().unwrap().curve(), map.curve(0).unwrap());
+    let e = car.set_setting(23).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "damper setting 23 is invalid: must be from 0 to 22"
+    );
+    assert_eq!(
+        car.mapped().unwrap().setting(),
+        0,
+        "a refused setting changes nothing"
+    );
+    let mut plain = QuarterCar::new(p, Configuration::BodyFixed).unwrap();
+    assert!(plain.set_setting(3).is_err());
+    assert!(
+        car.step(1e-3, &u, &Input::zeros()).is_err(),
+        "no first-order hold with a map"
+    );
+}
