@@ -102,3 +102,90 @@ def cross_over(p):
     w_hard = np.sqrt((p["k_t"] + p["k_tm"]) / p["m_u"])
     w = brentq(lambda w: soft(w) - hard(w), w_soft * 1.0001, w_hard * 0.9999, xtol=1e-13)
     return w / (2 * np.pi), soft(w)
+
+
+# The adjustable damper, from its definition: for 0 <= v <= v_comp_knee, F = c_comp_low v; above,
+# c_comp_low v_comp_knee + c_comp_high (v - v_comp_knee); rebound (v < 0) mirrored.
+MAP_COLUMNS = ["c_comp_low", "v_comp_knee", "c_comp_high", "c_reb_low", "v_reb_knee", "c_reb_high"]
+
+
+def read_map(text):
+    """{setting: dict of the six columns} from the CSV text (comments and blank lines skipped)."""
+    lines = [l.strip() for l in text.splitlines() if l.strip() and not l.strip().startswith("#")]
+    assert lines[0] == "setting," + ",".join(MAP_COLUMNS)
+    rows = {}
+    for line in lines[1:]:
+        fields = line.split(",")
+        rows[int(fields[0])] = dict(zip(MAP_COLUMNS, map(float, fields[1:])))
+    return rows
+
+
+def damper_force(c, v):
+    if v >= 0:
+        if v <= c["v_comp_knee"]:
+            return c["c_comp_low"] * v
+        return c["c_comp_low"] * c["v_comp_knee"] + c["c_comp_high"] * (v - c["v_comp_knee"])
+    s = -v
+    if s <= c["v_reb_knee"]:
+        return -c["c_reb_low"] * s
+    return -(c["c_reb_low"] * c["v_reb_knee"] + c["c_reb_high"] * (s - c["v_reb_knee"]))
+
+
+def node_velocity(c, c_tm, rhs):
+    """The v with F(v) + c_tm v = rhs: F is increasing and piecewise linear, so find the piece from the
+    values at the knees and solve the line."""
+    g = lambda v: damper_force(c, v) + c_tm * v
+    knees = (-c["v_reb_knee"], 0.0, c["v_comp_knee"])
+    if rhs < g(knees[0]):
+        slope, v0 = c["c_reb_high"], knees[0]
+    elif rhs < g(knees[1]):
+        slope, v0 = c["c_reb_low"], knees[0]
+    elif rhs <= g(knees[2]):
+        slope, v0 = c["c_comp_low"], knees[1]
+    else:
+        slope, v0 = c["c_comp_high"], knees[2]
+    return v0 + (rhs - g(v0)) / (slope + c_tm)
+
+
+def nonlinear_rhs(p, body_fixed, c, y):
+    def f(t, x):
+        x1, v1, x2, xb, vb = x
+        # k_s (x1 - x2) + F(v) = k_tm (x2 - xb) + c_tm (x2' - xb'), with x2' = x1' - v.
+        rhs = p["k_tm"] * (x2 - xb) - p["k_s"] * (x1 - x2) + p["c_tm"] * (v1 - vb)
+        v = node_velocity(c, p["c_tm"], rhs)
+        suspension = p["k_s"] * (x1 - x2) + damper_force(c, v)
+        tyre = p["k_t"] * (y - x1) - p["c_t"] * v1
+        d = [v1, (tyre - suspension) / p["m_u"], v1 - v, 0.0, 0.0]
+        if not body_fixed:
+            d[3], d[4] = vb, suspension / p["m_s"]
+        return d
+    return f
+
+
+def nonlinear_response(p, body_fixed, c, road, h):
+    """hub.z at the communication points of a run with the road held at road[k] over step k, by
+    scipy's Radau at rtol 1e-11 from the equations, step by step."""
+    from scipy.integrate import solve_ivp
+    x = np.zeros(5)
+    out = [0.0]
+    for y in road:
+        r = solve_ivp(nonlinear_rhs(p, body_fixed, c, y), (0.0, h), x, method="Radau", rtol=1e-11,
+                      atol=1e-14)
+        assert r.success, r.message
+        x = r.y[:, -1]
+        out.append(x[0])
+    return np.array(out)
+
+
+def iso8608_road(klass, speed, duration, dt, seed):
+    """Road height under the wheel (m) sampled every dt, for an ISO 8608 class (A to D) at `speed`
+    (m/s): a sum of cosines with random phases whose displacement PSD is Gd(n0) (n/n0)^-2,
+    n0 = 0.1 cycle/m, Gd(n0) the class's geometric mean (A 16e-6, B 64e-6, C 256e-6, D 1024e-6 m^3)."""
+    gd0 = {"A": 16e-6, "B": 64e-6, "C": 256e-6, "D": 1024e-6}[klass]
+    rng = np.random.default_rng(seed)
+    n = np.geomspace(0.011, 2.83, 400)          # spatial frequencies, cycle/m
+    dn = np.gradient(n)
+    amplitude = np.sqrt(2 * gd0 * (n / 0.1) ** -2 * dn)
+    phase = rng.uniform(0, 2 * np.pi, len(n))
+    t = np.arange(round(duration / dt)) * dt
+    return (amplitude * np.cos(2 * np.pi * np.outer(t * speed, n) + phase)).sum(axis=1)
