@@ -25,6 +25,7 @@ done
 
 echo "== the paper's results"
 cargo run --release -p fmu-core --example paper -- target/paper
+cargo run --release -p fmu-core --example damper -- fmus/zener-quarter-car/resources/damper_map.csv target/damper
 
 echo "== fmpy tests"
 "$python" -m pytest -q tests/python

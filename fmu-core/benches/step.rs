@@ -1,7 +1,9 @@
-//! One exact step of the body-free model (5 states), through the cached discretization.
+//! One exact step of the body-free model (5 states), through the cached discretization; and one 1 ms
+//! communication step with the nonlinear damper map on a random road.
 #![allow(missing_docs)] // criterion_group! generates undocumented public functions.
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use fmu_core::damper::{DamperMap, HEADER};
 use fmu_core::{Configuration, Input, Params, QuarterCar};
 use std::hint::black_box;
 
@@ -20,5 +22,76 @@ fn exact_step(c: &mut Criterion) {
     assert!(car.state().iter().all(|v| v.is_finite()));
 }
 
-criterion_group!(benches, exact_step);
+/// The shipped map's formula (fmus/zener-quarter-car/resources/damper_map.csv), written out here so
+/// that fmu-core does not read another crate's files.
+fn illustrative_map() -> DamperMap {
+    let mut text = format!("{HEADER}\n");
+    for s in 0..23 {
+        let c = 400.0 * 20f64.powf(s as f64 / 22.0);
+        text += &format!(
+            "{s},{c},0.10,{},{},0.12,{}\n",
+            0.35 * c,
+            1.5 * c,
+            0.35 * 1.5 * c
+        );
+    }
+    DamperMap::parse(&text, "bench").expect("a valid map")
+}
+
+/// A random road: a sum of 200 cosines with a 1/n^2 displacement spectrum (ISO 8608 class C level)
+/// at 20 m/s, sampled every 1 ms; deterministic phases from a small linear congruential generator.
+fn random_road(samples: usize) -> Vec<f64> {
+    let mut state = 8608u64;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let waves: Vec<(f64, f64, f64)> = (0..200)
+        .map(|i| {
+            let n = 0.011 * (2.83f64 / 0.011).powf(i as f64 / 199.0);
+            let dn = n * (2.83f64 / 0.011).ln() / 199.0;
+            let amplitude = (2.0 * 256e-6 * (n / 0.1).powi(-2) * dn).sqrt();
+            (
+                amplitude,
+                2.0 * std::f64::consts::PI * n * 20.0,
+                2.0 * std::f64::consts::PI * next(),
+            )
+        })
+        .collect();
+    (0..samples)
+        .map(|k| {
+            let t = k as f64 * 1e-3;
+            waves.iter().map(|(a, w, p)| a * (w * t + p).cos()).sum()
+        })
+        .collect()
+}
+
+fn mapped_step(c: &mut Criterion) {
+    let road = random_road(20_000);
+    for setting in [0usize, 11, 22] {
+        let mut car = QuarterCar::with_map(
+            Params::default(),
+            Configuration::BodyFree,
+            illustrative_map(),
+        )
+        .expect("valid");
+        car.set_setting(setting).expect("a valid setting");
+        let mut k = 0;
+        c.bench_function(
+            &format!("map_step_random_road_1ms_setting_{setting}"),
+            |b| {
+                b.iter(|| {
+                    let u = Input::new(road[k % road.len()], 0.0);
+                    car.step_zoh(black_box(1e-3), &u).expect("valid step");
+                    k += 1;
+                    black_box(car.state()[0])
+                })
+            },
+        );
+    }
+}
+
+criterion_group!(benches, exact_step, mapped_step);
 criterion_main!(benches);
