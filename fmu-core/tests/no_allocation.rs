@@ -37,6 +37,24 @@ fn stepping_does_not_allocate() {
         std::hint::black_box(car.outputs(&road));
     }
     assert_eq!(ALLOCATIONS.load(Ordering::Relaxed), before);
+    // With the damper map, once the setting's exponentials are cached.
+    let map = fmu_core::damper::DamperMap::uniform(fmu_core::damper::Curve {
+        c_comp_low: 2000.0,
+        v_comp_knee: 0.05,
+        c_comp_high: 700.0,
+        c_reb_low: 3000.0,
+        v_reb_knee: 0.05,
+        c_reb_high: 1000.0,
+    });
+    let mut mapped = QuarterCar::with_map(Params::default(), Configuration::BodyFree, map).unwrap();
+    mapped.step_zoh(1e-3, &road).unwrap();
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for k in 0..2_000 {
+        let u = fmu_core::Input::new(0.02 * (k as f64 * 0.05).sin(), 0.0);
+        mapped.step_zoh(1e-3, &u).unwrap();
+        std::hint::black_box(mapped.outputs(&u));
+    }
+    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed), before);
     // The counter does see allocations.
     let v = vec![1u8; 16];
     std::hint::black_box(&v);

@@ -243,3 +243,18 @@ def test_analysis_uses_the_settings_low_speed_coefficient(zqc, shipped_map):
         c_s = 0.5 * (curve["c_comp_low"] + curve["c_reb_low"])
         assert f == pytest.approx(ref.modes(dict(P, c_s=c_s), True)[0][0], rel=1e-9)
     assert f20 > f5
+
+
+def test_serialized_state_with_the_map_continues_bit_identically(zqc):
+    road = ref.iso8608_road("C", 20.0, 0.6, H, seed=3)
+    first = Host(zqc, "first")
+    first.initialize(setting=4, body_fixed=False)
+    first.run(road[:300])
+    data = first.slave.serializeFMUstate(first.slave.getFMUstate())
+    straight = first.run(road[300:], t0=300 * H, names=("hub.z", "damper.force"))
+    second = Host(zqc, "second")
+    second.slave.setFMUstate(second.slave.deSerializeFMUstate(data))
+    resumed = second.run(road[300:], t0=300 * H, names=("hub.z", "damper.force"))
+    assert np.array_equal(straight, resumed)
+    for h in (first, second):
+        h.free()
