@@ -44,7 +44,41 @@ pub struct Piece {
     pub high: f64,
 }
 
+/// The names of a curve's six values, in the order of the map's columns.
+pub const COLUMNS: [&str; 6] = [
+    "c_comp_low",
+    "v_comp_knee",
+    "c_comp_high",
+    "c_reb_low",
+    "v_reb_knee",
+    "c_reb_high",
+];
+
 impl Curve {
+    /// The curve of six values in the order of [`COLUMNS`] (not checked).
+    pub fn from_values(v: [f64; 6]) -> Self {
+        Curve {
+            c_comp_low: v[0],
+            v_comp_knee: v[1],
+            c_comp_high: v[2],
+            c_reb_low: v[3],
+            v_reb_knee: v[4],
+            c_reb_high: v[5],
+        }
+    }
+
+    /// The six values in the order of [`COLUMNS`].
+    pub fn values(&self) -> [f64; 6] {
+        [
+            self.c_comp_low,
+            self.v_comp_knee,
+            self.c_comp_high,
+            self.c_reb_low,
+            self.v_reb_knee,
+            self.c_reb_high,
+        ]
+    }
+
     /// A linear damper: both directions and both speeds `c`.
     pub fn linear(c: f64) -> Self {
         Curve {
@@ -167,15 +201,11 @@ impl DamperMap {
     /// A map from curves already in memory (a serialized state), checked like a file.
     pub fn from_curves(curves: [Curve; SETTINGS], source: &str) -> Result<DamperMap, MapError> {
         for (s, c) in curves.iter().enumerate() {
-            let values = [
-                ("c_comp_low", c.c_comp_low),
-                ("v_comp_knee", c.v_comp_knee),
-                ("c_comp_high", c.c_comp_high),
-                ("c_reb_low", c.c_reb_low),
-                ("v_reb_knee", c.v_reb_knee),
-                ("c_reb_high", c.c_reb_high),
-            ];
-            if let Some((name, x)) = values.iter().find(|(_, x)| !(x.is_finite() && *x > 0.0)) {
+            let bad = COLUMNS
+                .iter()
+                .zip(c.values())
+                .find(|(_, x)| !(x.is_finite() && *x > 0.0));
+            if let Some((name, x)) = bad {
                 return Err(MapError {
                     file: source.to_string(),
                     line: 0,
@@ -205,14 +235,14 @@ impl DamperMap {
             Some((n, h)) => return Err(err(n, format!("header is '{h}', expected '{HEADER}'"))),
             None => return Err(err(0, "the file is empty".into())),
         }
-        let names: Vec<&str> = HEADER.split(',').collect();
+        let n_fields = COLUMNS.len() + 1;
         let mut seen: [Option<(usize, Curve)>; SETTINGS] = [None; SETTINGS];
         for (n, line) in lines {
             let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-            if fields.len() != names.len() {
+            if fields.len() != n_fields {
                 return Err(err(
                     n,
-                    format!("{} fields, expected {}", fields.len(), names.len()),
+                    format!("{} fields, expected {n_fields}", fields.len()),
                 ));
             }
             let setting: usize = fields[0]
@@ -227,7 +257,7 @@ impl DamperMap {
                 })?;
             let mut v = [0.0; 6];
             for (i, slot) in v.iter_mut().enumerate() {
-                let (name, text) = (names[i + 1], fields[i + 1]);
+                let (name, text) = (COLUMNS[i], fields[i + 1]);
                 let x: f64 = text
                     .parse()
                     .map_err(|_| err(n, format!("{name} '{text}' is not a number")))?;
@@ -236,14 +266,7 @@ impl DamperMap {
                 }
                 *slot = x;
             }
-            let curve = Curve {
-                c_comp_low: v[0],
-                v_comp_knee: v[1],
-                c_comp_high: v[2],
-                c_reb_low: v[3],
-                v_reb_knee: v[4],
-                c_reb_high: v[5],
-            };
+            let curve = Curve::from_values(v);
             if let Some((first, _)) = seen[setting] {
                 return Err(err(
                     n,

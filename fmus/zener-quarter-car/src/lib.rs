@@ -453,14 +453,7 @@ impl FmuModel for ZenerQuarterCar {
                 out.bool(true);
                 out.str(name);
                 for c in map.curves() {
-                    for v in [
-                        c.c_comp_low,
-                        c.v_comp_knee,
-                        c.c_comp_high,
-                        c.c_reb_low,
-                        c.v_reb_knee,
-                        c.c_reb_high,
-                    ] {
+                    for v in c.values() {
                         out.f64(v);
                     }
                 }
@@ -516,14 +509,7 @@ impl FmuModel for ZenerQuarterCar {
                 for x in v.iter_mut() {
                     *x = r.f64()?;
                 }
-                *c = Curve {
-                    c_comp_low: v[0],
-                    v_comp_knee: v[1],
-                    c_comp_high: v[2],
-                    c_reb_low: v[3],
-                    v_reb_knee: v[4],
-                    c_reb_high: v[5],
-                };
+                *c = Curve::from_values(v);
             }
             let map = DamperMap::from_curves(curves, "serialized state")
                 .map_err(ModelError::from_display)?;
