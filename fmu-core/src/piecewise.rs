@@ -180,8 +180,33 @@ impl PiecewiseStepper {
 
     /// The outputs at state `x`, input `u`, with the present curve.
     pub fn outputs(&self, x: &State, u: &Input) -> Outputs {
-        let m = &self.settings[self.setting].pieces[self.piece_of(self.setting, x)];
+        let m = self.active(x);
         m.ss.c * x + m.ss.d * u + m.e
+    }
+
+    fn active(&self, x: &State) -> &PieceModel {
+        &self.settings[self.setting].pieces[self.piece_of(self.setting, x)]
+    }
+
+    /// The linear part of the model in the piece that holds `x`: its `A`, `B`, `C`, `D` are the
+    /// exact Jacobians there (the constant force of the piece does not enter them).
+    pub fn jacobian(&self, x: &State) -> &StateSpace {
+        &self.active(x).ss
+    }
+
+    /// `x' = A x + B u + g` in the piece that holds `x`.
+    pub fn derivative(&self, x: &State, u: &Input) -> State {
+        let m = self.active(x);
+        m.ss.a * x + m.ss.b * u + m.g
+    }
+
+    /// Functions of the state that change sign exactly where the force curve has a kink: the damper
+    /// velocity plus the rebound knee, the damper velocity, and the damper velocity minus the
+    /// compression knee (for event indicators of a Model Exchange solver).
+    pub fn switch_functions(&self, x: &State) -> [f64; 3] {
+        let v = self.active(x).velocity(x);
+        let c = self.curve();
+        [v + c.v_reb_knee, v, v - c.v_comp_knee]
     }
 
     fn prepare(&mut self, h: f64, setting: usize) {

@@ -106,6 +106,29 @@ impl QuarterCar {
         }
     }
 
+    /// `x'` at the present state with road input `u` (in the present piece of the damper map, if any).
+    pub fn derivative(&self, u: &Input) -> State {
+        match &self.mapped {
+            Some(m) => m.derivative(&self.x, u),
+            None => self.model().derivative(&self.x, u),
+        }
+    }
+
+    /// The exact Jacobians `A`, `B`, `C`, `D` at the present state: those of the linear model, or of
+    /// the damper map's present piece.
+    pub fn jacobian(&self) -> &StateSpace {
+        match &self.mapped {
+            Some(m) => m.jacobian(&self.x),
+            None => self.model(),
+        }
+    }
+
+    /// The time derivatives of the outputs, `C x' + D u'`, with road input `u` and its rate `u_rate`.
+    pub fn output_rates(&self, u: &Input, u_rate: &Input) -> Outputs {
+        let j = self.jacobian();
+        j.c * self.derivative(u) + j.d * u_rate
+    }
+
     /// The outputs for the present state and road input `u`.
     pub fn outputs(&self, u: &Input) -> Outputs {
         match &self.mapped {
