@@ -174,6 +174,11 @@ impl fmt::Display for MapError {
 
 impl std::error::Error for MapError {}
 
+/// What is wrong with one value of a curve, if anything: every value must be finite and > 0.
+fn value_problem(name: &str, x: f64) -> Option<String> {
+    (!(x.is_finite() && x > 0.0)).then(|| format!("{name} = {x} must be finite and > 0"))
+}
+
 /// The curves of every setting.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DamperMap {
@@ -204,12 +209,12 @@ impl DamperMap {
             let bad = COLUMNS
                 .iter()
                 .zip(c.values())
-                .find(|(_, x)| !(x.is_finite() && *x > 0.0));
-            if let Some((name, x)) = bad {
+                .find_map(|(name, x)| value_problem(name, x));
+            if let Some(problem) = bad {
                 return Err(MapError {
                     file: source.to_string(),
                     line: 0,
-                    problem: format!("setting {s}: {name} = {x} must be finite and > 0"),
+                    problem: format!("setting {s}: {problem}"),
                 });
             }
         }
@@ -261,8 +266,8 @@ impl DamperMap {
                 let x: f64 = text
                     .parse()
                     .map_err(|_| err(n, format!("{name} '{text}' is not a number")))?;
-                if !(x.is_finite() && x > 0.0) {
-                    return Err(err(n, format!("{name} = {x} must be finite and > 0")));
+                if let Some(problem) = value_problem(name, x) {
+                    return Err(err(n, problem));
                 }
                 *slot = x;
             }

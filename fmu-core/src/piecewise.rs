@@ -13,7 +13,7 @@ use crate::model::{
     state, Input, MatA, MatB, Output, Outputs, State, StateSpace, N_INPUTS, N_STATES,
 };
 use crate::params::{Configuration, Params};
-use crate::stepper::StepError;
+use crate::stepper::{check_finite, check_step_size, StepError};
 use nalgebra::SMatrix;
 
 /// Longest sub-step, s: no velocity switch is looked for inside one.
@@ -167,9 +167,9 @@ impl PiecewiseStepper {
         &self.map.curves()[self.setting]
     }
 
-    /// The piece of `setting` that holds the state `x` (the node equation has one solution).
-    fn piece_of(&self, setting: usize, x: &State) -> usize {
-        let pieces = &self.settings[setting].pieces;
+    /// The piece of the present curve that holds the state `x` (the node equation has one solution).
+    fn piece_of(&self, x: &State) -> usize {
+        let pieces = &self.settings[self.setting].pieces;
         let first = self.piece.min(3);
         let order = [first, 0, 1, 2, 3];
         order
@@ -185,7 +185,7 @@ impl PiecewiseStepper {
     }
 
     fn active(&self, x: &State) -> &PieceModel {
-        &self.settings[self.setting].pieces[self.piece_of(self.setting, x)]
+        &self.settings[self.setting].pieces[self.piece_of(x)]
     }
 
     /// The linear part of the model in the piece that holds `x`: its `A`, `B`, `C`, `D` are the
@@ -209,7 +209,8 @@ impl PiecewiseStepper {
         [v + c.v_reb_knee, v, v - c.v_comp_knee]
     }
 
-    fn prepare(&mut self, h: f64, setting: usize) {
+    /// Builds the present setting's discretizations for `h`, unless they are cached.
+    fn prepare(&mut self, h: f64) {
         if h != self.h {
             self.h = h;
             let level = (h / MAX_SUB_STEP).log2().ceil().max(0.0);
@@ -219,7 +220,7 @@ impl PiecewiseStepper {
             }
         }
         let levels = self.base_level + SWITCH_RESOLUTION_LEVELS + 1;
-        let s = &mut self.settings[setting];
+        let s = &mut self.settings[self.setting];
         if s.steps.is_empty() {
             s.steps = (0..levels)
                 .map(|k| {
@@ -231,37 +232,29 @@ impl PiecewiseStepper {
     }
 
     /// Advances `x` by one sub-step of level `k`, halving where the piece changes.
-    fn advance(&self, setting: usize, x: &mut State, u: &Input, piece: &mut usize, k: usize) {
-        let s = &self.settings[setting];
+    fn advance(&self, x: &mut State, u: &Input, piece: &mut usize, k: usize) {
+        let s = &self.settings[self.setting];
         let next = s.steps[k][*piece].advance(x, u);
         let m = &s.pieces[*piece];
         if m.holds(m.velocity(&next)) {
             *x = next;
         } else if k + 1 == s.steps.len() {
             *x = next;
-            *piece = self.piece_of(setting, x);
+            *piece = self.piece_of(x);
         } else {
-            self.advance(setting, x, u, piece, k + 1);
-            self.advance(setting, x, u, piece, k + 1);
+            self.advance(x, u, piece, k + 1);
+            self.advance(x, u, piece, k + 1);
         }
     }
 
     /// Advances `x` by `h` with the road input held at `u` and the present curve.
     pub fn step(&mut self, x: &mut State, h: f64, u: &Input) -> Result<(), StepError> {
-        if !(h.is_finite() && h > 0.0) {
-            return Err(StepError::StepSize(h));
-        }
-        if let Some(index) = u.iter().position(|v| !v.is_finite()) {
-            return Err(StepError::Input {
-                index,
-                value: u[index],
-            });
-        }
-        let setting = self.setting;
-        self.prepare(h, setting);
-        let mut piece = self.piece_of(setting, x);
+        check_step_size(h)?;
+        check_finite(u, 0)?;
+        self.prepare(h);
+        let mut piece = self.piece_of(x);
         for _ in 0..(1usize << self.base_level) {
-            self.advance(setting, x, u, &mut piece, self.base_level);
+            self.advance(x, u, &mut piece, self.base_level);
         }
         self.piece = piece;
         Ok(())

@@ -133,9 +133,7 @@ impl ExactStepper {
 
     /// The discretization for `h`, rebuilt only when `h` differs from the cached one.
     pub fn discretization(&mut self, h: f64) -> Result<&Discretization, StepError> {
-        if !(h.is_finite() && h > 0.0) {
-            return Err(StepError::StepSize(h));
-        }
+        check_step_size(h)?;
         let stale = self.cache.as_ref().is_none_or(|d| d.h != h);
         if stale {
             self.cache = Some(Discretization::new(&self.ss, h));
@@ -168,8 +166,17 @@ impl ExactStepper {
     }
 }
 
+/// Refuses a step size that is not finite and > 0.
+pub(crate) fn check_step_size(h: f64) -> Result<(), StepError> {
+    if h.is_finite() && h > 0.0 {
+        Ok(())
+    } else {
+        Err(StepError::StepSize(h))
+    }
+}
+
 /// Refuses a non-finite input; `first` numbers the inputs in error messages.
-fn check_finite(u: &Input, first: usize) -> Result<(), StepError> {
+pub(crate) fn check_finite(u: &Input, first: usize) -> Result<(), StepError> {
     match u.iter().position(|v| !v.is_finite()) {
         Some(i) => Err(StepError::Input {
             index: first + i,

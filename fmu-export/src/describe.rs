@@ -181,7 +181,8 @@ fn structure<M>(info: &ModelInfo<M>) -> Result<md::ModelStructure, DescribeError
                 dependencies_kind: (!kinds.is_empty()).then_some(SpaceList(kinds)),
             });
         }
-        let calculated = md::rules::effective_initial(&scalar_variable(v, 0))
+        let calculated = v
+            .effective_initial()
             .is_some_and(|i| i != md::Initial::Exact);
         if v.causality == Causality::CalculatedParameter
             || (v.causality == Causality::Output && calculated)

@@ -219,9 +219,7 @@ impl<M: FmuModel> Instance<M> {
 
     /// Checks that `v` may be set in the present state (FMI 2.0 section 4.2.4).
     fn may_set(&self, v: &Variable<M>) -> CallResult {
-        let initial = v
-            .initial
-            .or_else(|| model_description::rules::default_initial(v.causality, v.variability));
+        let initial = v.effective_initial();
         let ok = v.value.has_setter()
             && v.variability != Variability::Constant
             && match self.state {

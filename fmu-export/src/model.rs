@@ -132,6 +132,15 @@ pub struct Variable<M> {
     pub direct_inputs: &'static [(&'static str, DependencyKind)],
 }
 
+impl<M> Variable<M> {
+    /// Its `initial`: the one given, else the standard's default for its causality and variability
+    /// (`None` for inputs and the independent variable).
+    pub fn effective_initial(&self) -> Option<Initial> {
+        self.initial
+            .or_else(|| model_description::rules::default_initial(self.causality, self.variability))
+    }
+}
+
 /// A suggested experiment.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Experiment {

@@ -37,13 +37,11 @@ pub struct ZenerQuarterCar {
     road: Input,
     /// The car, rebuilt from `params` in `update`.
     car: QuarterCar,
-    /// Design results for the car's parameters (None until first computed).
-    analysis: Option<DesignAnalysis>,
+    /// Design results, with the parameters and configuration they are for (None until computed).
+    analysis: Option<((Params, Configuration), DesignAnalysis)>,
     /// The exact optimum and what it was found for: it does not depend on `c_s`, so tuning `c_s`
     /// does not search again.
     optimum: Option<(Params, Configuration, Optimum)>,
-    /// The parameters and configuration the analysis is for.
-    analysed_for: Option<(Params, Configuration)>,
     /// The present damper setting, 0..=22 (used with the map).
     setting: i32,
     /// Whether the shock absorber follows the map rather than `c_s`.
@@ -201,7 +199,7 @@ macro_rules! analysis {
                 min: None,
                 max: None,
                 // `update` runs before every read, so the analysis is there whenever one is made.
-                get: |m: &ZenerQuarterCar| m.analysis.map_or(f64::NAN, |a| a.$field),
+                get: |m: &ZenerQuarterCar| m.analysis.map_or(f64::NAN, |(_, a)| a.$field),
                 set: None,
             },
             direct_inputs: &[],
@@ -372,7 +370,6 @@ impl FmuModel for ZenerQuarterCar {
             car,
             analysis: None,
             optimum: None,
-            analysed_for: None,
             setting: DEFAULT_SETTING,
             use_map: false,
             map_name: DEFAULT_MAP.to_string(),
@@ -414,7 +411,10 @@ impl FmuModel for ZenerQuarterCar {
                 .set_setting(self.setting as usize)
                 .map_err(ModelError::from_display)?;
         }
-        if self.analysed_for == Some((effective, config)) {
+        if self
+            .analysis
+            .is_some_and(|(key, _)| key == (effective, config))
+        {
             return Ok(());
         }
         let key = effective.with_c_s(0.0);
@@ -426,8 +426,8 @@ impl FmuModel for ZenerQuarterCar {
                 o
             }
         };
-        self.analysis = Some(DesignAnalysis::with_optimum(&effective, config, optimum));
-        self.analysed_for = Some((effective, config));
+        let analysis = DesignAnalysis::with_optimum(&effective, config, optimum);
+        self.analysis = Some(((effective, config), analysis));
         Ok(())
     }
 
