@@ -2,7 +2,8 @@
 # Runs every test on a fresh machine with the Rust toolchain and Python 3: the pinned Python venv,
 # valgrind (from Debian, if missing), the FMUs, the Rust tests (unit, C-ABI hosts in Rust and C, the
 # call matrix, the C host under valgrind, many instances and threads, ten million steps, property
-# tests of serialized states), the reproducibility of the archives, the paper's example, the ride
+# tests of serialized states, the doc test), every test binary run again (scripts/repeat.sh), the
+# reproducibility of the archives, the paper's example, the ride
 # study, the fmpy tests, and a bounded fuzzing run (FUZZ_SECONDS, default 60; 0 skips it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -28,6 +29,12 @@ cargo run --release -p fmu-export -- package "${windows[@]}"
 echo "== Rust tests"
 cargo test --workspace --all-targets
 cargo test --workspace --doc
+
+# Every test binary again, the ones that count allocations, spawn threads or read memory or time
+# many times: a test that passes only sometimes fails here. REPEAT_RUNS=10 REPEAT_SENSITIVE_RUNS=200
+# (or bash scripts/repeat.sh 10 200) hunts longer.
+echo "== every test binary again (a flaky test fails here)"
+bash scripts/repeat.sh "${REPEAT_RUNS:-2}" "${REPEAT_SENSITIVE_RUNS:-20}"
 
 echo "== two builds give byte-identical FMUs"
 fmu_crates=(-p zener-quarter-car -p zener-corner -p vehicle-body -p damped-oscillator)

@@ -143,15 +143,15 @@ fn main() -> Result<(), Box<dyn Error>> {
         )?;
         println!("\nVelocity amplitude {velocity} m/s:");
         println!(
-            "  {:>7} {:>13} {:>10} {:>20}",
-            "setting", "c_low (N.s/m)", "f_peak Hz", "zeta (half power)"
+            "  {:>7} {:>30} {:>10} {:>20}",
+            "setting", "c_low, mean comp./reb. (N.s/m)", "f_peak Hz", "zeta (half power)"
         );
         let (mut pk, mut zt) = (vec![], vec![]);
         for (&s, (_, curve)) in SETTINGS.iter().zip(&curves) {
             let (f, zeta) = resonance(curve);
             let c = map.curve(s).map_or(f64::NAN, |c| c.low_speed_mean());
             let z = zeta.map_or("outside the sweep".to_string(), |z| format!("{z:.4}"));
-            println!("  {s:>7} {c:>13.0} {f:>10.3} {z:>20}");
+            println!("  {s:>7} {c:>30.0} {f:>10.3} {z:>20}");
             pk.push((s as f64, f));
             if let Some(z) = zeta {
                 zt.push((s as f64, z));

@@ -11,6 +11,31 @@
 //! - [`modal`]: eigenvalue modal analysis (eq 14) and the exact optimal damping;
 //! - [`analysis`]: the design summary;
 //! - [`sim`]: a quarter car in time.
+//!
+//! The paper's design question and a step response, from Rust:
+//!
+//! ```
+//! use fmu_core::{Configuration, DesignAnalysis, Input, Output, Params, QuarterCar};
+//!
+//! // Table 1 on the paper's constrained rig (body fixed).
+//! let table_1 = Params::default();
+//! let design = DesignAnalysis::new(&table_1, Configuration::BodyFixed).unwrap();
+//! // The eigenvalue optimum of the hub damping agrees with its closed form, (k_s + k_tm)
+//! // sqrt(w_0 / w_inf^3) = 2478.7 N.s/m; eq 13 overestimates it (2879.7 N.s/m).
+//! assert!((design.c_opt_exact / 2478.7 - 1.0).abs() < 1e-4);
+//! assert!((design.c_opt_modal_closed_form / design.c_opt_exact - 1.0).abs() < 1e-6);
+//! assert!((design.c_opt_closed_form / 2879.7 - 1.0).abs() < 1e-4);
+//!
+//! // The full quarter car on a 10 mm road step, exact 1 ms steps: after 3 s it rests on the road.
+//! let mut car = QuarterCar::new(table_1, Configuration::BodyFree).unwrap();
+//! let road = Input::new(0.01, 0.0);
+//! for _ in 0..3000 {
+//!     car.step_zoh(1e-3, &road).unwrap();
+//! }
+//! let out = car.outputs(&road);
+//! assert!((out[Output::HubZ.index()] - 0.01).abs() < 1e-6);
+//! assert!((out[Output::BodyZ.index()] - 0.01).abs() < 1e-6);
+//! ```
 
 pub mod analysis;
 pub mod damper;

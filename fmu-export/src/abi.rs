@@ -284,7 +284,8 @@ pub fn get_version() -> *const c_char {
 
 /// fmi2Instantiate. Returns NULL, after logging why where a logger is given, when the arguments are
 /// wrong: NULL callbacks or logger, a NULL name, an fmuType other than Co-Simulation, a GUID of
-/// another FMU, a resource location that is not a local `file:` URI, or a model that cannot start.
+/// another FMU, a resource location that is not a local `file:` URI (NULL and "" mean none), or a
+/// model that cannot start.
 ///
 /// # Safety
 /// Every pointer argument is NULL or valid as the standard describes.
@@ -362,6 +363,9 @@ pub unsafe fn instantiate<M: FmuModel>(
             match crate::resources::file_uri_to_path(uri) {
                 // A folder that does not exist is no resource folder: FMUs without resources get one.
                 Ok(p) => p.is_dir().then_some(p),
+                // Hosts with nothing to pass pass "" as often as NULL: no resources either. A model
+                // that needs one says so when it looks for it.
+                Err(_) if uri.is_empty() => None,
                 Err(e) => return fail(&logger, e),
             }
         };
@@ -530,7 +534,7 @@ macro_rules! get_set_in_place {
                     || format!("nvr={n}"),
                     |inst| {
                         let vr = slice_in(vr, n, "vr")?;
-                        ok(inst.$inst_set(vr, slice_in(value, n, "value")?))
+                        inst.$inst_set(vr, slice_in(value, n, "value")?)
                     },
                 )
             }
@@ -609,7 +613,7 @@ pub unsafe fn set_boolean<M: FmuModel>(
                     .iter()
                     .map(|&v| bool_from_c(v, "Boolean value"))
                     .collect::<CallResult<Vec<bool>>>()?;
-                ok(inst.set_boolean(vr, &values))
+                inst.set_boolean(vr, &values)
             },
         )
     }
@@ -667,7 +671,7 @@ pub unsafe fn set_string<M: FmuModel>(
                     // SAFETY: each string is NULL or NUL-terminated per the contract.
                     .map(|&s| text(s, "String value"))
                     .collect::<CallResult<Vec<&str>>>()?;
-                ok(inst.set_string(vr, &values))
+                inst.set_string(vr, &values)
             },
         )
     }

@@ -22,21 +22,16 @@ fn start_text(kind: &md::VariableKind) -> String {
     .unwrap_or_default()
 }
 
-fn range_text(kind: &md::VariableKind) -> String {
-    let pair = |a: Option<String>, b: Option<String>| match (a, b) {
-        (None, None) => String::new(),
-        (a, b) => format!(
-            "[{}, {}]",
-            a.unwrap_or("-inf".into()),
-            b.unwrap_or("inf".into())
-        ),
-    };
+/// The range of a variable; `min_exclusive` (from the table: FMI's `min` has no such flag)
+/// marks a lower bound that is itself refused.
+fn range_text(kind: &md::VariableKind, min_exclusive: bool) -> String {
+    use crate::instance::range_text as text;
     match kind {
-        md::VariableKind::Real(r) => {
-            pair(r.min.map(|v| v.to_string()), r.max.map(|v| v.to_string()))
+        md::VariableKind::Real(r) if r.min.is_some() || r.max.is_some() => {
+            text(r.min.map(|m| (m, min_exclusive)), r.max)
         }
-        md::VariableKind::Integer(i) => {
-            pair(i.min.map(|v| v.to_string()), i.max.map(|v| v.to_string()))
+        md::VariableKind::Integer(i) if i.min.is_some() || i.max.is_some() => {
+            text(i.min.map(|m| (m, false)), i.max)
         }
         _ => String::new(),
     }
@@ -67,8 +62,9 @@ pub fn variable_table_markdown(d: &md::ModelDescription) -> String {
     t
 }
 
-/// The variable table as an HTML table.
-pub fn variable_table(d: &md::ModelDescription) -> String {
+/// The variable table as an HTML table; `min_exclusive` names the rows whose lower bound is
+/// itself refused.
+pub fn variable_table(d: &md::ModelDescription, min_exclusive: impl Fn(&str) -> bool) -> String {
     let mut t = String::from(
         "<table>\n<tr><th>name</th><th>causality</th><th>variability</th><th>type</th><th>unit</th>\
          <th>start</th><th>range</th><th>value reference</th><th>description</th></tr>\n",
@@ -88,7 +84,7 @@ pub fn variable_table(d: &md::ModelDescription) -> String {
             v.kind.type_name(),
             escape(&unit),
             escape(&start_text(&v.kind)),
-            escape(&range_text(&v.kind)),
+            escape(&range_text(&v.kind, min_exclusive(&v.name))),
             v.value_reference,
             escape(v.description.as_deref().unwrap_or("")),
         );
@@ -124,6 +120,10 @@ fn call_matrix_html() -> String {
     out + "</table>\n"
 }
 
+/// Where the page names the platforms: the packager, which knows which binaries the archive
+/// carries, puts them there (a page read from the binary alone has only this comment).
+pub const PLATFORMS_MARKER: &str = "<!-- platforms -->";
+
 /// The whole page.
 pub fn documentation<M: FmuModel>(d: &md::ModelDescription) -> String {
     let info = M::info();
@@ -145,8 +145,8 @@ code, pre {{ background: #f4f4f4; }}
 <body>
 <h1>{name}</h1>
 <p>{description}</p>
-<p>FMI 2.0 FMU for Co-Simulation and Model Exchange (one binary), model version {version}, GUID
-<code>{guid}</code>. Platforms: <code>binaries/linux64</code>.</p>
+<p>FMI 2.0 FMU for {interfaces}, model version {version}, GUID
+<code>{guid}</code>.{platforms}</p>
 {model_html}
 <h2>Variables</h2>
 <p>Every Real carries its SI unit. Value references are per type, in table order.</p>
@@ -181,8 +181,25 @@ InitializationMode, SC StepComplete, EM EventMode, CT ContinuousTimeMode, T Term
         description = escape(info.description),
         version = escape(info.version),
         guid = escape(&d.guid),
+        interfaces = if d.model_exchange.is_some() {
+            "Co-Simulation and Model Exchange (one binary)"
+        } else {
+            "Co-Simulation"
+        },
+        platforms = PLATFORMS_MARKER,
         model_html = info.documentation_html,
-        table = variable_table(d),
+        table = variable_table(d, |name| {
+            info.variables.iter().any(|v| {
+                v.name == name
+                    && matches!(
+                        v.value,
+                        crate::model::Value::Real {
+                            min_exclusive: true,
+                            ..
+                        }
+                    )
+            })
+        }),
         variable_step = cs.can_handle_variable_communication_step_size,
         state = cs.can_get_and_set_fmu_state && cs.can_serialize_fmu_state,
         interpolate = cs.can_interpolate_inputs,

@@ -4,7 +4,7 @@
 
 use crate::bytes::{Reader, Writer};
 use crate::describe::{derived, Derived};
-use crate::logging::Logger;
+use crate::logging::{Logger, Status};
 use crate::model::{BaseType, FmuModel, Value, Variable};
 use crate::state_machine::{Interface, State};
 use model_description::{Causality, Initial, Variability};
@@ -36,6 +36,16 @@ pub struct EventInfo {
     pub values_changed: bool,
     /// The time of the next time event, if there is one.
     pub next_event_time: Option<f64>,
+}
+
+/// What a set call does with one of its values (see `Instance::may_set`).
+enum Setting {
+    /// Sets it.
+    Apply,
+    /// Leaves it: it is no change.
+    Unchanged,
+    /// Leaves it, and the call sets nothing: a change that only event mode may make.
+    NotInThisMode,
 }
 
 /// A copy of an instance's state (fmi2GetFMUstate): the model and the FMI time, never aliased.
@@ -84,6 +94,14 @@ pub struct Instance<M: FmuModel> {
     input_rates: Vec<f64>,
     /// Room for the states while fmi2SetContinuousStates applies new ones (no allocation there).
     saved_states: Vec<f64>,
+    /// Model Exchange: the discrete inputs and tunable parameters that event mode changed at the
+    /// present event instant, with the value each had before (table row, written as
+    /// [`Value::present`] writes it), and that instant. Back in continuous-time mode at that same
+    /// instant the value before the event is accepted as no change: the input had both values
+    /// there, and a host that samples its signal from the left (fmpy in its root function) sets
+    /// the earlier one.
+    before_event: Vec<(usize, String)>,
+    event_time: f64,
 }
 
 /// Relative tolerance of the communication-point check.
@@ -116,6 +134,8 @@ impl<M: FmuModel> Instance<M> {
             derived,
             input_rates: vec![0.0; derived.continuous_inputs.len()],
             saved_states: vec![0.0; derived.states.len()],
+            before_event: vec![],
+            event_time: 0.0,
         })
     }
 
@@ -219,6 +239,7 @@ impl<M: FmuModel> Instance<M> {
             Interface::CoSimulation => State::StepComplete,
             Interface::ModelExchange => State::EventMode,
         };
+        self.before_event.clear();
         Ok(())
     }
 
@@ -236,6 +257,7 @@ impl<M: FmuModel> Instance<M> {
         self.stop_time = None;
         self.dirty = true;
         self.input_rates.fill(0.0);
+        self.before_event.clear();
         Ok(())
     }
 
@@ -297,11 +319,18 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
-    /// Checks that `v` may be set in the present state (FMI 2.0 section 4.2.4).
-    fn may_set(&self, v: &Variable<M>) -> CallResult {
+    /// What a set call does with a value for `v` in the present state (FMI 2.0 sections 3.2.3 and
+    /// 4.2.4), or why it is refused. In continuous-time mode a discrete input or tunable parameter
+    /// changes only in event mode, but hosts set every input wherever they evaluate the model
+    /// (fmpy in its root function, at the instant of an input's change too): the value it has, or
+    /// had before the event at this instant, is no change; another is not set, with a warning.
+    /// `unchanged` says whether the value is no change (asked only in continuous-time mode).
+    fn may_set(&self, v: &Variable<M>, unchanged: impl FnOnce() -> bool) -> CallResult<Setting> {
         let initial = v.effective_initial();
-        let ok = v.value.has_setter()
-            && v.variability != Variability::Constant
+        let settable = v.value.has_setter() && v.variability != Variability::Constant;
+        let changes_in_event_mode = v.causality == Causality::Input
+            || (v.causality == Causality::Parameter && v.variability == Variability::Tunable);
+        let ok = settable
             && match self.state {
                 State::Instantiated => {
                     v.causality == Causality::Input
@@ -310,18 +339,19 @@ impl<M: FmuModel> Instance<M> {
                 State::InitializationMode => {
                     v.causality == Causality::Input || initial == Some(Initial::Exact)
                 }
-                State::StepComplete | State::EventMode => {
-                    v.causality == Causality::Input
-                        || (v.causality == Causality::Parameter
-                            && v.variability == Variability::Tunable)
-                }
-                State::ContinuousTimeMode => {
-                    v.causality == Causality::Input && v.variability == Variability::Continuous
+                State::StepComplete | State::EventMode => changes_in_event_mode,
+                State::ContinuousTimeMode if crate::describe::is_continuous_input(v) => true,
+                State::ContinuousTimeMode if changes_in_event_mode => {
+                    return Ok(if unchanged() {
+                        Setting::Unchanged
+                    } else {
+                        Setting::NotInThisMode
+                    });
                 }
                 _ => false,
             };
         if ok {
-            return Ok(());
+            return Ok(Setting::Apply);
         }
         let rule = match self.state {
             State::StepComplete | State::EventMode => {
@@ -341,9 +371,35 @@ impl<M: FmuModel> Instance<M> {
         ))
     }
 
+    /// In event mode, before row `row` takes `value`: keeps the value it has, if the event changes
+    /// it for the first time at this instant (only here, off the per-step path, is a value written
+    /// out).
+    fn record_before_event(&mut self, row: usize, value: &dyn std::fmt::Debug) {
+        if self.before_event.iter().any(|(r, _)| *r == row) && near(self.event_time, self.time) {
+            return;
+        }
+        if !near(self.event_time, self.time) {
+            self.before_event.clear();
+            self.event_time = self.time;
+        }
+        let present = Self::variables()[row].value.present(&self.model);
+        if present != format!("{value:?}") {
+            self.before_event.push((row, present));
+        }
+    }
+
+    /// Whether `value` is what row `row` had before the event at the present instant.
+    fn had_before_event(&self, row: usize, value: &dyn std::fmt::Debug) -> bool {
+        near(self.event_time, self.time)
+            && self
+                .before_event
+                .iter()
+                .any(|(r, before)| *r == row && *before == format!("{value:?}"))
+    }
+
     /// Sets `values` at `vrs` of base type `t`, all or nothing: every value is checked first, and the
     /// model is restored if one of its setters refuses a value.
-    fn set<T: Copy>(
+    fn set<T: Copy + PartialEq + std::fmt::Debug>(
         &mut self,
         t: BaseType,
         vrs: &[u32],
@@ -351,16 +407,70 @@ impl<M: FmuModel> Instance<M> {
         check: impl Fn(&Variable<M>, T) -> CallResult,
         apply: impl Fn(&Variable<M>, &mut M, T) -> CallResult,
         read: impl Fn(&Variable<M>, &M) -> Option<T>,
-    ) -> CallResult {
+    ) -> CallResult<Status> {
+        // What the call does with each row: in continuous-time mode a discrete value that it has,
+        // or had just before the event at this instant, is no change.
+        let setting = |inst: &Self, row: usize, value: T| {
+            let v = &Self::variables()[row];
+            inst.may_set(v, || {
+                // A value that cannot be read back (a string) is compared as the log writes it.
+                let has = read(v, &inst.model).map_or_else(
+                    || v.value.present(&inst.model) == format!("{value:?}"),
+                    |old| old == value,
+                );
+                has || inst.had_before_event(row, &value)
+            })
+        };
         // Check everything first (no allocation: rows are looked up again below). Continuous
         // inputs are read as they are; parameters and discrete inputs (which may switch what the
         // model computes) go through the model's update.
         let mut needs_update = false;
+        let mut not_now = None;
         for (&vr, &value) in vrs.iter().zip(values) {
-            let v = self.row(vr, t)?;
-            self.may_set(v)?;
+            let row = self.row_index(vr, t)?;
+            let v = &Self::variables()[row];
+            match setting(self, row, value)? {
+                Setting::Apply => {}
+                Setting::Unchanged => {
+                    self.logger.call(|| {
+                        let present = v.value.present(&self.model);
+                        let what = if present == format!("{value:?}") {
+                            "the value it has".to_string()
+                        } else {
+                            format!("its value before the event at t = {}", self.time)
+                        };
+                        format!(
+                            "fmi2Set{t:?}: '{}' = {value:?} in state ContinuousTimeMode is {what}: \
+                             no change, it stays {present}",
+                            v.name
+                        )
+                    });
+                    continue;
+                }
+                Setting::NotInThisMode => {
+                    not_now.get_or_insert((v, value));
+                }
+            }
             check(v, value)?;
             needs_update |= !crate::describe::is_continuous_input(v);
+        }
+        // A change that must wait for event mode: the call sets nothing, and says so.
+        if let Some((v, value)) = not_now {
+            self.logger.status(
+                Status::Warning,
+                &format!(
+                    "fmi2Set{t:?}: '{}' ({:?}, {:?}) = {value:?} not set in state \
+                     ContinuousTimeMode at t = {} (it stays {}): discrete inputs and tunable \
+                     parameters change only in event mode (fmi2EnterEventMode); nothing of this \
+                     call was set",
+                    v.name,
+                    v.causality,
+                    v.variability,
+                    self.time,
+                    v.value.present(&self.model)
+                ),
+            );
+            return Ok(Status::Warning);
         }
         // After initialization the model's own rules (between parameters, say) are checked at once,
         // so that a refused value is refused by the call that set it and changes nothing.
@@ -384,9 +494,23 @@ impl<M: FmuModel> Instance<M> {
             }
         };
         let dirty_before = self.dirty;
+        let recorded_before = self.before_event.len();
         let mut old: [Option<T>; READ_BACK] = [None; READ_BACK];
         for (i, (&vr, &value)) in vrs.iter().zip(values).enumerate() {
-            let v = self.row(vr, t)?;
+            let row = self.row_index(vr, t)?;
+            let v = &Self::variables()[row];
+            match self.state {
+                // Only continuous-time mode leaves rows out (checked above, so no error here).
+                State::ContinuousTimeMode
+                    if !matches!(setting(self, row, value)?, Setting::Apply) =>
+                {
+                    continue
+                }
+                State::EventMode if !crate::describe::is_continuous_input(v) => {
+                    self.record_before_event(row, &value);
+                }
+                _ => {}
+            }
             if read_back {
                 old[i] = read(v, &self.model);
             }
@@ -402,6 +526,7 @@ impl<M: FmuModel> Instance<M> {
                 } else {
                     restore(self, backup);
                 }
+                self.before_event.truncate(recorded_before);
                 return Err(e);
             }
         }
@@ -409,26 +534,33 @@ impl<M: FmuModel> Instance<M> {
         if check_now {
             if let Err(e) = self.refresh() {
                 restore(self, backup);
+                self.before_event.truncate(recorded_before);
                 return Err(format!("refused, nothing changed: {e}"));
             }
         }
-        Ok(())
+        Ok(Status::Ok)
     }
 
     /// fmi2SetReal.
-    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult<Status> {
         self.set(
             BaseType::Real,
             vrs,
             values,
             |v, x| {
-                let Value::Real { min, max, .. } = v.value else {
+                let Value::Real {
+                    min,
+                    min_exclusive,
+                    max,
+                    ..
+                } = v.value
+                else {
                     unreachable!("row() returned a Real");
                 };
                 if !x.is_finite() {
                     return Err(format!("'{}' = {x} is invalid: must be finite", v.name));
                 }
-                bounds(v.name, x, min, max)
+                bounds(v.name, x, (min, min_exclusive), max)
             },
             |v, m, x| match v.value {
                 Value::Real { set: Some(set), .. } => set(m, x).map_err(|e| e.to_string()),
@@ -442,13 +574,13 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// fmi2SetInteger.
-    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> CallResult {
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> CallResult<Status> {
         self.set(
             BaseType::Integer,
             vrs,
             values,
             |v, x| match v.value {
-                Value::Integer { min, max, .. } => bounds(v.name, x, min, max),
+                Value::Integer { min, max, .. } => bounds(v.name, x, (min, false), max),
                 _ => unreachable!("row() returned an Integer"),
             },
             |v, m, x| match v.value {
@@ -463,7 +595,7 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// fmi2SetBoolean.
-    pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> CallResult {
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> CallResult<Status> {
         self.set(
             BaseType::Boolean,
             vrs,
@@ -481,7 +613,7 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// fmi2SetString.
-    pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> CallResult {
+    pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> CallResult<Status> {
         self.set(
             BaseType::String,
             vrs,
@@ -568,6 +700,7 @@ impl<M: FmuModel> Instance<M> {
         self.state = s.state;
         self.dirty = s.dirty;
         self.input_rates.copy_from_slice(&s.input_rates);
+        self.before_event.clear();
     }
 
     /// Whether `ptr` is an FMU state this instance handed out and has not freed.
@@ -720,21 +853,31 @@ impl<M: FmuModel> Instance<M> {
     }
 }
 
+/// Checks `x` against the row's range; `min_exclusive` refuses `min` itself.
 fn bounds<T: PartialOrd + std::fmt::Display + Copy>(
     name: &str,
     x: T,
-    min: Option<T>,
+    (min, min_exclusive): (Option<T>, bool),
     max: Option<T>,
 ) -> CallResult {
-    let low = min.is_some_and(|m| x < m);
+    let low = min.is_some_and(|m| x < m || (min_exclusive && x == m));
     let high = max.is_some_and(|m| x > m);
     if low || high {
-        let show = |b: Option<T>| b.map_or("unbounded".to_string(), |v| v.to_string());
         return Err(format!(
-            "'{name}' = {x} is outside its range [{}, {}]",
-            show(min),
-            show(max)
+            "'{name}' = {x} is outside its range {}",
+            range_text(min.map(|m| (m, min_exclusive)), max)
         ));
     }
     Ok(())
+}
+
+/// A range as the log lines and the documentation write it: `[0, inf)`, `(0, inf)`, `[0, 22]`.
+pub fn range_text<T: std::fmt::Display>(min: Option<(T, bool)>, max: Option<T>) -> String {
+    let (open, low) = match min {
+        Some((m, true)) => ('(', m.to_string()),
+        Some((m, false)) => ('[', m.to_string()),
+        None => ('(', "-inf".to_string()),
+    };
+    let (high, close) = max.map_or(("inf".to_string(), ')'), |m| (m.to_string(), ']'));
+    format!("{open}{low}, {high}{close}")
 }

@@ -17,7 +17,7 @@ pub mod resources;
 pub mod state_machine;
 
 pub use model::{
-    BaseType, Capabilities, Experiment, FmuModel, ModelError, ModelInfo, ModelResult, Once, Value,
-    Variable,
+    BaseType, Capabilities, Experiment, FmuModel, Lower, ModelError, ModelInfo, ModelResult, Once,
+    Value, Variable,
 };
 pub use model_description::{Causality, DependencyKind, Initial, Variability};

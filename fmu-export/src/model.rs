@@ -37,6 +37,9 @@ pub enum Value<M> {
         start: Option<f64>,
         /// Lower bound, enforced on set.
         min: Option<f64>,
+        /// The lower bound itself is refused (a mass > 0), not allowed (a damping >= 0). FMI's
+        /// `min` attribute has no such flag: the documentation page and the set checks have it.
+        min_exclusive: bool,
         /// Upper bound, enforced on set.
         max: Option<f64>,
         /// Typical magnitude (the `nominal` attribute; for a state, what a solver scales its error
@@ -80,6 +83,17 @@ pub enum Value<M> {
     },
 }
 
+/// The lower limit of a Real parameter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Lower {
+    /// Any finite value.
+    Unbounded,
+    /// The value or more (a damping: >= 0).
+    AtLeast(f64),
+    /// More than the value (a mass: > 0).
+    Above(f64),
+}
+
 /// The FMI base type of a variable.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum BaseType {
@@ -101,6 +115,16 @@ impl<M> Value<M> {
             Value::Integer { .. } => BaseType::Integer,
             Value::Boolean { .. } => BaseType::Boolean,
             Value::String { .. } => BaseType::String,
+        }
+    }
+
+    /// The present value in `m`, written as a log line shows values (strings quoted).
+    pub fn present(&self, m: &M) -> String {
+        match self {
+            Value::Real { get, .. } => format!("{:?}", get(m)),
+            Value::Integer { get, .. } => format!("{:?}", get(m)),
+            Value::Boolean { get, .. } => format!("{:?}", get(m)),
+            Value::String { get, .. } => format!("{:?}", get(m)),
         }
     }
 
@@ -176,12 +200,17 @@ impl<M> Variable<M> {
         variability: Variability,
         unit: &'static str,
         start: f64,
-        min: Option<f64>,
+        lower: Lower,
         get: fn(&M) -> f64,
         set: fn(&mut M, f64) -> ModelResult,
     ) -> Self {
+        let (min, exclusive) = match lower {
+            Lower::Unbounded => (None, false),
+            Lower::AtLeast(m) => (Some(m), false),
+            Lower::Above(m) => (Some(m), true),
+        };
         let row = (name, description, Causality::Parameter, variability, None);
-        Self::real(
+        let mut row = Self::real(
             row,
             unit,
             (Some(start), min, None),
@@ -189,7 +218,11 @@ impl<M> Variable<M> {
             Some(set),
             &[],
             None,
-        )
+        );
+        if let Value::Real { min_exclusive, .. } = &mut row.value {
+            *min_exclusive = exclusive;
+        }
+        row
     }
 
     /// A continuous Real input with its start value.
@@ -271,6 +304,7 @@ impl<M> Variable<M> {
                 unit,
                 start,
                 min,
+                min_exclusive: false,
                 max: None,
                 nominal,
                 get,

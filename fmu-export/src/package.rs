@@ -334,16 +334,27 @@ fn with_platforms(
     d.description = Some(format!("{text} (binaries: {list})"));
     let xml = md::to_xml(&d).map_err(|e| format!("modelDescription.xml: {e}"))?;
     let note = format!(
-        "<h2>Platforms</h2>\n<p>This FMU carries binaries for {list} (binaries/&lt;platform&gt;/{}), \
-         built from the same sources with the same exported functions.</p>\n",
+        "<h2 id=\"platforms\">Platforms</h2>\n<p>This FMU carries binaries for {list} \
+         (binaries/&lt;platform&gt;/{}), built from the same sources with the same exported \
+         functions.</p>\n",
         d.co_simulation
             .as_ref()
             .map_or("", |cs| cs.model_identifier.as_str())
     );
-    let html = match described.html.rfind("</body>") {
-        Some(i) => format!("{}{note}{}", &described.html[..i], &described.html[i..]),
-        None => described.html + &note,
+    let marker = crate::docs::PLATFORMS_MARKER;
+    let (Some(intro), Some(end)) = (described.html.find(marker), described.html.rfind("</body>"))
+    else {
+        return Err(format!(
+            "the binary's documentation page has no {marker} or no </body>: built by another \
+             fmu-export?"
+        ));
     };
+    let html = format!(
+        "{} Platforms: <a href=\"#platforms\">{list}</a>.{}{note}{}",
+        &described.html[..intro],
+        &described.html[intro + marker.len()..end],
+        &described.html[end..]
+    );
     Ok((d, xml, html))
 }
 

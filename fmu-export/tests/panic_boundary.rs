@@ -60,6 +60,7 @@ impl FmuModel for Boom {
                         unit: "1",
                         start: None,
                         min: None,
+                        min_exclusive: false,
                         max: None,
                         nominal: None,
                         get: |m| m.y,

@@ -124,7 +124,8 @@ int main(int argc, char **argv) {
           "a wrong state count is refused");
     CHECK(fmi2GetEventIndicators(me, z, 3) == fmi2OK, "get the event indicators");
     CHECK(fmi2GetNominalsOfContinuousStates(me, nominal, 5) == fmi2OK && nominal[0] == 0.01, "nominals");
-    CHECK(fmi2SetInteger(me, NULL, 0, NULL) == fmi2Error, "no discrete input may be set in continuous-time mode");
+    CHECK(fmi2SetInteger(me, NULL, 0, NULL) == fmi2OK,
+          "in continuous-time mode an Integer set that changes nothing is accepted");
     CHECK(fmi2EnterEventMode(me) == fmi2OK && fmi2Terminate(me) == fmi2OK, "event mode and terminate");
     fmi2FreeInstance(me);
     CHECK(fmi2Instantiate("c", fmi2CoSimulation, guid, resources, NULL, fmi2False, fmi2False) == NULL,

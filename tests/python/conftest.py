@@ -1,5 +1,9 @@
 import pathlib
+import zipfile
+
 import pytest
+
+import reference as ref
 
 FMU_DIR = pathlib.Path(__file__).resolve().parents[2] / "target" / "fmu"
 
@@ -37,3 +41,10 @@ def ride_binary():
     if not path.exists():
         pytest.fail(f"{path} is missing: run `cargo run --release --example ride` first")
     return str(path)
+
+
+@pytest.fixture(scope="session")
+def shipped_map(zqc):
+    """The damper map inside ZenerQuarterCar.fmu, read by the tests' own parser."""
+    with zipfile.ZipFile(zqc) as z:
+        return ref.read_map(z.read("resources/damper_map.csv").decode())

@@ -44,6 +44,26 @@ def step_response(p, body_fixed, times, y0=0.01):
     return np.array([(expm(M * t) @ z0)[:5] for t in times])
 
 
+def first_order_hold_response(p, body_fixed, times, road):
+    """Exact states at `times` (uniform) for road.z linear between the samples `road` (road.v 0,
+    which with c_t = 0 does not matter), from rest: one matrix exponential of the system with the
+    road's value and slope as two more states."""
+    A, B = matrices(p, body_fixed)
+    h = times[1] - times[0]
+    M = np.zeros((7, 7))
+    M[:5, :5] = A
+    M[:5, 5] = B[:, 0]
+    M[5, 6] = 1.0
+    step = expm(M * h)
+    x = np.zeros(5)
+    out = [x]
+    for k in range(len(times) - 1):
+        z = step @ np.concatenate([x, [road[k], (road[k + 1] - road[k]) / h]])
+        x = z[:5]
+        out.append(x)
+    return np.array(out)
+
+
 def hub_body_transfer(p, body_fixed, omega):
     """X1/Y and Xb/Y at omega (rad/s), from the two mass equations in the frequency domain."""
     jw = 1j * omega
@@ -147,8 +167,10 @@ def node_velocity(c, c_tm, rhs):
     return v0 + (rhs - g(v0)) / (slope + c_tm)
 
 
-def nonlinear_rhs(p, body_fixed, c, y):
+def nonlinear_rhs(p, body_fixed, c, road):
+    """The right-hand side with the road height `road`: a number, or a function of time."""
     def f(t, x):
+        y = road(t) if callable(road) else road
         x1, v1, x2, xb, vb = x
         # k_s (x1 - x2) + F(v) = k_tm (x2 - xb) + c_tm (x2' - xb'), with x2' = x1' - v.
         rhs = p["k_tm"] * (x2 - xb) - p["k_s"] * (x1 - x2) + p["c_tm"] * (v1 - vb)
@@ -175,6 +197,18 @@ def nonlinear_response(p, body_fixed, c, road, h):
         x = r.y[:, -1]
         out.append(x[0])
     return np.array(out)
+
+
+def nonlinear_interpolated_response(p, body_fixed, c, times, road, rtol=1e-10):
+    """hub.z at `times` for road.z linear between the samples `road`, by scipy's Radau from the
+    equations in one run (steps no longer than the sampling, so that it sees every kink)."""
+    from scipy.integrate import solve_ivp
+    h = times[1] - times[0]
+    r = solve_ivp(nonlinear_rhs(p, body_fixed, c, lambda t: np.interp(t, times, road)),
+                  (times[0], times[-1]), np.zeros(5), method="Radau", t_eval=times, max_step=h,
+                  rtol=rtol, atol=1e-14)
+    assert r.success, r.message
+    return r.y[0]
 
 
 def iso8608_road(klass, speed, duration, dt, seed):

@@ -16,12 +16,6 @@ P = ref.TABLE_1
 H = 1e-3
 
 
-@pytest.fixture(scope="module")
-def shipped_map(zqc):
-    with zipfile.ZipFile(zqc) as z:
-        return ref.read_map(z.read("resources/damper_map.csv").decode())
-
-
 class Host:
     """One FMU2Slave instance with a logger that keeps every message."""
 

@@ -1,32 +1,77 @@
-"""The README's fmpy snippet runs, and its variable table is the one generated from the FMU."""
+"""Every fmpy recipe in the README runs as written, prints what the README shows, and computes what
+the tests' own scipy solutions say; the README's variable tables are the generated ones."""
 import contextlib
 import io
 import os
 import pathlib
 import re
 
+import numpy as np
 import pytest
+
+import reference as ref
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 README = (ROOT / "README.md").read_text()
 
 
-def test_readme_snippet_runs_and_prints_a_step_response(zqc):
-    section = README[README.index("## Using ZenerQuarterCar.fmu"):]
-    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+def run_recipe(start):
+    """Runs the first ```python block after `start` from the repository root, as a reader would;
+    returns the lines it printed (without fmpy's warnings about inputs a signal leaves out), its
+    namespace, and the lines of the ```text block that follows it in the README."""
+    section = README[README.index(start):]
+    block = re.search(r"```python\n(.*?)```(.*?)```text\n(.*?)```", section, re.S)
+    code, shown = block.group(1), block.group(3).splitlines()
     out = io.StringIO()
+    namespace = {}
     cwd = os.getcwd()
     try:
         os.chdir(ROOT)
         with contextlib.redirect_stdout(out):
-            exec(compile(code, "README snippet", "exec"), {})
+            exec(compile(code, "README recipe", "exec"), namespace)
     finally:
         os.chdir(cwd)
-    # fmpy warns about inputs the signal leaves out (they keep their start values).
     lines = [l for l in out.getvalue().splitlines() if not l.startswith("Warning: missing input")]
-    assert len(lines) == 6, lines
-    assert lines[-2].startswith("t = 2.00 s") and "hub.z =  10.000 mm" in lines[-2], lines[-2]
-    assert re.match(r"optimal c_s for this car: \d+ N.s/m", lines[-1]), lines[-1]
+    return lines, namespace, shown
+
+
+def test_readme_snippet_prints_the_step_response_it_shows(zqc):
+    lines, _, shown = run_recipe("## Using ZenerQuarterCar.fmu")
+    assert lines == shown
+    # Every figure it prints is the exact step response, computed here from the equations.
+    for line in lines[:-1]:
+        t, hub, body = map(float, re.match(r"t = (\S+) s +hub.z = +(\S+) mm +body.z = +(\S+) mm", line).groups())
+        x = ref.step_response(ref.TABLE_1, False, [t])[0]
+        assert abs(hub - x[0] * 1e3) <= 5.001e-4 and abs(body - x[3] * 1e3) <= 5.001e-4, line
+    c_opt = float(re.match(r"optimal c_s for this car: (\d+) N.s/m", lines[-1]).group(1))
+    assert abs(c_opt - ref.exact_optimum(ref.TABLE_1, False)[0]) <= 0.5
+
+
+def test_readme_model_exchange_recipe(zqc):
+    lines, ns, shown = run_recipe("<!-- recipe:model-exchange -->")
+    assert lines == shown
+    t, result = ns["t"], ns["result"]
+    exact = ref.first_order_hold_response(ref.TABLE_1, False, t, 0.01 * np.sin(2 * np.pi * 5 * t))
+    times, first = np.unique(result["time"], return_index=True)
+    hub = np.interp(t, times, result["hub.z"][first])
+    # The README's promise for time-varying inputs at its tolerance: within 5e-3 of the range.
+    assert np.max(np.abs(hub - exact[:, 0])) < 5e-3 * np.max(np.abs(exact[:, 0]))
+
+
+def test_readme_input_derivatives_recipe_is_exact(zqc):
+    lines, ns, shown = run_recipe("<!-- recipe:input-derivatives -->")
+    assert lines == shown
+    exact = ref.first_order_hold_response(ref.TABLE_1, False, ns["t"], ns["road"])
+    assert np.max(np.abs(np.array(ns["hub"]) - exact[:, 0])) < 1e-12
+    assert np.max(np.abs(np.array(ns["body"]) - exact[:, 3])) < 1e-12
+    # And the README's sentence on the exact response and the Model Exchange run's distance from it.
+    hub, body = exact[-1, 0] * 1e3, exact[-1, 3] * 1e3
+    assert f"The exact response to that road is hub.z = {hub:.3f} mm, body.z = {body:.3f} mm" in README
+
+
+def test_every_python_block_of_the_readme_is_run_by_a_test():
+    blocks = len(re.findall(r"```python\n", README))
+    assert blocks == 3, "a new recipe in the README needs a test here"
 
 
 @pytest.mark.parametrize("name", ["ZenerQuarterCar", "ZenerCorner", "VehicleBody"])

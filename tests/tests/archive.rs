@@ -82,6 +82,20 @@ fn documentation_lists_every_variable_with_its_unit() {
     for fragment in ["Equations", "eq 11", "fmi2Error", &guid] {
         assert!(html.contains(fragment), "{fragment}");
     }
+    // Ranges as the set checks enforce them: a mass refuses 0, a damping takes it.
+    for (name, range) in [
+        ("m_u", "(0, inf)"),
+        ("k_tm", "(0, inf)"),
+        ("c_t", "[0, inf)"),
+        ("c_s", "[0, inf)"),
+        ("damper.setting", "[0, 22]"),
+    ] {
+        let row = &html[html
+            .find(&format!("<tr><td><code>{name}</code>"))
+            .expect(name)..];
+        let row = &row[..row.find("</tr>").expect("row end")];
+        assert!(row.contains(&format!("<td>{range}</td>")), "{row}");
+    }
     let corner = String::from_utf8(file("ZenerCorner", "documentation/index.html")).expect("UTF-8");
     for fragment in ["Coupling to a body", "mount.force", "body.v"] {
         assert!(corner.contains(fragment), "{fragment}");
@@ -108,5 +122,38 @@ fn documentation_lists_every_variable_of(name: &str) {
                 .next()
                 .unwrap()
         ));
+    }
+}
+
+/// The platforms the documentation page and the description name are the archive's `binaries/`
+/// folders, in the introduction and in the Platforms section alike, and no others.
+#[test]
+fn documentation_names_the_platforms_the_archive_carries() {
+    for name in ALL {
+        let carried: Vec<String> = entries(name)
+            .into_iter()
+            .filter_map(|e| {
+                let rest = e.0.strip_prefix("binaries/")?;
+                Some(rest.split('/').next()?.to_string())
+            })
+            .collect();
+        assert!(!carried.is_empty(), "{name}: no binaries");
+        let list = carried.join(", ");
+        let html = String::from_utf8(file(name, "documentation/index.html")).expect("UTF-8");
+        assert!(
+            html.contains(&format!("Platforms: <a href=\"#platforms\">{list}</a>.")),
+            "{name}: the introduction names {list}"
+        );
+        assert!(
+            html.contains(&format!("This FMU carries binaries for {list} ")),
+            "{name}: the Platforms section names {list}"
+        );
+        for other in ["linux64", "win64", "darwin64", "linux32", "win32"] {
+            if !carried.iter().any(|c| c == other) {
+                assert!(!html.contains(other), "{name}: names {other}, not carried");
+            }
+        }
+        let xml = String::from_utf8(file(name, "modelDescription.xml")).expect("UTF-8");
+        assert!(xml.contains(&format!("(binaries: {list})")), "{name}");
     }
 }

@@ -109,7 +109,7 @@ fn bad_calls(inst: &Instance<'_>, t: f64, use_map: bool) {
     refused(
         inst,
         inst.set_real(&[("c_s", -5.0)]),
-        &["'c_s' = -5 is outside its range [0, unbounded]"],
+        &["'c_s' = -5 is outside its range [0, inf)"],
     );
     // Valid alone, but with the linear damper the node has no damping left: refused by the call,
     // nothing changed. (With the map c_s is not used, and 0 is fine: set it back.)
@@ -256,7 +256,7 @@ fn physically_invalid_parameters_are_refused_before_initialization() {
     refused(
         &inst,
         inst.set_real(&[("m_u", 0.0)]),
-        &["m_u = 0 is invalid", "> 0"],
+        &["'m_u' = 0 is outside its range (0, inf)"],
     );
     refused(
         &inst,
@@ -341,24 +341,30 @@ fn instantiation_refuses_what_it_cannot_work_with() {
         );
         assert!(instantiate(Some(uri), &with_logger).is_null());
     }
-    // A folder that does not exist is no resource folder: the FMU starts, and says why the default
-    // map cannot be read when it is asked for.
-    let inst = {
-        let c = instantiate(Some("file:///nowhere/at/all"), &with_logger);
-        assert!(!c.is_null());
+    // No resource location (NULL, or "" as many hosts pass), or a folder that does not exist: no
+    // resource folder. The FMU starts and steps; only the model that needs a resource (the default
+    // damper map) says, when it looks for it, that it has none.
+    for uri in [None, Some(""), Some("file:///nowhere/at/all")] {
+        let c = instantiate(uri, &with_logger);
+        assert!(!c.is_null(), "{uri:?} refused");
         // SAFETY: `c` is a live instance made above, freed here (its logger has no buffer).
         unsafe { (fmu.api.fmi2FreeInstance)(c) };
-        fmu.try_instantiate_with_uri("nowhere", "file:///nowhere/at/all")
-            .expect("starts")
-    };
-    assert_eq!(inst.set_boolean(&[("damper.use_map", true)]), OK);
-    assert_eq!(inst.setup(0.0, None), OK);
-    assert_eq!(inst.enter_init(), OK);
-    refused(
-        &inst,
-        inst.exit_init(),
-        &["damper.map 'damper_map.csv' is relative to the resources folder"],
-    );
+        let uri = uri.unwrap_or("");
+        let inst = fmu.try_instantiate_with_uri("linear", uri).expect("starts");
+        inst.initialize();
+        assert_eq!(inst.set_real(&[("road.z", 0.01)]), OK);
+        assert_eq!(inst.do_step(0.0, 1e-3), OK);
+        let inst = fmu.try_instantiate_with_uri("map", uri).expect("starts");
+        assert_eq!(inst.set_boolean(&[("damper.use_map", true)]), OK);
+        assert_eq!(inst.setup(0.0, None), OK);
+        assert_eq!(inst.enter_init(), OK);
+        refused(
+            &inst,
+            inst.exit_init(),
+            &["damper.map 'damper_map.csv' is relative to the resources folder, but the host gave \
+               no fmuResourceLocation (or it does not exist)"],
+        );
+    }
 }
 
 #[test]

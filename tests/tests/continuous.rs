@@ -4,7 +4,7 @@
 //! steady state of a sinusoidal road.
 
 use fmu_core::{Configuration, Params, StateSpace};
-use fmu_host_tests::{Fmu, Instance, ERROR, OK};
+use fmu_host_tests::{Fmu, Instance, ERROR, OK, WARNING};
 use nalgebra::{Complex, SMatrix, SVector};
 use std::sync::OnceLock;
 
@@ -39,6 +39,13 @@ const ROAD: [&str; 2] = ["road.z", "road.v"];
 
 fn refused(inst: &Instance<'_>, status: i32, fragment: &str) {
     assert_eq!(status, ERROR, "{:?}", inst.log());
+    let m = inst.last_message();
+    assert!(m.contains(fragment), "'{fragment}' not in '{m}'");
+}
+
+/// A set that only event mode may make: nothing set, fmi2Warning and a line that says why.
+fn not_set(inst: &Instance<'_>, status: i32, fragment: &str) {
+    assert_eq!(status, WARNING, "{:?}", inst.log());
     let m = inst.last_message();
     assert!(m.contains(fragment), "'{fragment}' not in '{m}'");
 }
@@ -96,10 +103,87 @@ fn the_model_exchange_state_machine_is_enforced() {
     let (s, info) = inst.new_discrete_states();
     assert_eq!((s, info.new_discrete_states_needed), (OK, 0));
     assert_eq!(inst.call(api.fmi2EnterContinuousTimeMode), OK);
-    refused(
+    // Hosts set every input wherever they evaluate (fmpy in its root function): a discrete input
+    // set to the value it has is accepted and changes nothing; another value is not set, with
+    // fmi2Warning (an fmi2Error would abort fmpy's CVode from inside its root function).
+    assert_eq!(inst.set_debug_logging(true, &["logAll"]), OK);
+    inst.clear_log();
+    assert_eq!(set_setting(3), OK, "{:?}", inst.log());
+    assert!(
+        inst.last_message().contains(
+            "fmi2SetInteger: 'damper.setting' = 3 in state ContinuousTimeMode is the value it has: \
+             no change, it stays 3"
+        ),
+        "{:?}",
+        inst.log()
+    );
+    assert_eq!(inst.set_debug_logging(false, &[]), OK);
+    not_set(
         &inst,
         set_setting(4),
-        "fmi2SetInteger: not allowed in state ContinuousTimeMode",
+        "fmi2SetInteger: 'damper.setting' (Input, Discrete) = 4 not set in state \
+         ContinuousTimeMode at t = 0 (it stays 3): discrete inputs and tunable parameters change \
+         only in event mode (fmi2EnterEventMode); nothing of this call was set",
+    );
+    // SAFETY: valid arrays of one element.
+    let read_setting = || unsafe {
+        let mut v = -1;
+        assert_eq!(
+            (api.fmi2GetInteger)(inst.c, setting.as_ptr(), 1, &mut v),
+            OK
+        );
+        v
+    };
+    assert_eq!(read_setting(), 3, "the change not set changed nothing");
+    // The value before an event, set again in continuous-time mode at the event's instant (fmpy
+    // samples its signal from the left there), changes nothing; a moment later it is a change.
+    // SAFETY: the component is live.
+    let set_time = |t: f64| unsafe { (api.fmi2SetTime)(inst.c, t) };
+    assert_eq!(set_time(0.2), OK);
+    assert_eq!(inst.call(api.fmi2EnterEventMode), OK);
+    assert_eq!(set_setting(9), OK);
+    assert_eq!(set_setting(10), OK, "changed twice at one event");
+    assert_eq!(inst.new_discrete_states().0, OK);
+    assert_eq!(inst.call(api.fmi2EnterContinuousTimeMode), OK);
+    assert_eq!(inst.set_debug_logging(true, &["logCalls"]), OK);
+    for before in [3, 10] {
+        assert_eq!(set_setting(before), OK, "{:?}", inst.log());
+        assert_eq!(read_setting(), 10);
+    }
+    assert!(
+        inst.log().iter().any(|l| l.message
+            == "fmi2SetInteger: 'damper.setting' = 3 in state ContinuousTimeMode is its value \
+                before the event at t = 0.2: no change, it stays 10"),
+        "{:?}",
+        inst.log()
+    );
+    assert_eq!(inst.set_debug_logging(false, &[]), OK);
+    not_set(&inst, set_setting(9), "= 9 not set");
+    assert_eq!(set_time(0.2001), OK);
+    not_set(
+        &inst,
+        set_setting(3),
+        "= 3 not set in state ContinuousTimeMode at t = 0.2001 (it stays 10)",
+    );
+    assert_eq!(set_setting(10), OK);
+    // The next event forgets what the one before changed.
+    assert_eq!(inst.call(api.fmi2EnterEventMode), OK);
+    assert_eq!(inst.call(api.fmi2EnterContinuousTimeMode), OK);
+    not_set(&inst, set_setting(3), "= 3 not set");
+    assert_eq!(set_setting(10), OK);
+    // A multi-value set with one change sets nothing; a value out of range is an error here too;
+    // a fixed parameter is refused even unchanged.
+    // SAFETY: valid arrays of two elements.
+    let both =
+        unsafe { (api.fmi2SetInteger)(inst.c, [setting[0]; 2].as_ptr(), 2, [10, 5].as_ptr()) };
+    not_set(&inst, both, "= 5 not set");
+    assert_eq!(read_setting(), 10);
+    refused(&inst, set_setting(99), "99");
+    assert_eq!(read_setting(), 10);
+    refused(
+        &inst,
+        inst.set_boolean(&[("damper.use_map", false)]),
+        "may not be set in state ContinuousTimeMode",
     );
     refused(
         &inst,

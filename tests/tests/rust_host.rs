@@ -250,14 +250,18 @@ fn invalid_values_name_the_value_and_the_rule() {
     refused(
         &inst,
         inst.set_real(&[("k_s", -1.0)]),
-        &["'k_s' = -1 is outside its range [0, unbounded]"],
+        &["'k_s' = -1 is outside its range (0, inf)"],
     );
     refused(
         &inst,
         inst.set_real(&[("k_s", 0.0)]),
-        &["k_s = 0 is invalid: must be finite and > 0"],
+        &["'k_s' = 0 is outside its range (0, inf)"],
     );
-    refused(&inst, inst.set_real(&[("m_u", 0.0)]), &["m_u = 0"]);
+    refused(
+        &inst,
+        inst.set_real(&[("m_u", 0.0)]),
+        &["'m_u' = 0 is outside its range (0, inf)"],
+    );
     refused(
         &inst,
         inst.set_real(&[("c_t", -540.0)]),

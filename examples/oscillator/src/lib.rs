@@ -4,7 +4,7 @@
 
 use fmu_export::bytes::{Reader, Writer};
 use fmu_export::{
-    Capabilities, Causality, DependencyKind, Experiment, FmuModel, ModelError, ModelInfo,
+    Capabilities, Causality, DependencyKind, Experiment, FmuModel, Lower, ModelError, ModelInfo,
     ModelResult, Once, Value, Variability, Variable,
 };
 use nalgebra::{Matrix2, Matrix4, Vector2};
@@ -161,13 +161,13 @@ const ACCELERATION: &[(&str, DependencyKind)] = &[
 
 fn variables() -> Vec<Variable<M>> {
     vec![
-        parameter!("m", m, "kg", 1.0, Some(0.0), M::positive, "Mass"),
+        parameter!("m", m, "kg", 1.0, Lower::Above(0.0), M::positive, "Mass"),
         parameter!(
             "c",
             c,
             "N.s/m",
             0.4,
-            Some(0.0),
+            Lower::AtLeast(0.0),
             any_value,
             "Viscous damping"
         ),
@@ -176,12 +176,28 @@ fn variables() -> Vec<Variable<M>> {
             k,
             "N/m",
             4.0,
-            Some(0.0),
+            Lower::Above(0.0),
             M::positive,
             "Spring stiffness"
         ),
-        parameter!("x0", x0, "m", 0.0, None, any_value, "Initial displacement"),
-        parameter!("v0", v0, "m/s", 0.0, None, any_value, "Initial velocity"),
+        parameter!(
+            "x0",
+            x0,
+            "m",
+            0.0,
+            Lower::Unbounded,
+            any_value,
+            "Initial displacement"
+        ),
+        parameter!(
+            "v0",
+            v0,
+            "m/s",
+            0.0,
+            Lower::Unbounded,
+            any_value,
+            "Initial velocity"
+        ),
         Variable {
             name: "note",
             description: "Free text kept with the model (shows the exporter's String handling)",

@@ -28,6 +28,10 @@ impl<M: FmuModel> Instance<M> {
 
     /// fmi2EnterEventMode.
     pub fn enter_event_mode(&mut self) -> CallResult {
+        // What event mode changed at an earlier instant is no longer a value before this event.
+        if !super::near(self.event_time, self.time) {
+            self.before_event.clear();
+        }
         self.state = State::EventMode;
         Ok(())
     }

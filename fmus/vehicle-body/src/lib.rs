@@ -6,7 +6,7 @@ pub mod physics;
 
 use fmu_export::bytes::{Reader, Writer};
 use fmu_export::{
-    Capabilities, Causality, DependencyKind, Experiment, FmuModel, ModelError, ModelInfo,
+    Capabilities, Causality, DependencyKind, Experiment, FmuModel, Lower, ModelError, ModelInfo,
     ModelResult, Once, Variability, Variable,
 };
 use physics::{BodyParams, Corners, RigidBody};
@@ -264,15 +264,15 @@ macro_rules! corner_motion {
 fn variables() -> Vec<Variable<M>> {
     use Causality::Output;
     let mut v = vec![
-        parameter!("mass", mass, "kg", Some(0.0), "Body (sprung) mass"),
-        parameter!("pitch_inertia", pitch_inertia, "kg.m2", Some(0.0), "Moment of inertia about the pitch (y) axis through the centre of gravity"),
-        parameter!("roll_inertia", roll_inertia, "kg.m2", Some(0.0), "Moment of inertia about the roll (x) axis through the centre of gravity"),
-        parameter!("cg_to_front", cg_to_front, "m", Some(0.0), "Centre of gravity forward to the front axle"),
-        parameter!("cg_to_rear", cg_to_rear, "m", Some(0.0), "Centre of gravity back to the rear axle"),
-        parameter!("track_front", track_front, "m", Some(0.0), "Front track: distance between the front attachment points"),
-        parameter!("track_rear", track_rear, "m", Some(0.0), "Rear track"),
-        parameter!("seat.x", seat_x, "m", None, "Seat point, forward of the centre of gravity"),
-        parameter!("seat.y", seat_y, "m", None, "Seat point, left of the centre of gravity"),
+        parameter!("mass", mass, "kg", Lower::Above(0.0), "Body (sprung) mass"),
+        parameter!("pitch_inertia", pitch_inertia, "kg.m2", Lower::Above(0.0), "Moment of inertia about the pitch (y) axis through the centre of gravity"),
+        parameter!("roll_inertia", roll_inertia, "kg.m2", Lower::Above(0.0), "Moment of inertia about the roll (x) axis through the centre of gravity"),
+        parameter!("cg_to_front", cg_to_front, "m", Lower::Above(0.0), "Centre of gravity forward to the front axle"),
+        parameter!("cg_to_rear", cg_to_rear, "m", Lower::Above(0.0), "Centre of gravity back to the rear axle"),
+        parameter!("track_front", track_front, "m", Lower::Above(0.0), "Front track: distance between the front attachment points"),
+        parameter!("track_rear", track_rear, "m", Lower::Above(0.0), "Rear track"),
+        parameter!("seat.x", seat_x, "m", Lower::Unbounded, "Seat point, forward of the centre of gravity"),
+        parameter!("seat.y", seat_y, "m", Lower::Unbounded, "Seat point, left of the centre of gravity"),
         force!("fl.force", 0, "Force the front left corner puts into the body, up positive (the corner's mount.force)"),
         force!("fr.force", 1, "Force the front right corner puts into the body, up positive"),
         force!("rl.force", 2, "Force the rear left corner puts into the body, up positive"),

@@ -10,7 +10,7 @@ use fmu_core::params::{check, Rule};
 use fmu_core::{Configuration, DesignAnalysis, Input, Output, Params, QuarterCar, State};
 use fmu_export::bytes::{Reader, Writer};
 use fmu_export::{
-    Capabilities, Causality, DependencyKind, Experiment, FmuModel, ModelError, ModelInfo,
+    Capabilities, Causality, DependencyKind, Experiment, FmuModel, Lower, ModelError, ModelInfo,
     ModelResult, Once, Value, Variability, Variable,
 };
 use std::marker::PhantomData;
@@ -192,7 +192,11 @@ macro_rules! parameter {
             $variability,
             $unit,
             Params::default().$field,
-            Some(0.0),
+            if $rule == Rule::Positive {
+                Lower::Above(0.0)
+            } else {
+                Lower::AtLeast(0.0)
+            },
             |m: &Zener<K>| m.params.$field,
             |m: &mut Zener<K>, v| m.set_param(stringify!($field), v, $rule, |p| &mut p.$field),
         )

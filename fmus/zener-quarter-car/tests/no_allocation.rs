@@ -1,31 +1,12 @@
 //! A host's per-step calls (fmi2SetReal of the road, fmi2DoStep, fmi2GetReal of every output), made
-//! through the same checked implementations the exported symbols call, allocate nothing.
+//! through the same checked implementations the exported symbols call, allocate nothing. Counted on
+//! this thread only (allocation-counter): the test harness's threads allocate while a test runs.
 
+use allocation_counter::measure;
 use fmu_export::abi;
 use fmu_export::instance::Instance;
 use fmu_export::logging::{LogSink, Logger, Status};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use zener_quarter_car::ZenerQuarterCar as M;
-
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to the system allocator unchanged, counting calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: the caller's contract is passed through.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: `ptr` came from `System.alloc` with this layout.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 struct Silent;
 impl LogSink for Silent {
@@ -71,13 +52,14 @@ fn per_step_calls_do_not_allocate() {
             assert_eq!(abi::do_step::<M>(c, k as f64 * 1e-3, 1e-3, 1), Status::Ok);
         };
         step(0);
-        let before = ALLOCATIONS.load(Ordering::Relaxed);
-        for k in 1..10_000 {
-            step(k);
-            let s = abi::get_real::<M>(c, outputs.as_ptr(), outputs.len(), values.as_mut_ptr());
-            assert_eq!(s, Status::Ok);
-        }
-        assert_eq!(ALLOCATIONS.load(Ordering::Relaxed) - before, 0);
+        let counted = measure(|| {
+            for k in 1..10_000 {
+                step(k);
+                let s = abi::get_real::<M>(c, outputs.as_ptr(), outputs.len(), values.as_mut_ptr());
+                assert_eq!(s, Status::Ok);
+            }
+        });
+        assert_eq!(counted.count_total, 0, "{counted:?}");
         assert!(values.iter().all(|v| v.is_finite()));
         abi::free_instance::<M>(c);
     }

@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# Runs every Rust test binary of the workspace again and again, to show that no test depends on
+# timing, scheduling or what other threads do: each binary RUNS times (default 3), and each one
+# whose sources count allocations, spawn threads, read the process's memory or time, or sleep
+# SENSITIVE_RUNS times (default 50). Each run is a fresh process started as `cargo test` starts
+# it (the package's folder as working directory, every test of the binary on the harness's
+# threads). Prints one line per binary and, for a binary that failed, the run and the tail of
+# its output; exits 1 if any run failed.
+#
+#   bash scripts/repeat.sh            # 3 runs of everything, 50 of the sensitive binaries
+#   bash scripts/repeat.sh 1 200      # a longer hunt for flakes
+#
+# Needs what the tests need: the packaged FMUs (cargo run --release -p fmu-export -- package) and
+# PYTHON naming the venv's python (bash scripts/venv.sh), as scripts/test.sh sets them up.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+runs=${1:-3}
+sensitive_runs=${2:-50}
+python=${PYTHON:-python3}
+
+list=$(mktemp)
+trap 'rm -f "$list" "$list".out' EXIT
+cargo test --workspace --all-targets --no-run --message-format=json 2>/dev/null \
+    | "$python" -c '
+import json, pathlib, re, sys
+# What makes a test sensitive to timing or to other threads.
+pattern = re.compile(r"allocation_counter|global_allocator|thread::(spawn|scope)|/proc/self|Instant::now|sleep\(")
+for line in sys.stdin:
+    m = json.loads(line)
+    if m.get("reason") != "compiler-artifact" or not m.get("executable") or not m["profile"]["test"]:
+        continue
+    src = pathlib.Path(m["target"]["src_path"])
+    # A library or binary target: every file of its crate; a test target: its file.
+    files = src.parent.rglob("*.rs") if set(m["target"]["kind"]) & {"lib", "bin", "cdylib", "rlib"} else [src]
+    sensitive = any(pattern.search(f.read_text(errors="replace")) for f in files)
+    package = pathlib.Path(m["manifest_path"]).parent
+    kind = m["target"]["kind"][0]
+    print(m["executable"], package, int(sensitive), f"{package.name}/{kind}/" + m["target"]["name"])
+' > "$list"
+
+failed=0
+total=0
+while read -r exe package sensitive name; do
+    n=$runs
+    [ "$sensitive" = 1 ] && n=$sensitive_runs
+    [ "$n" -gt 0 ] || continue
+    start=$SECONDS
+    for i in $(seq "$n"); do
+        if ! (cd "$package" && CARGO_MANIFEST_DIR="$package" timeout 600 "$exe") > "$list.out" 2>&1; then
+            echo "FLAKE $name: run $i of $n failed"
+            tail -30 "$list.out" | sed 's/^/    /'
+            failed=$((failed + 1))
+            continue 2
+        fi
+    done
+    total=$((total + n))
+    echo "ok    $name: $n of $n runs passed ($((SECONDS - start)) s)$([ "$sensitive" = 1 ] && echo ", sensitive")"
+done < "$list"
+echo "repeat: $total runs of $(wc -l < "$list") test binaries, $failed binaries failed"
+[ "$failed" = 0 ]
