@@ -170,6 +170,11 @@ function, the value and the rule, and changes nothing. A model that cannot start
 in state Error (fmi2Reset or fmi2SetFMUstate start again). Errors are logged whatever the
 debug-logging settings; the category <code>logCalls</code> traces every call when debug logging is
 on.</p>
+<p>Model Exchange, continuous-time mode: hosts such as fmpy set every input wherever they evaluate
+the model. A discrete input or tunable parameter set to the value it has, or (at the instant of an
+event) to the value it had just before it, is no change. A call that would change one sets nothing
+and returns <code>fmi2Warning</code> with a line naming the value: they change only in event mode
+(FMI 2.0 section 3.2.3).</p>
 <h2>Calls and states</h2>
 <p>What each function returns when called with valid arguments in each state (I Instantiated, IM
 InitializationMode, SC StepComplete, EM EventMode, CT ContinuousTimeMode, T Terminated, E Error):</p>
