@@ -79,7 +79,13 @@ fn documentation_lists_every_variable_with_its_unit() {
     let html =
         String::from_utf8(file("ZenerQuarterCar", "documentation/index.html")).expect("UTF-8");
     let guid = Fmu::packaged("ZenerQuarterCar").description.guid;
-    for fragment in ["Equations", "eq 11", "fmi2Error", "<code>fmi2Warning</code>", &guid] {
+    for fragment in [
+        "Equations",
+        "eq 11",
+        "fmi2Error",
+        "<code>fmi2Warning</code>",
+        &guid,
+    ] {
         assert!(html.contains(fragment), "{fragment}");
     }
     // Ranges as the set checks enforce them: a mass refuses 0, a damping takes it.
