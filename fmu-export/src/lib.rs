@@ -2,10 +2,12 @@
 //! modelDescription derived from it ([`describe`]), the instance with its state machine, argument
 //! checks and FMU states ([`instance`], [`state_machine`]), logging ([`logging`]), the C entry points
 //! ([`abi`], [`export_fmu!`]), the documentation page ([`docs`]) and the packager ([`package`]).
-//! It knows nothing of any particular model.
+//! It knows nothing of any particular model. `#[derive(FmuModel)]` writes the variable table and
+//! the hooks from a plain struct ([`derive`]: the attributes, the built-in solver, serde states).
 
 pub mod abi;
 pub mod bytes;
+pub mod derive;
 pub mod describe;
 pub mod docs;
 mod export;
@@ -16,6 +18,8 @@ pub mod package;
 pub mod resources;
 pub mod state_machine;
 
+/// `#[derive(FmuModel)]`: see [`derive`].
+pub use fmu_derive::FmuModel;
 pub use model::{
     BaseType, Capabilities, Experiment, FmuModel, Lower, ModelError, ModelInfo, ModelResult, Once,
     Value, Variable,

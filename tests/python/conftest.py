@@ -26,6 +26,16 @@ def oscillator():
 
 
 @pytest.fixture(scope="session")
+def dahlquist():
+    return _fmu("Dahlquist")
+
+
+@pytest.fixture(scope="session")
+def vanderpol():
+    return _fmu("VanDerPol")
+
+
+@pytest.fixture(scope="session")
 def corner():
     return _fmu("ZenerCorner")
 

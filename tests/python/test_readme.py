@@ -81,3 +81,13 @@ def test_readme_variable_tables_are_the_generated_ones(name, zqc):
     end = README.index("<!-- end variables -->", start)
     generated = (ROOT / f"target/fmu/{name}.variables.md").read_text()
     assert README[start:end] == generated, f"regenerate: copy target/fmu/{name}.variables.md into README.md"
+
+
+def test_the_readme_shows_the_derived_model_as_it_is_built_and_tested():
+    marker = "<!-- source:examples/dahlquist/src/lib.rs -->\n```rust\n"
+    start = README.index(marker) + len(marker)
+    shown = README[start:README.index("```", start)]
+    assert shown == (ROOT / "examples/dahlquist/src/lib.rs").read_text()
+    error = README[README.index("error: unknown causality `paramter`"):]
+    stderr = (ROOT / "fmu-export/tests/derive_errors/unknown_causality.stderr").read_text()
+    assert error.startswith(stderr.rstrip("\n") + "\n```")

@@ -22,11 +22,13 @@ fn entries(name: &str) -> Vec<(String, Vec<u8>, zip::DateTime)> {
 }
 
 /// Every FMU the packager builds.
-const ALL: [&str; 4] = [
+const ALL: [&str; 6] = [
     "ZenerQuarterCar",
     "ZenerCorner",
     "VehicleBody",
     "DampedOscillator",
+    "Dahlquist",
+    "VanDerPol",
 ];
 
 /// One archive member's bytes.

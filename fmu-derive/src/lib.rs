@@ -1,0 +1,691 @@
+//! `#[derive(FmuModel)]`: an FMU from a plain struct. Each field marked `#[variable(...)]` becomes a
+//! row of the variable table (its doc comment the description, its value in `Default::default()`
+//! the start value); a field marked `state` also gets its `der(...)` row. The derive implements
+//! `fmu_export::FmuModel` on top of the author's `fmu_export::derive::Continuous` (the
+//! derivatives), stepping Co-Simulation with the built-in error-controlled solver and saving FMU
+//! states through serde. fmu-export re-exports it; its documentation has the attribute reference.
+//!
+//! A wrong attribute is a compile error at the attribute or the field, naming what is allowed.
+
+use proc_macro::TokenStream;
+use proc_macro2::TokenStream as Tokens;
+use quote::{format_ident, quote};
+use syn::spanned::Spanned;
+use syn::{Attribute, Data, DeriveInput, Error, Expr, Fields, Ident, LitStr, Result, Type};
+
+/// Derives `fmu_export::FmuModel` for a struct; see fmu-export's `derive` module for the attributes.
+#[proc_macro_derive(FmuModel, attributes(fmu, variable))]
+pub fn derive_fmu_model(input: TokenStream) -> TokenStream {
+    let input = syn::parse_macro_input!(input as DeriveInput);
+    expand(&input)
+        .unwrap_or_else(Error::into_compile_error)
+        .into()
+}
+
+/// (attribute value, the name of its fmu_export enum variant).
+type Choices = &'static [(&'static str, &'static str)];
+
+const CAUSALITIES: Choices = &[
+    ("parameter", "Parameter"),
+    ("calculated_parameter", "CalculatedParameter"),
+    ("input", "Input"),
+    ("output", "Output"),
+    ("local", "Local"),
+];
+const VARIABILITIES: Choices = &[
+    ("constant", "Constant"),
+    ("fixed", "Fixed"),
+    ("tunable", "Tunable"),
+    ("discrete", "Discrete"),
+    ("continuous", "Continuous"),
+];
+const INITIALS: Choices = &[
+    ("exact", "Exact"),
+    ("approx", "Approx"),
+    ("calculated", "Calculated"),
+];
+const FIELD_KEYS: &str = "causality, variability, initial, unit, min, max, nominal, state, \
+                          der_unit, name";
+const STRUCT_KEYS: &str = "model_identifier, name, version, author, start_time, stop_time, \
+                           step_size, tolerance, stepper";
+
+/// The variabilities FMI 2.0 allows with each causality.
+fn allowed_variabilities(causality: &str) -> &'static [&'static str] {
+    match causality {
+        "parameter" | "calculated_parameter" => &["fixed", "tunable"],
+        "input" => &["discrete", "continuous"],
+        "output" => &["constant", "discrete", "continuous"],
+        _ => &["constant", "fixed", "tunable", "discrete", "continuous"],
+    }
+}
+
+/// An attribute value chosen from `choices`, or an error naming them.
+fn choose(value: &Ident, what: &str, choices: Choices) -> Result<(String, Ident)> {
+    let text = value.to_string();
+    match choices.iter().find(|(name, _)| *name == text) {
+        Some((name, variant)) => Ok((name.to_string(), Ident::new(variant, value.span()))),
+        None => Err(Error::new(
+            value.span(),
+            format!(
+                "unknown {what} `{text}`; expected one of: {}",
+                choices.iter().map(|c| c.0).collect::<Vec<_>>().join(", ")
+            ),
+        )),
+    }
+}
+
+/// The FMI type of a field.
+#[derive(Clone, Copy, PartialEq)]
+enum Kind {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+fn kind_of(ty: &Type) -> Result<Kind> {
+    let name = match ty {
+        Type::Path(p) if p.qself.is_none() => p.path.segments.last().map(|s| s.ident.to_string()),
+        _ => None,
+    };
+    match name.as_deref() {
+        Some("f64") => Ok(Kind::Real),
+        Some("i32") => Ok(Kind::Integer),
+        Some("bool") => Ok(Kind::Boolean),
+        Some("String") => Ok(Kind::String),
+        _ => Err(Error::new(
+            ty.span(),
+            "unsupported type for an FMU variable: use f64 (Real), i32 (Integer), bool (Boolean) \
+             or String",
+        )),
+    }
+}
+
+/// The doc comment, lines joined by spaces.
+fn doc_of(attrs: &[Attribute]) -> String {
+    let mut lines = vec![];
+    for a in attrs.iter().filter(|a| a.path().is_ident("doc")) {
+        if let syn::Meta::NameValue(nv) = &a.meta {
+            if let Expr::Lit(syn::ExprLit {
+                lit: syn::Lit::Str(s),
+                ..
+            }) = &nv.value
+            {
+                lines.push(s.value().trim().to_string());
+            }
+        }
+    }
+    lines
+        .into_iter()
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn escape_html(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// One `#[variable(...)]` field.
+struct FieldSpec {
+    ident: Ident,
+    kind: Kind,
+    name: String,
+    description: String,
+    causality: (String, Ident),
+    variability: (String, Ident),
+    initial: Option<Ident>,
+    unit: Option<LitStr>,
+    der_unit: Option<LitStr>,
+    min: Option<Expr>,
+    max: Option<Expr>,
+    nominal: Option<Expr>,
+    state: bool,
+}
+
+/// Sets `slot` once, or says the key is repeated.
+fn once<T>(slot: &mut Option<T>, value: T, key: &Ident) -> Result<()> {
+    if slot.is_some() {
+        return Err(Error::new(key.span(), format!("`{key}` is given twice")));
+    }
+    *slot = Some(value);
+    Ok(())
+}
+
+fn parse_field(field: &syn::Field) -> Result<Option<FieldSpec>> {
+    let Some(attr) = field.attrs.iter().find(|a| a.path().is_ident("variable")) else {
+        return Ok(None);
+    };
+    let ident = field
+        .ident
+        .clone()
+        .ok_or_else(|| Error::new(field.span(), "FmuModel needs named fields"))?;
+    let kind = kind_of(&field.ty)?;
+    let (mut causality, mut variability, mut initial) = (None, None, None);
+    let (mut unit, mut der_unit, mut name) = (None::<LitStr>, None::<LitStr>, None::<LitStr>);
+    let (mut min, mut max, mut nominal) = (None, None, None);
+    let mut state = None;
+    attr.parse_nested_meta(|meta| {
+        let key = meta
+            .path
+            .get_ident()
+            .cloned()
+            .ok_or_else(|| meta.error(format!("expected one of: {FIELD_KEYS}")))?;
+        match key.to_string().as_str() {
+            "causality" => {
+                let v: Ident = meta.value()?.parse()?;
+                once(&mut causality, choose(&v, "causality", CAUSALITIES)?, &key)
+            }
+            "variability" => {
+                let v: Ident = meta.value()?.parse()?;
+                once(
+                    &mut variability,
+                    choose(&v, "variability", VARIABILITIES)?,
+                    &key,
+                )
+            }
+            "initial" => {
+                let v: Ident = meta.value()?.parse()?;
+                once(&mut initial, choose(&v, "initial", INITIALS)?.1, &key)
+            }
+            "unit" => once(&mut unit, meta.value()?.parse()?, &key),
+            "der_unit" => once(&mut der_unit, meta.value()?.parse()?, &key),
+            "name" => once(&mut name, meta.value()?.parse()?, &key),
+            "min" => once(&mut min, meta.value()?.parse::<Expr>()?, &key),
+            "max" => once(&mut max, meta.value()?.parse::<Expr>()?, &key),
+            "nominal" => once(&mut nominal, meta.value()?.parse::<Expr>()?, &key),
+            "state" => once(&mut state, key.span(), &key),
+            other => Err(Error::new(
+                key.span(),
+                format!("unknown attribute `{other}`; expected one of: {FIELD_KEYS}"),
+            )),
+        }
+    })?;
+    let description = doc_of(&field.attrs);
+    if description.is_empty() {
+        return Err(Error::new(
+            ident.span(),
+            format!(
+                "document `{ident}`: its doc comment (`/// ...`) is the variable's description"
+            ),
+        ));
+    }
+    let causality = causality.ok_or_else(|| {
+        Error::new(
+            attr.span(),
+            format!(
+                "`causality` is missing; expected one of: {}",
+                CAUSALITIES
+                    .iter()
+                    .map(|c| c.0)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        )
+    })?;
+    let variability = match variability {
+        Some(v) => v,
+        None => {
+            let default = match causality.0.as_str() {
+                "parameter" | "calculated_parameter" => "fixed",
+                _ if kind == Kind::Real => "continuous",
+                _ => "discrete",
+            };
+            let variant = VARIABILITIES.iter().find(|c| c.0 == default).unwrap().1;
+            (default.to_string(), Ident::new(variant, ident.span()))
+        }
+    };
+    let allowed = allowed_variabilities(&causality.0);
+    if !allowed.contains(&variability.0.as_str()) {
+        return Err(Error::new(
+            variability.1.span(),
+            format!(
+                "{} {} cannot be {}; FMI 2.0 allows: {}",
+                if causality.0 == "input" || causality.0 == "output" {
+                    "an"
+                } else {
+                    "a"
+                },
+                causality.0,
+                variability.0,
+                allowed.join(", ")
+            ),
+        ));
+    }
+    if kind != Kind::Real && variability.0 == "continuous" {
+        return Err(Error::new(
+            field.ty.span(),
+            "only f64 (Real) variables can be continuous: give it `variability = discrete`",
+        ));
+    }
+    match (kind, &unit) {
+        (Kind::Real, None) => {
+            return Err(Error::new(
+                ident.span(),
+                format!("`{ident}` needs a unit: `unit = \"m\"`, or `unit = \"1\"` if it has none"),
+            ))
+        }
+        (Kind::Real, Some(_)) => {}
+        (_, Some(u)) => {
+            return Err(Error::new(
+                u.span(),
+                "only f64 (Real) variables have a unit",
+            ))
+        }
+        (_, None) => {}
+    }
+    let real_only = |e: &Option<Expr>, key: &str, ints_too: bool| match e {
+        Some(e) if !(kind == Kind::Real || (ints_too && kind == Kind::Integer)) => Err(Error::new(
+            e.span(),
+            format!(
+                "`{key}` is for {} variables",
+                if ints_too { "f64 and i32" } else { "f64" }
+            ),
+        )),
+        _ => Ok(()),
+    };
+    real_only(&min, "min", true)?;
+    real_only(&max, "max", true)?;
+    real_only(&nominal, "nominal", false)?;
+    if let Some(span) = state {
+        if kind != Kind::Real
+            || variability.0 != "continuous"
+            || !matches!(causality.0.as_str(), "output" | "local")
+        {
+            return Err(Error::new(
+                span,
+                "a state is a continuous f64 with causality output or local",
+            ));
+        }
+    } else if let Some(d) = &der_unit {
+        return Err(Error::new(d.span(), "`der_unit` is for states"));
+    }
+    Ok(Some(FieldSpec {
+        name: name.map_or_else(|| ident.to_string(), |n| n.value()),
+        ident,
+        kind,
+        description,
+        causality,
+        variability,
+        initial,
+        unit,
+        der_unit,
+        min,
+        max,
+        nominal,
+        state: state.is_some(),
+    }))
+}
+
+/// `#[fmu(...)]` on the struct.
+#[derive(Default)]
+struct StructSpec {
+    model_identifier: Option<LitStr>,
+    name: Option<LitStr>,
+    version: Option<LitStr>,
+    author: Option<LitStr>,
+    start_time: Option<Expr>,
+    stop_time: Option<Expr>,
+    step_size: Option<Expr>,
+    tolerance: Option<Expr>,
+    own_stepper: Option<bool>,
+}
+
+fn parse_struct(attrs: &[Attribute]) -> Result<StructSpec> {
+    let mut s = StructSpec::default();
+    for attr in attrs.iter().filter(|a| a.path().is_ident("fmu")) {
+        attr.parse_nested_meta(|meta| {
+            let key = meta
+                .path
+                .get_ident()
+                .cloned()
+                .ok_or_else(|| meta.error(format!("expected one of: {STRUCT_KEYS}")))?;
+            match key.to_string().as_str() {
+                "model_identifier" => once(&mut s.model_identifier, meta.value()?.parse()?, &key),
+                "name" => once(&mut s.name, meta.value()?.parse()?, &key),
+                "version" => once(&mut s.version, meta.value()?.parse()?, &key),
+                "author" => once(&mut s.author, meta.value()?.parse()?, &key),
+                "start_time" => once(&mut s.start_time, meta.value()?.parse()?, &key),
+                "stop_time" => once(&mut s.stop_time, meta.value()?.parse()?, &key),
+                "step_size" => once(&mut s.step_size, meta.value()?.parse()?, &key),
+                "tolerance" => once(&mut s.tolerance, meta.value()?.parse()?, &key),
+                "stepper" => {
+                    let v: Ident = meta.value()?.parse()?;
+                    let own = match v.to_string().as_str() {
+                        "builtin" => false,
+                        "own" => true,
+                        other => {
+                            return Err(Error::new(
+                                v.span(),
+                                format!("unknown stepper `{other}`; expected one of: builtin, own"),
+                            ))
+                        }
+                    };
+                    once(&mut s.own_stepper, own, &key)
+                }
+                other => Err(Error::new(
+                    key.span(),
+                    format!("unknown attribute `{other}`; expected one of: {STRUCT_KEYS}"),
+                )),
+            }
+        })?;
+    }
+    Ok(s)
+}
+
+fn opt(e: &Option<Expr>) -> Tokens {
+    match e {
+        Some(e) => quote!(::core::option::Option::Some(#e)),
+        None => quote!(::core::option::Option::None),
+    }
+}
+
+fn expand(input: &DeriveInput) -> Result<Tokens> {
+    let ty = &input.ident;
+    if !input.generics.params.is_empty() {
+        return Err(Error::new(
+            input.generics.span(),
+            "FmuModel cannot be derived for a generic struct: an FMU is one concrete model",
+        ));
+    }
+    let Data::Struct(data) = &input.data else {
+        return Err(Error::new(
+            ty.span(),
+            "FmuModel is derived for a struct with named fields",
+        ));
+    };
+    let Fields::Named(named) = &data.fields else {
+        return Err(Error::new(
+            ty.span(),
+            "FmuModel is derived for a struct with named fields",
+        ));
+    };
+    let spec = parse_struct(&input.attrs)?;
+    let description = doc_of(&input.attrs);
+    if description.is_empty() {
+        return Err(Error::new(
+            ty.span(),
+            format!("document `{ty}`: its doc comment is the FMU's description"),
+        ));
+    }
+    let mut fields = vec![];
+    for f in &named.named {
+        if let Some(s) = parse_field(f)? {
+            fields.push(s);
+        }
+    }
+    if fields.is_empty() {
+        return Err(Error::new(
+            ty.span(),
+            "an FMU needs variables: mark fields with #[variable(causality = ..., ...)]",
+        ));
+    }
+    for (i, a) in fields.iter().enumerate() {
+        if let Some(b) = fields[..i].iter().find(|b| b.name == a.name) {
+            return Err(Error::new(
+                a.ident.span(),
+                format!("the name `{}` is also `{}`'s", a.name, b.ident),
+            ));
+        }
+    }
+    let states: Vec<&FieldSpec> = fields.iter().filter(|f| f.state).collect();
+    let n_states = states.len();
+    let own_stepper = spec.own_stepper.unwrap_or(false);
+    if n_states == 0 && !own_stepper {
+        return Err(Error::new(
+            ty.span(),
+            "nothing to integrate: mark the state fields `state`, or step the model yourself \
+             with #[fmu(stepper = own)]",
+        ));
+    }
+
+    // What a computed row depends on: every input, state and parameter (the conservative default).
+    let knowns: Vec<Tokens> = fields
+        .iter()
+        .filter(|f| {
+            f.state
+                || matches!(
+                    f.causality.0.as_str(),
+                    "input" | "parameter" | "calculated_parameter"
+                )
+        })
+        .map(|f| {
+            let n = &f.name;
+            quote!((#n, ::fmu_export::DependencyKind::Dependent))
+        })
+        .collect();
+    let mut rows = vec![];
+    for f in &fields {
+        let (ident, name, description) = (&f.ident, &f.name, &f.description);
+        let (causality, variability) = (&f.causality.1, &f.variability.1);
+        let initial = match &f.initial {
+            Some(i) => quote!(::core::option::Option::Some(::fmu_export::Initial::#i)),
+            None if f.state => quote!(::core::option::Option::Some(::fmu_export::Initial::Exact)),
+            None => quote!(::core::option::Option::None),
+        };
+        // Parameters, inputs and states are set by the host; the model computes the rest.
+        let settable = f.state || matches!(f.causality.0.as_str(), "parameter" | "input");
+        let start = quote!(::fmu_export::derive::start(
+            ::fmu_export::Causality::#causality,
+            ::fmu_export::Variability::#variability,
+            #initial,
+        ));
+        let depends = if f.state {
+            quote!(&[(#name, ::fmu_export::DependencyKind::Constant)])
+        } else if matches!(
+            f.causality.0.as_str(),
+            "output" | "local" | "calculated_parameter"
+        ) {
+            quote!(KNOWNS)
+        } else {
+            quote!(&[])
+        };
+        // The setter, for what the host sets: (the value's type, how it is stored).
+        let (value_type, store) = match f.kind {
+            Kind::Real => (quote!(f64), quote!(v)),
+            Kind::Integer => (quote!(i32), quote!(v)),
+            Kind::Boolean => (quote!(bool), quote!(v)),
+            Kind::String => (quote!(&str), quote!(v.to_string())),
+        };
+        let set = if settable {
+            quote!(::core::option::Option::Some(|m: &mut #ty, v: #value_type| {
+                m.#ident = #store;
+                ::core::result::Result::Ok(())
+            }))
+        } else {
+            quote!(::core::option::Option::None)
+        };
+        let (min, max, nominal) = (opt(&f.min), opt(&f.max), opt(&f.nominal));
+        let value = match f.kind {
+            Kind::Real => {
+                let unit = f.unit.as_ref().unwrap();
+                quote!(::fmu_export::Value::Real {
+                    unit: #unit,
+                    start: #start.then_some(defaults.#ident),
+                    min: #min,
+                    min_exclusive: false,
+                    max: #max,
+                    nominal: #nominal,
+                    get: |m: &#ty| m.#ident,
+                    set: #set,
+                })
+            }
+            Kind::Integer => quote!(::fmu_export::Value::Integer {
+                start: #start.then_some(defaults.#ident),
+                min: #min,
+                max: #max,
+                get: |m: &#ty| m.#ident,
+                set: #set,
+            }),
+            Kind::Boolean => quote!(::fmu_export::Value::Boolean {
+                start: #start.then_some(defaults.#ident),
+                get: |m: &#ty| m.#ident,
+                set: #set,
+            }),
+            Kind::String => quote!(::fmu_export::Value::String {
+                start: #start.then(|| ::fmu_export::derive::static_text(&defaults.#ident)),
+                get: |m: &#ty| m.#ident.clone(),
+                set: #set,
+            }),
+        };
+        rows.push(quote!(::fmu_export::Variable {
+            name: #name,
+            description: #description,
+            causality: ::fmu_export::Causality::#causality,
+            variability: ::fmu_export::Variability::#variability,
+            initial: #initial,
+            value: #value,
+            depends_on: #depends,
+            derivative_of: ::core::option::Option::None,
+        }));
+    }
+    for (i, f) in states.iter().enumerate() {
+        let name = &f.name;
+        let der_name = format!("der({name})");
+        let description = format!("Time derivative of {name}");
+        let unit = f.der_unit.as_ref().map_or_else(
+            || {
+                let u = f.unit.as_ref().unwrap().value();
+                if u == "1" {
+                    "1/s".to_string()
+                } else {
+                    format!("{u}/s")
+                }
+            },
+            |d| d.value(),
+        );
+        rows.push(quote!(::fmu_export::Variable {
+            name: #der_name,
+            description: #description,
+            causality: ::fmu_export::Causality::Local,
+            variability: ::fmu_export::Variability::Continuous,
+            initial: ::core::option::Option::None,
+            value: ::fmu_export::Value::Real {
+                unit: #unit,
+                start: ::core::option::Option::None,
+                min: ::core::option::Option::None,
+                min_exclusive: false,
+                max: ::core::option::Option::None,
+                nominal: ::core::option::Option::None,
+                get: |m: &#ty| ::fmu_export::derive::derivative::<#ty, #n_states>(m, #i),
+                set: ::core::option::Option::None,
+            },
+            depends_on: KNOWNS,
+            derivative_of: ::core::option::Option::Some(#name),
+        }));
+    }
+    let state_idents: Vec<&Ident> = states.iter().map(|f| &f.ident).collect();
+    let indices: Vec<usize> = (0..n_states).collect();
+
+    let model_identifier = spec
+        .model_identifier
+        .clone()
+        .unwrap_or_else(|| LitStr::new(&ty.to_string(), ty.span()));
+    let name = spec
+        .name
+        .clone()
+        .unwrap_or_else(|| model_identifier.clone());
+    let version = spec
+        .version
+        .as_ref()
+        .map_or_else(|| quote!(env!("CARGO_PKG_VERSION")), |v| quote!(#v));
+    let author = spec
+        .author
+        .as_ref()
+        .map_or_else(|| quote!(env!("CARGO_PKG_AUTHORS")), |v| quote!(#v));
+    let time = |e: &Option<Expr>, default: f64| match e {
+        Some(e) => quote!(#e),
+        None => quote!(#default),
+    };
+    let start_time = time(&spec.start_time, 0.0);
+    let stop_time = time(&spec.stop_time, 1.0);
+    let step_size = time(&spec.step_size, 1e-3);
+    let tolerance = time(&spec.tolerance, 1e-8);
+    let html = format!("<h2>The model</h2>\n<p>{}</p>\n", escape_html(&description));
+    let do_step = if own_stepper {
+        quote!(::fmu_export::derive::OwnStepper::step(
+            self,
+            time,
+            step,
+            input_rates
+        ))
+    } else {
+        quote!(::fmu_export::derive::solve(self, time, step))
+    };
+    let info = format_ident!("__FMU_INFO_{}", ty.to_string().to_uppercase());
+
+    Ok(quote! {
+        const _: () = {
+            const KNOWNS: &[(&str, ::fmu_export::DependencyKind)] = &[#(#knowns),*];
+            static #info: ::fmu_export::Once<::fmu_export::ModelInfo<#ty>> = ::fmu_export::Once::new();
+
+            impl ::fmu_export::derive::States for #ty {
+                const COUNT: usize = #n_states;
+                const TOLERANCE: f64 = #tolerance;
+                fn states(&self, out: &mut [f64]) {
+                    #(out[#indices] = self.#state_idents;)*
+                }
+                fn set_states(&mut self, x: &[f64]) {
+                    #(self.#state_idents = x[#indices];)*
+                }
+            }
+
+            impl ::fmu_export::FmuModel for #ty {
+                fn info() -> &'static ::fmu_export::ModelInfo<Self> {
+                    #info.get_or_init(|| {
+                        let defaults = <#ty as ::core::default::Default>::default();
+                        ::fmu_export::ModelInfo {
+                            model_name: #name,
+                            model_identifier: #model_identifier,
+                            description: #description,
+                            author: #author,
+                            version: #version,
+                            default_experiment: ::fmu_export::Experiment {
+                                start_time: #start_time,
+                                stop_time: #stop_time,
+                                step_size: #step_size,
+                            },
+                            variables: vec![#(#rows),*],
+                            documentation_html: #html,
+                            capabilities: ::core::default::Default::default(),
+                            derived: ::core::default::Default::default(),
+                        }
+                    })
+                }
+
+                fn instantiate(
+                    _resources: ::core::option::Option<&::std::path::Path>,
+                ) -> ::fmu_export::ModelResult<Self> {
+                    ::core::result::Result::Ok(<#ty as ::core::default::Default>::default())
+                }
+
+                fn update(&mut self) -> ::fmu_export::ModelResult {
+                    ::fmu_export::derive::Continuous::check(self)
+                }
+
+                fn do_step(
+                    &mut self,
+                    time: f64,
+                    step: f64,
+                    input_rates: &[f64],
+                ) -> ::fmu_export::ModelResult {
+                    let _ = input_rates;
+                    #do_step
+                }
+
+                fn save(&self, out: &mut ::fmu_export::bytes::Writer) {
+                    ::fmu_export::derive::save_serde(self, out)
+                }
+
+                fn restore(
+                    reader: &mut ::fmu_export::bytes::Reader<'_>,
+                    _resources: ::core::option::Option<&::std::path::Path>,
+                ) -> ::fmu_export::ModelResult<Self> {
+                    ::fmu_export::derive::restore_serde(reader)
+                }
+            }
+        };
+    })
+}
