@@ -47,7 +47,7 @@ const INITIALS: Choices = &[
 const FIELD_KEYS: &str = "causality, variability, initial, unit, min, max, nominal, state, \
                           der_unit, name";
 const STRUCT_KEYS: &str = "model_identifier, name, version, author, start_time, stop_time, \
-                           step_size, tolerance, stepper";
+                           step_size, tolerance, event_indicators, stepper";
 
 /// The variabilities FMI 2.0 allows with each causality.
 fn allowed_variabilities(causality: &str) -> &'static [&'static str] {
@@ -330,6 +330,7 @@ struct StructSpec {
     stop_time: Option<Expr>,
     step_size: Option<Expr>,
     tolerance: Option<Expr>,
+    event_indicators: Option<syn::LitInt>,
     own_stepper: Option<bool>,
 }
 
@@ -351,6 +352,7 @@ fn parse_struct(attrs: &[Attribute]) -> Result<StructSpec> {
                 "stop_time" => once(&mut s.stop_time, meta.value()?.parse()?, &key),
                 "step_size" => once(&mut s.step_size, meta.value()?.parse()?, &key),
                 "tolerance" => once(&mut s.tolerance, meta.value()?.parse()?, &key),
+                "event_indicators" => once(&mut s.event_indicators, meta.value()?.parse()?, &key),
                 "stepper" => {
                     let v: Ident = meta.value()?.parse()?;
                     let own = match v.to_string().as_str() {
@@ -603,6 +605,10 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
     let stop_time = time(&spec.stop_time, 1.0);
     let step_size = time(&spec.step_size, 1e-3);
     let tolerance = time(&spec.tolerance, 1e-8);
+    let indicators: usize = match &spec.event_indicators {
+        Some(n) => n.base10_parse()?,
+        None => 0,
+    };
     let html = format!("<h2>The model</h2>\n<p>{}</p>\n", escape_html(&description));
     let do_step = if own_stepper {
         quote!(::fmu_export::derive::OwnStepper::step(
@@ -624,6 +630,7 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
             impl ::fmu_export::derive::States for #ty {
                 const COUNT: usize = #n_states;
                 const TOLERANCE: f64 = #tolerance;
+                const INDICATORS: usize = #indicators;
                 fn states(&self, out: &mut [f64]) {
                     #(out[#indices] = self.#state_idents;)*
                 }
@@ -649,7 +656,10 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                             },
                             variables: vec![#(#rows),*],
                             documentation_html: #html,
-                            capabilities: ::core::default::Default::default(),
+                            capabilities: ::fmu_export::Capabilities {
+                                event_indicators: #indicators,
+                                ..::core::default::Default::default()
+                            },
                             derived: ::core::default::Default::default(),
                         }
                     })
@@ -673,6 +683,14 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                 ) -> ::fmu_export::ModelResult {
                     let _ = input_rates;
                     #do_step
+                }
+
+                fn event_indicator(&self, i: usize) -> f64 {
+                    ::fmu_export::derive::indicator::<#ty, #indicators>(self, i)
+                }
+
+                fn event_update(&mut self, time: f64) -> ::fmu_export::ModelResult<bool> {
+                    ::core::result::Result::Ok(::fmu_export::derive::Continuous::on_event(self, time))
                 }
 
                 fn save(&self, out: &mut ::fmu_export::bytes::Writer) {

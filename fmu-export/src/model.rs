@@ -424,6 +424,14 @@ pub trait FmuModel: Clone + Sized + 'static {
         f64::NAN
     }
 
+    /// Model Exchange: the host is in event mode at `time` (fmi2NewDiscreteStates: a state event it
+    /// located, a time or input event, or the end of initialization). The model resets its states
+    /// where its own conditions say so, and returns whether it changed any continuous state. The
+    /// models without events keep the default: nothing changes.
+    fn event_update(&mut self, _time: f64) -> ModelResult<bool> {
+        Ok(false)
+    }
+
     /// The exact partial derivative of the variable in table row `unknown` (an output or a state
     /// derivative) with respect to the one in row `known` (a continuous state or a Real input), at
     /// the present state and inputs. Called only when [`Capabilities::directional_derivatives`]

@@ -36,6 +36,11 @@ def vanderpol():
 
 
 @pytest.fixture(scope="session")
+def bouncingball():
+    return _fmu("BouncingBall")
+
+
+@pytest.fixture(scope="session")
 def corner():
     return _fmu("ZenerCorner")
 

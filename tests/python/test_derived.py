@@ -15,8 +15,9 @@ from scipy.integrate import solve_ivp
 INTERFACES = [("CoSimulation", {}, 1e-8), ("ModelExchange", {"relative_tolerance": 1e-10}, 1e-6)]
 
 
-def test_the_derived_fmus_validate_and_are_named_as_the_reference_fmus(dahlquist, vanderpol):
-    for path, names in [(dahlquist, ["x", "der(x)", "k"]), (vanderpol, ["x0", "der(x0)", "x1", "der(x1)", "mu"])]:
+def test_the_derived_fmus_validate_and_are_named_as_the_reference_fmus(dahlquist, vanderpol, bouncingball):
+    for path, names in [(dahlquist, ["x", "der(x)", "k"]), (vanderpol, ["x0", "der(x0)", "x1", "der(x1)", "mu"]),
+                        (bouncingball, ["h", "der(h)", "v", "der(v)", "g", "e", "v_min"])]:
         assert validate_fmu(path) == []
         md = read_model_description(path)
         assert sorted(v.name for v in md.modelVariables) == sorted(names)
@@ -85,3 +86,47 @@ def test_a_serialized_state_of_a_derived_model_continues_bit_for_bit(vanderpol):
             fmu.freeInstance()
     finally:
         shutil.rmtree(unzipped, ignore_errors=True)
+
+
+def bounce_times(g=9.81, e=0.7, h0=1.0, v_min=0.1):
+    """The instants the ball leaves the ground, in closed form: the first impact after sqrt(2 h0 / g),
+    then flights of 2 v / g with v shrinking by e at each bounce, until a bounce leaves it below v_min."""
+    times = [np.sqrt(2 * h0 / g)]
+    v = g * times[0]
+    while e * v >= v_min:
+        v *= e
+        times.append(times[-1] + 2 * v / g)
+    return np.array(times)
+
+
+def bounces_seen(r, g=9.81):
+    """The bounce instants recovered from the samples: after a bounce the ball flies ballistically,
+    so a sample (h, v) taken tau after it has h = v tau + g tau^2 / 2 (v the present velocity)."""
+    out = []
+    for i in range(1, len(r)):
+        if r["v"][i] > r["v"][i - 1] + 1e-9 and r["v"][i] > 0:
+            h, v = r["h"][i], r["v"][i]
+            tau = (-v + np.sqrt(v * v + 2 * g * h)) / g
+            out.append(r["time"][i] - tau)
+    return np.array(out)
+
+
+@pytest.mark.parametrize("fmi_type,kwargs", [(f, k) for f, k, _ in INTERFACES])
+def test_the_bouncing_ball_bounces_at_the_right_times_and_comes_to_rest(bouncingball, fmi_type, kwargs):
+    r = simulate_fmu(bouncingball, fmi_type=fmi_type, output_interval=1e-2, **kwargs)
+    want = bounce_times()
+    seen = bounces_seen(r)
+    # Two bounces within one output interval show as the later one; all others are seen.
+    assert len(seen) >= len(want) - 2, (seen, want)
+    nearest = np.array([want[np.argmin(np.abs(want - t))] for t in seen])
+    assert len(set(nearest)) == len(seen)
+    # The built-in solver locates each crossing inside its step (seen: 2e-12 s), CVode through the
+    # event indicator (seen: 7e-9 s).
+    assert np.max(np.abs(seen - nearest)) < 1e-6
+    # Between bounces the flight is the closed-form parabola.
+    flying = (r["time"] > 0.6) & (r["time"] < 1.0)
+    t = r["time"][flying] - want[0]
+    v1 = 0.7 * 9.81 * want[0]
+    assert np.max(np.abs(r["h"][flying] - (v1 * t - 9.81 / 2 * t * t))) < 1e-6
+    # The last bounce left it slower than v_min: at rest on the ground.
+    assert r["h"][-1] == 0.0 and r["v"][-1] == 0.0

@@ -22,13 +22,14 @@ fn entries(name: &str) -> Vec<(String, Vec<u8>, zip::DateTime)> {
 }
 
 /// Every FMU the packager builds.
-const ALL: [&str; 6] = [
+const ALL: [&str; 7] = [
     "ZenerQuarterCar",
     "ZenerCorner",
     "VehicleBody",
     "DampedOscillator",
     "Dahlquist",
     "VanDerPol",
+    "BouncingBall",
 ];
 
 /// One archive member's bytes.

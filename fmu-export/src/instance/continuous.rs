@@ -36,11 +36,19 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
-    /// fmi2NewDiscreteStates: the models here have no discrete states of their own, so one call
-    /// settles an event; parameters or discrete inputs set in event mode take effect here.
+    /// fmi2NewDiscreteStates: parameters or discrete inputs set in event mode take effect, and the
+    /// model handles the event (it may reset its states: `valuesOfContinuousStatesChanged`). The
+    /// models have no discrete states of their own, so one call settles an event.
     pub fn new_discrete_states(&mut self) -> CallResult<EventInfo> {
         self.refresh()?;
-        Ok(EventInfo::default())
+        let changed = self
+            .model
+            .event_update(self.time)
+            .map_err(|e| format!("the event at t = {} failed: {e}", self.time))?;
+        Ok(EventInfo {
+            values_changed: changed,
+            ..EventInfo::default()
+        })
     }
 
     /// fmi2EnterContinuousTimeMode.
