@@ -405,7 +405,10 @@ mod tests {
                 t += h;
             }
             let landed = m.landed_at.expect("it landed");
-            assert!((landed - exact).abs() < 1e-9, "step {h}: {landed} vs {exact}");
+            assert!(
+                (landed - exact).abs() < 1e-9,
+                "step {h}: {landed} vs {exact}"
+            );
             assert!(m.h.abs() < 1e-9 && m.v == 0.0, "step {h}: {} {}", m.h, m.v);
         }
     }
