@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 python=$(bash scripts/venv.sh)
 export PYTHON="$python"
-cargo run --release -q -p fmu-export -- package > /dev/null
+cargo run --release -q -p cargo-fmu -- build > /dev/null
 cargo bench --workspace --benches -- "$@"
 "$python" - <<'PY'
 import json, pathlib

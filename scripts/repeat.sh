@@ -10,7 +10,7 @@
 #   bash scripts/repeat.sh            # 3 runs of everything, 50 of the sensitive binaries
 #   bash scripts/repeat.sh 1 200      # a longer hunt for flakes
 #
-# Needs what the tests need: the packaged FMUs (cargo run --release -p fmu-export -- package) and
+# Needs what the tests need: the packaged FMUs (cargo run --release -p cargo-fmu -- build) and
 # PYTHON naming the venv's python (bash scripts/venv.sh), as scripts/test.sh sets them up.
 set -euo pipefail
 cd "$(dirname "$0")/.."

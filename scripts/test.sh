@@ -24,7 +24,7 @@ if [ "${FMU_REQUIRE_WINDOWS:-}" = 1 ]; then
 fi
 
 echo "== building the FMUs"
-cargo run --release -p fmu-export -- package "${windows[@]}"
+cargo run --release -p cargo-fmu -- build "${windows[@]}"
 
 echo "== Rust tests"
 cargo test --workspace --all-targets
@@ -42,7 +42,7 @@ cargo clean --release "${fmu_crates[@]}"
 if [ -d target/x86_64-pc-windows-gnu ]; then
     cargo clean --release --target x86_64-pc-windows-gnu "${fmu_crates[@]}"
 fi
-cargo run --release -p fmu-export -- package --out target/fmu-rebuild "${windows[@]}" > /dev/null
+cargo run --release -p cargo-fmu -- build --out target/fmu-rebuild "${windows[@]}" > /dev/null
 for f in target/fmu/*.fmu; do
     cmp "$f" "target/fmu-rebuild/$(basename "$f")"
     echo "identical: $(basename "$f")"

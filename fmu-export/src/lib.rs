@@ -1,7 +1,8 @@
 //! Generic FMI 2.0 Co-Simulation machinery for any Rust model: the variable table ([`model`]), the
 //! modelDescription derived from it ([`describe`]), the instance with its state machine, argument
 //! checks and FMU states ([`instance`], [`state_machine`]), logging ([`logging`]), the C entry points
-//! ([`abi`], [`export_fmu!`]), the documentation page ([`docs`]) and the packager ([`package`]).
+//! ([`abi`], [`export_fmu!`]) and the documentation page ([`docs`]); the packager is the crate
+//! cargo-fmu, which no FMU links.
 //! It knows nothing of any particular model. `#[derive(FmuModel)]` writes the variable table and
 //! the hooks from a plain struct ([`derive`]: the attributes, the built-in solver, serde states).
 
@@ -14,7 +15,6 @@ mod export;
 pub mod instance;
 pub mod logging;
 pub mod model;
-pub mod package;
 pub mod resources;
 pub mod state_machine;
 

@@ -11,7 +11,7 @@ FMU_DIR = pathlib.Path(__file__).resolve().parents[2] / "target" / "fmu"
 def _fmu(name):
     path = FMU_DIR / f"{name}.fmu"
     if not path.exists():
-        pytest.fail(f"{path} is missing: run `cargo run --release -p fmu-export -- package` first")
+        pytest.fail(f"{path} is missing: run `cargo run --release -p cargo-fmu -- build` first")
     return str(path)
 
 

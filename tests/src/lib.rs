@@ -224,7 +224,7 @@ impl Fmu {
     pub fn packaged(name: &str) -> Fmu {
         let path = fmu_dir().join(format!("{name}.fmu"));
         Fmu::load(&path).unwrap_or_else(|e| {
-            panic!("{e}\n(build the FMUs first: cargo run --release -p fmu-export -- package)")
+            panic!("{e}\n(build the FMUs first: cargo run --release -p cargo-fmu -- build)")
         })
     }
 

@@ -15,7 +15,7 @@ fn docs_table() -> String {
 #[test]
 fn the_documented_matrix_is_the_generated_one() {
     let generated = std::fs::read_to_string(fmu_dir().join("call-matrix.md"))
-        .expect("target/fmu/call-matrix.md: run cargo run --release -p fmu-export -- package");
+        .expect("target/fmu/call-matrix.md: run cargo run --release -p cargo-fmu -- build");
     assert!(
         docs_table() == generated,
         "docs/call-matrix.md is out of date: copy target/fmu/call-matrix.md over it"

@@ -38,7 +38,7 @@ impl Fmus {
     pub fn load(dir: &Path) -> Result<Fmus, String> {
         let load = |name: &str| {
             Fmu::load(&dir.join(format!("{name}.fmu"))).map_err(|e| {
-                format!("{e} (build the FMUs: cargo run --release -p fmu-export -- package)")
+                format!("{e} (build the FMUs: cargo run --release -p cargo-fmu -- build)")
             })
         };
         Ok(Fmus {

@@ -23,6 +23,8 @@ pub struct FmuCrate {
     pub model_identifier: String,
     /// Folder copied to `resources/` (metadata `resources`, relative to the crate).
     pub resources: Option<PathBuf>,
+    /// The crate's folder.
+    pub dir: PathBuf,
 }
 
 /// The platform folder of this host.
@@ -113,9 +115,18 @@ pub fn discover(cargo: &str) -> PackageResult<(Vec<FmuCrate>, PathBuf)> {
             lib_name,
             model_identifier,
             resources,
+            dir,
         });
     }
     crates.sort_by(|a, b| a.model_identifier.cmp(&b.model_identifier));
+    // Standing in one FMU crate of a larger workspace: that crate only.
+    let here = std::env::current_dir().map_err(|e| e.to_string())?;
+    let root = meta["workspace_root"].as_str().map(PathBuf::from);
+    if let Some(i) = crates.iter().position(|c| c.dir == here) {
+        if root.as_deref() != Some(here.as_path()) {
+            crates = vec![crates.swap_remove(i)];
+        }
+    }
     Ok((crates, PathBuf::from(target)))
 }
 
@@ -125,6 +136,15 @@ pub fn build(cargo: &str, crates: &[FmuCrate], target: Option<&str>) -> PackageR
     cmd.args(["build", "--release", "--lib"]);
     if let Some(t) = target {
         cmd.args(["--target", t]);
+    }
+    if target == Some(WINDOWS_TARGET) {
+        // For crates anywhere, not only this repository (whose .cargo/config.toml says the same):
+        // Debian's cross linker, and no timestamp in the PE header, so that two builds agree.
+        cmd.env("CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER", WINDOWS_LINKER)
+            .env(
+                "CARGO_TARGET_X86_64_PC_WINDOWS_GNU_RUSTFLAGS",
+                "-C link-arg=-Wl,--no-insert-timestamp",
+            );
     }
     for c in crates {
         cmd.args(["-p", &c.package]);
@@ -163,8 +183,6 @@ fn read_text(lib: &libloading::Library, symbol: &[u8]) -> PackageResult<String> 
 
 /// What the binary says about itself.
 pub struct SelfDescription {
-    /// modelDescription.xml.
-    pub xml: String,
     /// The parsed description.
     pub description: md::ModelDescription,
     /// documentation/index.html.
@@ -182,11 +200,7 @@ pub fn self_description(binary: &Path) -> PackageResult<SelfDescription> {
     let html = read_text(&lib, b"fmu_export_documentation")?;
     let description = md::from_xml(&xml).map_err(|e| e.to_string())?;
     md::validate(&description).map_err(|e| e.to_string())?;
-    Ok(SelfDescription {
-        xml,
-        description,
-        html,
-    })
+    Ok(SelfDescription { description, html })
 }
 
 /// Files below `dir`, as (path inside `prefix`, contents), sorted by name.
@@ -311,7 +325,7 @@ pub fn package(
     std::fs::create_dir_all(out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
     let path = out_dir.join(format!("{}.fmu", c.model_identifier));
     write_archive(&path, &entries)?;
-    let table = crate::docs::variable_table_markdown(&description);
+    let table = fmu_export::docs::variable_table_markdown(&description);
     let md_path = out_dir.join(format!("{}.variables.md", c.model_identifier));
     std::fs::write(&md_path, table).map_err(|e| format!("{}: {e}", md_path.display()))?;
     let size = std::fs::metadata(&path).map_err(|e| e.to_string())?.len();
@@ -341,7 +355,7 @@ fn with_platforms(
             .as_ref()
             .map_or("", |cs| cs.model_identifier.as_str())
     );
-    let marker = crate::docs::PLATFORMS_MARKER;
+    let marker = fmu_export::docs::PLATFORMS_MARKER;
     let (Some(intro), Some(end)) = (described.html.find(marker), described.html.rfind("</body>"))
     else {
         return Err(format!(

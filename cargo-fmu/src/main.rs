@@ -1,0 +1,115 @@
+//! `cargo fmu`: the packager of fmu-export, as a cargo subcommand (`cargo install --path cargo-fmu`).
+//!
+//! - `cargo fmu new NAME` writes a crate NAME that exports a model written with
+//!   `#[derive(FmuModel)]`, ready to build;
+//! - `cargo fmu build` builds the FMU crate you stand in, or every FMU crate of the workspace, and
+//!   writes `<target dir>/fmu/<modelIdentifier>.fmu` (linux64, and win64 when the toolchain is
+//!   there);
+//! - `cargo fmu check FILE.fmu` checks an archive with the exporter's own rules.
+//!
+//! Inside this repository `cargo run --release -p cargo-fmu -- build` does the same as
+//! `cargo fmu build`.
+
+mod check;
+mod new;
+mod package;
+
+use package::{build, discover, package, summary, windows_toolchain, WINDOWS_TARGET};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+const USAGE: &str = "usage:
+  cargo fmu new NAME [--fmu-export PATH]
+      Writes the crate NAME/: a model written with #[derive(FmuModel)] (Cargo.toml, src/lib.rs),
+      depending on fmu-export at PATH (default: the sources this cargo fmu was built from).
+  cargo fmu build [--out DIR] [--require-windows]
+      Builds the FMU crate of the current folder, or every crate of the workspace with
+      [package.metadata.fmu], and writes DIR/<modelIdentifier>.fmu (DIR defaults to
+      <target dir>/fmu) and DIR/call-matrix.md. Each FMU carries binaries/linux64 and, when the
+      Rust target x86_64-pc-windows-gnu and the cross linker x86_64-w64-mingw32-gcc are installed,
+      binaries/win64; without them it says what is missing and writes Linux-only FMUs, unless
+      --require-windows makes that an error. `package` is another name for `build`.
+  cargo fmu check FILE.fmu...
+      Checks each archive: its layout, its modelDescription against every FMI 2.0 rule the
+      exporter knows, the binaries it declares, and that the linux64 binary describes itself with
+      the archive's GUID.";
+
+fn build_command(mut it: std::slice::Iter<'_, String>) -> Result<(), String> {
+    let mut out: Option<PathBuf> = None;
+    let mut require_windows = false;
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--out" => out = Some(it.next().ok_or("--out needs a folder")?.into()),
+            "--require-windows" => require_windows = true,
+            other => return Err(format!("unknown option '{other}'\n{USAGE}")),
+        }
+    }
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let (crates, target) = discover(&cargo)?;
+    if crates.is_empty() {
+        return Err(
+            "no crate here has [package.metadata.fmu] (model-identifier = \"...\"): \
+                    `cargo fmu new NAME` writes one"
+                .into(),
+        );
+    }
+    build(&cargo, &crates, None)?;
+    let windows = match windows_toolchain() {
+        Ok(()) => {
+            build(&cargo, &crates, Some(WINDOWS_TARGET))?;
+            true
+        }
+        Err(missing) if require_windows => {
+            return Err(format!(
+                "--require-windows: cannot build the win64 binaries: {missing}"
+            ))
+        }
+        Err(missing) => {
+            eprintln!(
+                "cargo fmu: no win64 binaries, the FMUs carry linux64 only: {missing} \
+                 (--require-windows makes this an error)"
+            );
+            false
+        }
+    };
+    let out = out.unwrap_or_else(|| target.join("fmu"));
+    std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let matrix = out.join("call-matrix.md");
+    std::fs::write(&matrix, fmu_export::state_machine::call_matrix_markdown())
+        .map_err(|e| format!("{}: {e}", matrix.display()))?;
+    for c in &crates {
+        let p = package(c, &target, &out, windows).map_err(|e| format!("{}: {e}", c.package))?;
+        println!("{}", summary(&p));
+    }
+    Ok(())
+}
+
+fn run(args: &[String]) -> Result<(), String> {
+    // As a cargo subcommand the first argument is the subcommand's own name.
+    let args = match args.first().map(String::as_str) {
+        Some("fmu") => &args[1..],
+        _ => args,
+    };
+    let mut it = args.iter();
+    match it.next().map(String::as_str) {
+        Some("build" | "package") => build_command(it),
+        Some("new") => new::run(it.as_slice()),
+        Some("check") => check::run(it.as_slice()),
+        Some("--help" | "-h" | "help") | None => {
+            println!("{USAGE}");
+            Ok(())
+        }
+        Some(other) => Err(format!("unknown command '{other}'\n{USAGE}")),
+    }
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("cargo fmu: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
