@@ -301,6 +301,24 @@ fn parse_field(field: &syn::Field) -> Result<Option<FieldSpec>> {
         }
     } else if let Some(d) = &der_unit {
         return Err(Error::new(d.span(), "`der_unit` is for states"));
+    } else if variability.0 == "continuous"
+        && matches!(causality.0.as_str(), "output" | "local")
+    {
+        // Nothing would keep it up to date: derivatives() sees the model read-only.
+        return Err(Error::new(
+            ident.span(),
+            format!(
+                "`{ident}`: a continuous output or local must be a `state` (outputs computed \
+                 from the states are not supported yet); a value that changes only at events \
+                 (in on_event) is `variability = discrete`"
+            ),
+        ));
+    } else if causality.0 == "calculated_parameter" {
+        return Err(Error::new(
+            causality.1.span(),
+            "calculated parameters are not supported by the derive yet: nothing would compute \
+             them; write the table by hand (fmu_export::Variable) for such a model",
+        ));
     }
     Ok(Some(FieldSpec {
         name: name.map_or_else(|| ident.to_string(), |n| n.value()),

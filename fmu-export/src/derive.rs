@@ -46,7 +46,9 @@
 //! fixed, f64 otherwise continuous, the rest discrete); `initial = exact | approx | calculated`
 //! (the standard's default; states exact); `unit = "..."` (required for f64, `"1"` when it has
 //! none); `min`, `max` (f64, i32), `nominal` (f64); `state` (a continuous f64 output or local: its
-//! `der(...)` row is made, in the unit `der_unit`, by default the unit per second); `name = "..."`
+//! `der(...)` row is made, in the unit `der_unit`, by default the unit per second; a continuous
+//! output or local must be one, and a discrete one changes in [`Continuous::on_event`]; calculated
+//! parameters are not supported yet); `name = "..."`
 //! (the field's name). The field's doc comment is the description; its value in
 //! `Default::default()` the start value. f64 is Real, i32 Integer, bool Boolean, String String.
 
