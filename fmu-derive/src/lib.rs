@@ -301,9 +301,7 @@ fn parse_field(field: &syn::Field) -> Result<Option<FieldSpec>> {
         }
     } else if let Some(d) = &der_unit {
         return Err(Error::new(d.span(), "`der_unit` is for states"));
-    } else if variability.0 == "continuous"
-        && matches!(causality.0.as_str(), "output" | "local")
-    {
+    } else if variability.0 == "continuous" && matches!(causality.0.as_str(), "output" | "local") {
         // Nothing would keep it up to date: derivatives() sees the model read-only.
         return Err(Error::new(
             ident.span(),
