@@ -38,6 +38,12 @@ for line in sys.stdin:
     print(m["executable"], package, int(sensitive), f"{package.name}/{kind}/" + m["target"]["name"])
 ' > "$list"
 
+# What cargo test puts on the library path: the toolchain's libstd (a proc-macro crate's test
+# binary links it dynamically) and the build's own dependencies.
+host=$(rustc -vV | sed -n "s/^host: //p")
+LD_LIBRARY_PATH="$(rustc --print sysroot)/lib/rustlib/$host/lib:$PWD/target/debug/deps${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+export LD_LIBRARY_PATH
+
 failed=0
 total=0
 while read -r exe package sensitive name; do
