@@ -375,12 +375,12 @@ impl<M: FmuModel> Instance<M> {
     /// it for the first time at this instant (only here, off the per-step path, is a value written
     /// out).
     fn record_before_event(&mut self, row: usize, value: &dyn std::fmt::Debug) {
-        if self.before_event.iter().any(|(r, _)| *r == row) && near(self.event_time, self.time) {
-            return;
-        }
         if !near(self.event_time, self.time) {
             self.before_event.clear();
             self.event_time = self.time;
+        }
+        if self.before_event.iter().any(|(r, _)| *r == row) {
+            return;
         }
         let present = Self::variables()[row].value.present(&self.model);
         if present != format!("{value:?}") {
@@ -500,12 +500,9 @@ impl<M: FmuModel> Instance<M> {
             let row = self.row_index(vr, t)?;
             let v = &Self::variables()[row];
             match self.state {
-                // Only continuous-time mode leaves rows out (checked above, so no error here).
-                State::ContinuousTimeMode
-                    if !matches!(setting(self, row, value)?, Setting::Apply) =>
-                {
-                    continue
-                }
+                // Continuous-time mode sets its continuous inputs only: past the checks above, every
+                // other row of the call is no change.
+                State::ContinuousTimeMode if !crate::describe::is_continuous_input(v) => continue,
                 State::EventMode if !crate::describe::is_continuous_input(v) => {
                     self.record_before_event(row, &value);
                 }
