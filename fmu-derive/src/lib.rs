@@ -44,10 +44,11 @@ const INITIALS: Choices = &[
     ("approx", "Approx"),
     ("calculated", "Calculated"),
 ];
-const FIELD_KEYS: &str = "causality, variability, initial, unit, min, max, nominal, state, \
-                          der_unit, name";
+const FIELD_KEYS: &str = "causality, variability, initial, start, unit, min, min_exclusive, max, \
+                          nominal, state, der_unit, depends_on, name";
 const STRUCT_KEYS: &str = "model_identifier, name, version, author, start_time, stop_time, \
-                           step_size, tolerance, event_indicators, stepper";
+                           step_size, tolerance, event_indicators, stepper, \
+                           directional_derivatives";
 
 /// The variabilities FMI 2.0 allows with each causality.
 fn allowed_variabilities(causality: &str) -> &'static [&'static str] {
@@ -140,9 +141,17 @@ struct FieldSpec {
     unit: Option<LitStr>,
     der_unit: Option<LitStr>,
     min: Option<Expr>,
+    /// `min_exclusive`: the minimum itself is refused (a mass > 0).
+    min_exclusive: bool,
     max: Option<Expr>,
     nominal: Option<Expr>,
+    /// `start = ...`: the field's value in the `Default` the derive then writes.
+    start: Option<Expr>,
     state: bool,
+    /// Computed by `Continuous::outputs` (a continuous output or local that is not a state).
+    computed: bool,
+    /// `depends_on = "..."`: what its row (or a state's derivative) depends on, narrowed.
+    depends_on: Option<LitStr>,
 }
 
 /// Sets `slot` once, or says the key is repeated.
@@ -167,6 +176,8 @@ fn parse_field(field: &syn::Field) -> Result<Option<FieldSpec>> {
     let (mut unit, mut der_unit, mut name) = (None::<LitStr>, None::<LitStr>, None::<LitStr>);
     let (mut min, mut max, mut nominal) = (None, None, None);
     let mut state = None;
+    let mut depends_on = None::<LitStr>;
+    let (mut start, mut min_exclusive) = (None, None);
     attr.parse_nested_meta(|meta| {
         let key = meta
             .path
@@ -197,6 +208,9 @@ fn parse_field(field: &syn::Field) -> Result<Option<FieldSpec>> {
             "max" => once(&mut max, meta.value()?.parse::<Expr>()?, &key),
             "nominal" => once(&mut nominal, meta.value()?.parse::<Expr>()?, &key),
             "state" => once(&mut state, key.span(), &key),
+            "depends_on" => once(&mut depends_on, meta.value()?.parse()?, &key),
+            "start" => once(&mut start, meta.value()?.parse::<Expr>()?, &key),
+            "min_exclusive" => once(&mut min_exclusive, key.span(), &key),
             other => Err(Error::new(
                 key.span(),
                 format!("unknown attribute `{other}`; expected one of: {FIELD_KEYS}"),
@@ -289,6 +303,14 @@ fn parse_field(field: &syn::Field) -> Result<Option<FieldSpec>> {
     real_only(&min, "min", true)?;
     real_only(&max, "max", true)?;
     real_only(&nominal, "nominal", false)?;
+    if let Some(span) = min_exclusive {
+        if kind != Kind::Real || min.is_none() {
+            return Err(Error::new(
+                span,
+                "`min_exclusive` refuses the minimum itself: it is for an f64 with a `min`",
+            ));
+        }
+    }
     if let Some(span) = state {
         if kind != Kind::Real
             || variability.0 != "continuous"
@@ -301,22 +323,37 @@ fn parse_field(field: &syn::Field) -> Result<Option<FieldSpec>> {
         }
     } else if let Some(d) = &der_unit {
         return Err(Error::new(d.span(), "`der_unit` is for states"));
-    } else if variability.0 == "continuous" && matches!(causality.0.as_str(), "output" | "local") {
-        // Nothing would keep it up to date: derivatives() sees the model read-only.
-        return Err(Error::new(
-            ident.span(),
-            format!(
-                "`{ident}`: a continuous output or local must be a `state` (outputs computed \
-                 from the states are not supported yet); a value that changes only at events \
-                 (in on_event) is `variability = discrete`"
-            ),
-        ));
     } else if causality.0 == "calculated_parameter" {
         return Err(Error::new(
             causality.1.span(),
             "calculated parameters are not supported by the derive yet: nothing would compute \
              them; write the table by hand (fmu_export::Variable) for such a model",
         ));
+    }
+    let computed = state.is_none()
+        && variability.0 == "continuous"
+        && matches!(causality.0.as_str(), "output" | "local");
+    if computed {
+        if let Some(i) = &initial {
+            if i != "calculated" {
+                return Err(Error::new(
+                    i.span(),
+                    format!(
+                        "`{ident}` is computed by Continuous::outputs (a continuous output or \
+                         local that is not a state): its initial is calculated"
+                    ),
+                ));
+            }
+        }
+    }
+    if let Some(d) = &depends_on {
+        if !(computed || state.is_some()) {
+            return Err(Error::new(
+                d.span(),
+                "`depends_on` narrows what a computed output or a state's derivative depends \
+                 on; the other rows depend on nothing",
+            ));
+        }
     }
     Ok(Some(FieldSpec {
         name: name.map_or_else(|| ident.to_string(), |n| n.value()),
@@ -331,7 +368,11 @@ fn parse_field(field: &syn::Field) -> Result<Option<FieldSpec>> {
         min,
         max,
         nominal,
+        min_exclusive: min_exclusive.is_some(),
+        start,
         state: state.is_some(),
+        computed,
+        depends_on,
     }))
 }
 
@@ -348,6 +389,7 @@ struct StructSpec {
     tolerance: Option<Expr>,
     event_indicators: Option<syn::LitInt>,
     own_stepper: Option<bool>,
+    directional_derivatives: Option<bool>,
 }
 
 fn parse_struct(attrs: &[Attribute]) -> Result<StructSpec> {
@@ -383,6 +425,7 @@ fn parse_struct(attrs: &[Attribute]) -> Result<StructSpec> {
                     };
                     once(&mut s.own_stepper, own, &key)
                 }
+                "directional_derivatives" => once(&mut s.directional_derivatives, true, &key),
                 other => Err(Error::new(
                     key.span(),
                     format!("unknown attribute `{other}`; expected one of: {STRUCT_KEYS}"),
@@ -460,20 +503,52 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
     }
 
     // What a computed row depends on: every input, state and parameter (the conservative default).
-    let knowns: Vec<Tokens> = fields
+    let known_names: Vec<&str> = fields
         .iter()
-        .filter(|f| {
-            f.state
-                || matches!(
-                    f.causality.0.as_str(),
-                    "input" | "parameter" | "calculated_parameter"
-                )
-        })
-        .map(|f| {
-            let n = &f.name;
-            quote!((#n, ::fmu_export::DependencyKind::Dependent))
-        })
+        .filter(|f| f.state || matches!(f.causality.0.as_str(), "input" | "parameter"))
+        .map(|f| f.name.as_str())
         .collect();
+    let dependencies = |names: &[&str]| {
+        let names = names.iter();
+        quote!(&[#((#names, ::fmu_export::DependencyKind::Dependent)),*])
+    };
+    let knowns = dependencies(&known_names);
+    let parameters: Vec<&str> = fields
+        .iter()
+        .filter(|f| f.causality.0 == "parameter")
+        .map(|f| f.name.as_str())
+        .collect();
+    let varying: Vec<&str> = known_names
+        .iter()
+        .copied()
+        .filter(|n| !parameters.contains(n))
+        .collect();
+    // A narrowed list of states and inputs, checked against what there is to depend on. The
+    // parameters stay in it: a row's value at initialization may depend on any of them, and
+    // counting one too many costs a host nothing but a call.
+    let narrowed = |f: &FieldSpec| -> Result<Option<Tokens>> {
+        let Some(list) = &f.depends_on else {
+            return Ok(None);
+        };
+        let text = list.value();
+        let names: Vec<&str> = text
+            .split(',')
+            .map(str::trim)
+            .filter(|n| !n.is_empty())
+            .collect();
+        if let Some(bad) = names.iter().find(|n| !varying.contains(n)) {
+            return Err(Error::new(
+                list.span(),
+                format!(
+                    "`{bad}` is not a state or input of this model (the parameters are always \
+                     counted); it has: {}",
+                    varying.join(", ")
+                ),
+            ));
+        }
+        let all: Vec<&str> = names.iter().chain(&parameters).copied().collect();
+        Ok(Some(dependencies(&all)))
+    };
     let mut rows = vec![];
     for f in &fields {
         let (ident, name, description) = (&f.ident, &f.name, &f.description);
@@ -485,6 +560,13 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
         };
         // Parameters, inputs and states are set by the host; the model computes the rest.
         let settable = f.state || matches!(f.causality.0.as_str(), "parameter" | "input");
+        let initial = if f.computed && f.initial.is_none() {
+            quote!(::core::option::Option::Some(
+                ::fmu_export::Initial::Calculated
+            ))
+        } else {
+            initial
+        };
         let start = quote!(::fmu_export::derive::start(
             ::fmu_export::Causality::#causality,
             ::fmu_export::Variability::#variability,
@@ -492,10 +574,10 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
         ));
         let depends = if f.state {
             quote!(&[(#name, ::fmu_export::DependencyKind::Constant)])
-        } else if matches!(
-            f.causality.0.as_str(),
-            "output" | "local" | "calculated_parameter"
-        ) {
+        } else if f.computed {
+            narrowed(f)?.unwrap_or_else(|| quote!(KNOWNS))
+        } else if matches!(f.causality.0.as_str(), "output" | "local") {
+            // Changes only at events: on everything, as the conservative default.
             quote!(KNOWNS)
         } else {
             quote!(&[])
@@ -507,15 +589,18 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
             Kind::Boolean => (quote!(bool), quote!(v)),
             Kind::String => (quote!(&str), quote!(v.to_string())),
         };
+        // What the outputs are computed from changed: compute them.
         let set = if settable {
             quote!(::core::option::Option::Some(|m: &mut #ty, v: #value_type| {
                 m.#ident = #store;
+                ::fmu_export::derive::Continuous::outputs(m);
                 ::core::result::Result::Ok(())
             }))
         } else {
             quote!(::core::option::Option::None)
         };
         let (min, max, nominal) = (opt(&f.min), opt(&f.max), opt(&f.nominal));
+        let min_exclusive = f.min_exclusive;
         let value = match f.kind {
             Kind::Real => {
                 let unit = f.unit.as_ref().unwrap();
@@ -523,7 +608,7 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                     unit: #unit,
                     start: #start.then_some(defaults.#ident),
                     min: #min,
-                    min_exclusive: false,
+                    min_exclusive: #min_exclusive,
                     max: #max,
                     nominal: #nominal,
                     get: |m: &#ty| m.#ident,
@@ -560,6 +645,7 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
         }));
     }
     for (i, f) in states.iter().enumerate() {
+        let depends = narrowed(f)?.unwrap_or_else(|| quote!(KNOWNS));
         let name = &f.name;
         let der_name = format!("der({name})");
         let description = format!("Time derivative of {name}");
@@ -590,10 +676,16 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                 get: |m: &#ty| ::fmu_export::derive::derivative::<#ty, #n_states>(m, #i),
                 set: ::core::option::Option::None,
             },
-            depends_on: KNOWNS,
+            depends_on: #depends,
             derivative_of: ::core::option::Option::Some(#name),
         }));
     }
+    // The rows' names in table order, for the author's partial derivatives by name.
+    let row_names: Vec<String> = fields
+        .iter()
+        .map(|f| f.name.clone())
+        .chain(states.iter().map(|f| format!("der({})", f.name)))
+        .collect();
     let state_idents: Vec<&Ident> = states.iter().map(|f| &f.ident).collect();
     let indices: Vec<usize> = (0..n_states).collect();
 
@@ -626,26 +718,72 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
         None => 0,
     };
     let html = format!("<h2>The model</h2>\n<p>{}</p>\n", escape_html(&description));
-    let do_step = if own_stepper {
-        quote!(::fmu_export::derive::OwnStepper::step(
-            self,
-            time,
-            step,
-            input_rates
-        ))
+    let directional_derivatives = spec.directional_derivatives.unwrap_or(false);
+    let (do_step, solve_step, experiment_tolerance) = if own_stepper {
+        (
+            quote!(
+                ::fmu_export::derive::OwnStepper::step(self, time, step, input_rates)?;
+                ::fmu_export::derive::Continuous::outputs(self);
+                ::core::result::Result::Ok(())
+            ),
+            quote!(),
+            quote!(::core::option::Option::None),
+        )
     } else {
-        quote!(::fmu_export::derive::solve(self, time, step))
+        (
+            quote!(
+                let _ = input_rates;
+                ::fmu_export::derive::solve(self, time, step, #tolerance).map(|_| ())
+            ),
+            quote!(
+                fn solve_step(
+                    &mut self,
+                    time: f64,
+                    step: f64,
+                    _input_rates: &[f64],
+                    tolerance: ::core::option::Option<f64>,
+                ) -> ::fmu_export::ModelResult<::fmu_export::SolverStatistics> {
+                    ::fmu_export::derive::solve(self, time, step, tolerance.unwrap_or(#tolerance))
+                }
+            ),
+            quote!(::core::option::Option::Some(#tolerance)),
+        )
     };
     let info = format_ident!("__FMU_INFO_{}", ty.to_string().to_uppercase());
+    // With a `start` on any field, the derive writes `Default`: those starts, and the type's own
+    // default for every other field.
+    let default_impl = if fields.iter().any(|f| f.start.is_some()) {
+        let inits = named.named.iter().map(|field| {
+            let ident = field.ident.as_ref();
+            let start = fields
+                .iter()
+                .find(|f| Some(&f.ident) == ident)
+                .and_then(|f| f.start.as_ref());
+            match start {
+                Some(e) => quote!(#ident: ::core::convert::Into::into(#e)),
+                None => quote!(#ident: ::core::default::Default::default()),
+            }
+        });
+        quote!(
+            impl ::core::default::Default for #ty {
+                fn default() -> Self {
+                    #ty { #(#inits),* }
+                }
+            }
+        )
+    } else {
+        quote!()
+    };
 
     Ok(quote! {
+        #default_impl
+
         const _: () = {
-            const KNOWNS: &[(&str, ::fmu_export::DependencyKind)] = &[#(#knowns),*];
+            const KNOWNS: &[(&str, ::fmu_export::DependencyKind)] = #knowns;
             static #info: ::fmu_export::Once<::fmu_export::ModelInfo<#ty>> = ::fmu_export::Once::new();
 
             impl ::fmu_export::derive::States for #ty {
                 const COUNT: usize = #n_states;
-                const TOLERANCE: f64 = #tolerance;
                 const INDICATORS: usize = #indicators;
                 fn states(&self, out: &mut [f64]) {
                     #(out[#indices] = self.#state_idents;)*
@@ -669,11 +807,14 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                                 start_time: #start_time,
                                 stop_time: #stop_time,
                                 step_size: #step_size,
+                                tolerance: #experiment_tolerance,
                             },
                             variables: vec![#(#rows),*],
                             documentation_html: #html,
                             capabilities: ::fmu_export::Capabilities {
                                 event_indicators: #indicators,
+                                directional_derivatives: #directional_derivatives,
+                                solver_statistics: !#own_stepper,
                                 ..::core::default::Default::default()
                             },
                             derived: ::core::default::Default::default(),
@@ -684,11 +825,15 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                 fn instantiate(
                     _resources: ::core::option::Option<&::std::path::Path>,
                 ) -> ::fmu_export::ModelResult<Self> {
-                    ::core::result::Result::Ok(<#ty as ::core::default::Default>::default())
+                    let mut m = <#ty as ::core::default::Default>::default();
+                    ::fmu_export::derive::Continuous::outputs(&mut m);
+                    ::core::result::Result::Ok(m)
                 }
 
                 fn update(&mut self) -> ::fmu_export::ModelResult {
-                    ::fmu_export::derive::Continuous::check(self)
+                    ::fmu_export::derive::Continuous::check(self)?;
+                    ::fmu_export::derive::Continuous::outputs(self);
+                    ::core::result::Result::Ok(())
                 }
 
                 fn do_step(
@@ -697,8 +842,18 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                     step: f64,
                     input_rates: &[f64],
                 ) -> ::fmu_export::ModelResult {
-                    let _ = input_rates;
                     #do_step
+                }
+
+                #solve_step
+
+                fn partial_derivative(&self, unknown: usize, known: usize) -> f64 {
+                    const NAMES: &[&str] = &[#(#row_names),*];
+                    ::fmu_export::derive::Continuous::partial_derivative(
+                        self,
+                        NAMES[unknown],
+                        NAMES[known],
+                    )
                 }
 
                 fn event_indicator(&self, i: usize) -> f64 {
@@ -706,7 +861,9 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                 }
 
                 fn event_update(&mut self, time: f64) -> ::fmu_export::ModelResult<bool> {
-                    ::core::result::Result::Ok(::fmu_export::derive::Continuous::on_event(self, time))
+                    let changed = ::fmu_export::derive::Continuous::on_event(self, time);
+                    ::fmu_export::derive::Continuous::outputs(self);
+                    ::core::result::Result::Ok(changed)
                 }
 
                 fn save(&self, out: &mut ::fmu_export::bytes::Writer) {

@@ -450,9 +450,10 @@ pub unsafe fn setup_experiment<M: FmuModel>(
     // SAFETY: forwarded contract.
     unsafe {
         call::<M>(c, Func::SetupExperiment, trace, |inst| {
-            bool_from_c(tolerance_defined, "toleranceDefined")?;
+            let tolerance =
+                bool_from_c(tolerance_defined, "toleranceDefined")?.then_some(tolerance);
             let stop = bool_from_c(stop_time_defined, "stopTimeDefined")?.then_some(stop_time);
-            ok(inst.setup_experiment(start_time, stop))
+            ok(inst.setup_experiment(tolerance, start_time, stop))
         })
     }
 }

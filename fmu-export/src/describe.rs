@@ -382,6 +382,7 @@ pub fn describe<M: FmuModel>() -> Result<md::ModelDescription, DescribeError> {
     let caps = info.capabilities;
     let mut categories: Vec<md::Category> = Category::ALL
         .iter()
+        .filter(|&&c| c != Category::Solver || caps.solver_statistics)
         .map(|c| md::Category {
             name: c.name().into(),
             description: Some(c.description().into()),
@@ -428,7 +429,7 @@ pub fn describe<M: FmuModel>() -> Result<md::ModelDescription, DescribeError> {
         default_experiment: Some(md::DefaultExperiment {
             start_time: Some(e.start_time),
             stop_time: Some(e.stop_time),
-            tolerance: None,
+            tolerance: e.tolerance,
             step_size: Some(e.step_size),
         }),
         model_variables: md::ModelVariables { variables },

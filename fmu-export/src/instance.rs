@@ -4,7 +4,7 @@
 
 use crate::bytes::{Reader, Writer};
 use crate::describe::{derived, Derived};
-use crate::logging::{Logger, Status};
+use crate::logging::{Category, Logger, Status};
 use crate::model::{BaseType, FmuModel, Value, Variable};
 use crate::state_machine::{Interface, State};
 use model_description::{Causality, Initial, Variability};
@@ -80,6 +80,8 @@ pub struct Instance<M: FmuModel> {
     pub interface: Interface,
     time: f64,
     stop_time: Option<f64>,
+    /// The relative tolerance fmi2SetupExperiment defined, for a model stepped by a solver.
+    tolerance: Option<f64>,
     model: M,
     resources: Option<PathBuf>,
     /// A parameter was set since the model last brought its computed values up to date.
@@ -126,6 +128,7 @@ impl<M: FmuModel> Instance<M> {
             interface,
             time: 0.0,
             stop_time: None,
+            tolerance: None,
             model,
             resources,
             dirty: true,
@@ -203,7 +206,19 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// fmi2SetupExperiment.
-    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> CallResult {
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> CallResult {
+        if let Some(t) = tolerance {
+            if !(t.is_finite() && t > 0.0 && t < 1.0) {
+                return Err(format!(
+                    "tolerance {t} must be a relative tolerance: finite, > 0 and < 1"
+                ));
+            }
+        }
         if !start.is_finite() {
             return Err(format!("startTime {start} must be finite"));
         }
@@ -216,6 +231,7 @@ impl<M: FmuModel> Instance<M> {
         }
         self.time = start;
         self.stop_time = stop;
+        self.tolerance = tolerance;
         Ok(())
     }
 
@@ -255,6 +271,7 @@ impl<M: FmuModel> Instance<M> {
         self.state = State::Instantiated;
         self.time = 0.0;
         self.stop_time = None;
+        self.tolerance = None;
         self.dirty = true;
         self.input_rates.fill(0.0);
         self.before_event.clear();
@@ -281,9 +298,21 @@ impl<M: FmuModel> Instance<M> {
             }
         }
         self.refresh()?;
-        if let Err(e) = self.model.do_step(self.time, h, &self.input_rates) {
-            self.state = State::Error;
-            return Err(format!("the step from t = {} failed: {e}", self.time));
+        match self
+            .model
+            .solve_step(self.time, h, &self.input_rates, self.tolerance)
+        {
+            Ok(work) => {
+                if M::info().capabilities.solver_statistics {
+                    self.logger.debug(Category::Solver, || {
+                        format!("the step from t = {} over {h} s: {work}", self.time)
+                    });
+                }
+            }
+            Err(e) => {
+                self.state = State::Error;
+                return Err(format!("the step from t = {} failed: {e}", self.time));
+            }
         }
         self.time += h;
         // A ramped input ends the step at its ramped value, and is held from there unless the

@@ -22,6 +22,6 @@ pub mod state_machine;
 pub use fmu_derive::FmuModel;
 pub use model::{
     BaseType, Capabilities, Experiment, FmuModel, Lower, ModelError, ModelInfo, ModelResult, Once,
-    Value, Variable,
+    SolverStatistics, Value, Variable,
 };
 pub use model_description::{Causality, DependencyKind, Initial, Variability};

@@ -31,16 +31,19 @@ pub enum Category {
     StatusFatal,
     /// Every API call with its arguments.
     Calls,
+    /// What the built-in solver did in each communication step.
+    Solver,
 }
 
 impl Category {
     /// Every category.
-    pub const ALL: [Category; 5] = [
+    pub const ALL: [Category; 6] = [
         Category::StatusWarning,
         Category::StatusDiscard,
         Category::StatusError,
         Category::StatusFatal,
         Category::Calls,
+        Category::Solver,
     ];
 
     /// Name in LogCategories.
@@ -51,6 +54,7 @@ impl Category {
             Category::StatusError => "logStatusError",
             Category::StatusFatal => "logStatusFatal",
             Category::Calls => "logCalls",
+            Category::Solver => "logSolver",
         }
     }
 
@@ -62,6 +66,10 @@ impl Category {
             Category::StatusError => "Errors: what was wrong with which value (always logged)",
             Category::StatusFatal => "Fatal errors (always logged)",
             Category::Calls => "Every API call with its arguments (when debug logging is on)",
+            Category::Solver => {
+                "The built-in solver's work in each step: steps accepted and rejected, \
+                 evaluations, events located (when debug logging is on)"
+            }
         }
     }
 
@@ -137,7 +145,12 @@ impl Logger {
 
     /// Whether API calls are being logged.
     pub fn logs_calls(&self) -> bool {
-        self.debug_on && self.enabled & Category::Calls.bit() != 0
+        self.logs(Category::Calls)
+    }
+
+    /// Whether a debug category is being logged.
+    pub fn logs(&self, category: Category) -> bool {
+        self.debug_on && self.enabled & category.bit() != 0
     }
 
     /// A status message: warnings, discards, errors and fatal errors are always logged.
@@ -148,9 +161,13 @@ impl Logger {
 
     /// A call trace line, if calls are being logged.
     pub fn call(&self, message: impl FnOnce() -> String) {
-        if self.logs_calls() {
-            self.sink
-                .emit(Status::Ok, Category::Calls.name(), &message());
+        self.debug(Category::Calls, message);
+    }
+
+    /// A line of a debug category (calls, solver), if it is being logged.
+    pub fn debug(&self, category: Category, message: impl FnOnce() -> String) {
+        if self.logs(category) {
+            self.sink.emit(Status::Ok, category.name(), &message());
         }
     }
 }

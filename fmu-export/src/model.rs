@@ -332,6 +332,9 @@ pub struct Experiment {
     pub stop_time: f64,
     /// Communication step, s.
     pub step_size: f64,
+    /// The relative tolerance a solver inside the FMU uses unless fmi2SetupExperiment gives one;
+    /// `None` for a model without one (an exact stepper).
+    pub tolerance: Option<f64>,
 }
 
 /// Static facts of a model.
@@ -373,6 +376,31 @@ pub struct Capabilities {
     /// [`FmuModel::output_rate`] gives the first time derivative of every continuous output:
     /// `maxOutputDerivativeOrder` 1.
     pub output_derivatives: bool,
+    /// [`FmuModel::solve_step`] reports what its solver did: the log category logSolver.
+    pub solver_statistics: bool,
+}
+
+/// What a solver did over one communication step (for the log category logSolver).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct SolverStatistics {
+    /// Steps the error control accepted.
+    pub accepted_steps: u32,
+    /// Steps it rejected and retried smaller.
+    pub rejected_steps: u32,
+    /// Evaluations of the right-hand side.
+    pub evaluations: u32,
+    /// State events located inside the step.
+    pub events: u32,
+}
+
+impl fmt::Display for SolverStatistics {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} steps accepted, {} rejected, {} evaluations of the derivatives, {} events located",
+            self.accepted_steps, self.rejected_steps, self.evaluations, self.events
+        )
+    }
 }
 
 /// A value built once per loaded binary, such as a model's [`ModelInfo`], and freed when the
@@ -417,6 +445,22 @@ pub trait FmuModel: Clone + Sized + 'static {
     /// all zero unless the host set them and [`Capabilities::interpolates_inputs`] is declared:
     /// input `i` is then `value + input_rates[i] (t - time)`.
     fn do_step(&mut self, time: f64, step: f64, input_rates: &[f64]) -> ModelResult;
+
+    /// [`FmuModel::do_step`] for a model stepped by a solver: `tolerance` is the relative
+    /// tolerance fmi2SetupExperiment defined, if it did, and the result what the solver did
+    /// (logged under logSolver when [`Capabilities::solver_statistics`] is declared). The
+    /// exporter steps through this; the default is `do_step`, for models with no solver.
+    fn solve_step(
+        &mut self,
+        time: f64,
+        step: f64,
+        input_rates: &[f64],
+        tolerance: Option<f64>,
+    ) -> ModelResult<SolverStatistics> {
+        let _ = tolerance;
+        self.do_step(time, step, input_rates)
+            .map(|()| SolverStatistics::default())
+    }
 
     /// The `i`-th event indicator at the present state and inputs (Model Exchange): a function
     /// whose sign change marks an event. Called for `i` below [`Capabilities::event_indicators`].

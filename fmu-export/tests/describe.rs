@@ -52,6 +52,7 @@ fn info<M>(variables: Vec<Variable<M>>) -> ModelInfo<M> {
             start_time: 0.0,
             stop_time: 1.0,
             step_size: 0.1,
+            tolerance: None,
         },
         variables,
         documentation_html: "",

@@ -31,6 +31,7 @@ impl FmuModel for Boom {
                 start_time: 0.0,
                 stop_time: 1.0,
                 step_size: 0.1,
+                tolerance: None,
             },
             variables: vec![
                 Variable {

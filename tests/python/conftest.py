@@ -22,6 +22,13 @@ def zqc():
 
 @pytest.fixture(scope="session")
 def oscillator():
+    """The oscillator on the low-level table, stepped exactly."""
+    return _fmu("ExactOscillator")
+
+
+@pytest.fixture(scope="session")
+def damped():
+    """The same oscillator through the derive and the built-in solver."""
     return _fmu("DampedOscillator")
 
 

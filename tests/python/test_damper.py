@@ -1,51 +1,19 @@
 """The adjustable damper of ZenerQuarterCar.fmu through fmpy: the map's curve read back, setting
 changes during a run, every bad map, accuracy against scipy's Radau, and the linear limit."""
-import ctypes
 import pathlib
-import zipfile
 
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2CallbackAllocateMemoryTYPE, \
-    fmi2CallbackFreeMemoryTYPE, fmi2CoSimulation, fmi2False
 
 import reference as ref
+from host import LoggingHost
 
 P = ref.TABLE_1
 H = 1e-3
 
 
-class Host:
-    """One FMU2Slave instance with a logger that keeps every message."""
-
-    def __init__(self, fmu, name="damper", start=None, resource_uri=None):
-        self.md = read_model_description(fmu)
-        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.messages = []
-        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=extract(fmu),
-                               modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
-        self._callbacks = self._make_callbacks()
-        if resource_uri is None:
-            self.slave.instantiate(callbacks=self._callbacks)
-        else:
-            self.slave.component = self.slave.fmi2Instantiate(
-                name.encode(), fmi2CoSimulation, self.md.guid.encode(), resource_uri.encode(),
-                ctypes.byref(self._callbacks), fmi2False, fmi2False)
-        self.start = start or {}
-
-    def _make_callbacks(self):
-        def log(env, instance, status, category, message):
-            self.messages.append(message.decode())
-        self._logger = fmi2CallbackLoggerTYPE(log)
-        cb = fmi2CallbackFunctions()
-        cb.logger = self._logger
-        libc = ctypes.CDLL(None)
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(("calloc", libc))
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(("free", libc))
-        from fmpy.logging import addLoggerProxy
-        addLoggerProxy(ctypes.byref(cb))
-        return cb
+class Host(LoggingHost):
+    """A quarter car with the damper map, through one logging FMU2Slave instance."""
 
     def initialize(self, use_map=True, setting=11, body_fixed=True, map_name=None, **reals):
         s = self.slave

@@ -1,14 +1,19 @@
-"""Dahlquist.fmu and VanDerPol.fmu, written with #[derive(FmuModel)] and stepped in Co-Simulation by
-the built-in solver, through fmpy in both interfaces: against the closed form and against scipy's
-DOP853 at a tolerance far tighter than the FMU's, both computed here."""
+"""Dahlquist.fmu, VanDerPol.fmu, BouncingBall.fmu and DampedOscillator.fmu, written with
+#[derive(FmuModel)] and stepped in Co-Simulation by the built-in solver, through fmpy in both
+interfaces: against the closed form and against scipy's DOP853 at a tolerance far tighter than the
+FMU's, both computed here."""
 import shutil
+from ctypes import c_double
 
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description, simulate_fmu
-from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Model, FMU2Slave
 from fmpy.validation import validate_fmu
 from scipy.integrate import solve_ivp
+
+from host import LoggingHost
 
 # (interface, options, bound): in Co-Simulation the built-in solver at its relative tolerance 1e-8
 # per step (seen: 2e-10 after 100 steps); in Model Exchange fmpy's CVode at 1e-10 (seen: 1.3e-7).
@@ -130,3 +135,130 @@ def test_the_bouncing_ball_bounces_at_the_right_times_and_comes_to_rest(bouncing
     assert np.max(np.abs(r["h"][flying] - (v1 * t - 9.81 / 2 * t * t))) < 1e-6
     # The last bounce left it slower than v_min: at rest on the ground.
     assert r["h"][-1] == 0.0 and r["v"][-1] == 0.0
+
+
+def oscillator_closed_form(t, m, c, k, force, x0, v0=0.0):
+    """x(t) of m x'' + c x' + k x = F (underdamped) from (x0, v0), F applied from t = 0."""
+    w = np.sqrt(k / m)
+    zeta = c / (2 * np.sqrt(k * m))
+    wd = w * np.sqrt(1 - zeta ** 2)
+    a = x0 - force / k
+    b = (v0 + zeta * w * a) / wd
+    return force / k + np.exp(-zeta * w * t) * (a * np.cos(wd * t) + b * np.sin(wd * t))
+
+
+def test_the_derived_oscillator_validates_and_declares_what_its_author_gave(damped):
+    assert validate_fmu(damped) == []
+    md = read_model_description(damped)
+    v = {s.name: s for s in md.modelVariables}
+    assert sorted(v) == sorted(["x", "der(x)", "v", "der(v)", "a", "F", "m", "c", "k", "note"])
+    assert all(s.unit for s in md.modelVariables if s.type == "Real")
+    assert v["a"].initial == "calculated" and v["a"].start is None
+    assert v["note"].type == "String" and v["note"].start == "mass-spring-damper"
+    # Exact Jacobians declared (the author gave them); no ramped inputs, no output derivatives.
+    assert md.coSimulation.providesDirectionalDerivative and md.modelExchange.providesDirectionalDerivative
+    assert not md.coSimulation.canInterpolateInputs and md.coSimulation.maxOutputDerivativeOrder == 0
+    # The tolerance the author chose is the default experiment's, and the solver has its category.
+    assert float(md.defaultExperiment.tolerance) == 1e-10
+    assert "logSolver" in [c.name for c in md.logCategories]
+    # Narrowed dependencies: der(x) = v depends on v alone.
+    der_x = next(d for d in md.derivatives if d.variable.name == "der(x)")
+    assert [d.name for d in der_x.dependencies] == ["v"]
+    a = next(o for o in md.outputs if o.variable.name == "a")
+    assert [d.name for d in a.dependencies] == ["x", "v", "F"]
+
+
+# The built-in solver at the author's 1e-10 (seen: 4e-11); CVode's global error at 1e-10 (seen: 1.3e-8).
+@pytest.mark.parametrize("fmi_type,kwargs,bound", [("CoSimulation", {}, 1e-9),
+                                                   ("ModelExchange", {"relative_tolerance": 1e-10}, 1e-7)])
+def test_the_derived_oscillator_follows_the_closed_form(damped, fmi_type, kwargs, bound):
+    m, c, k, force, x0 = 2.0, 0.3, 5.0, 1.5, 0.1
+    stop = 10.0
+    inp = np.array([(0.0, force), (stop, force)], dtype=[("time", np.float64), ("F", np.float64)])
+    r = simulate_fmu(damped, fmi_type=fmi_type, stop_time=stop, output_interval=0.01, input=inp,
+                     start_values={"m": m, "c": c, "k": k, "x": x0}, output=["x", "v", "a"], **kwargs)
+    t = r["time"]
+    assert np.max(np.abs(r["x"] - oscillator_closed_form(t, m, c, k, force, x0))) < bound
+    # a is computed from the states by the author's outputs(): the equation of motion holds.
+    assert np.max(np.abs(r["a"] - (force - c * r["v"] - k * r["x"]) / m)) < 1e-12
+
+
+def test_the_derived_and_the_hand_written_oscillator_agree(damped, oscillator):
+    start = {"m": 1.0, "c": 0.4, "k": 4.0}
+    inp = np.array([(0.0, 2.0), (10.0, 2.0)], dtype=[("time", np.float64), ("F", np.float64)])
+    a = simulate_fmu(damped, stop_time=10.0, output_interval=0.01, input=inp, start_values=start, output=["x", "a"])
+    b = simulate_fmu(oscillator, stop_time=10.0, output_interval=0.01, input=inp, start_values=start,
+                     output=["x", "a"])
+    assert np.max(np.abs(a["x"] - b["x"])) < 1e-9
+    assert np.max(np.abs(a["a"] - b["a"])) < 1e-8
+
+
+def test_the_derived_oscillators_directional_derivatives_are_the_authors_exact_ones(damped):
+    m, c, k = 2.0, 0.3, 5.0
+    md = read_model_description(damped)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    unzipped = extract(damped)
+    try:
+        fmu = FMU2Model(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="DampedOscillator")
+        fmu.instantiate()
+        fmu.setupExperiment(startTime=0.0)
+        fmu.setReal([vr["m"], vr["c"], vr["k"]], [m, c, k])
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        fmu.newDiscreteStates()
+        fmu.enterContinuousTimeMode()
+        fmu.setContinuousStates((c_double * 2)(0.3, -0.2), 2)
+        unknowns = [vr["der(x)"], vr["der(v)"], vr["a"]]
+        columns = {"x": [0.0, -k / m, -k / m], "v": [1.0, -c / m, -c / m], "F": [0.0, 1 / m, 1 / m]}
+        for known, want in columns.items():
+            got = fmu.getDirectionalDerivative(unknowns, [vr[known]], [1.0])
+            assert np.allclose(got, want, rtol=1e-15, atol=0), (known, got, want)
+        # The computed output followed the states the host set.
+        assert fmu.getReal([vr["a"]])[0] == pytest.approx((0.0 - c * -0.2 - k * 0.3) / m, rel=1e-15)
+        fmu.terminate()
+        fmu.freeInstance()
+    finally:
+        shutil.rmtree(unzipped, ignore_errors=True)
+
+
+def solver_run(path, **kwargs):
+    """simulate_fmu with every log line kept: (result, [(category, message)])."""
+    lines = []
+    logger = lambda env, name, status, category, message: lines.append((category.decode(), message.decode()))
+    r = simulate_fmu(path, debug_logging=True, logger=logger, **kwargs)
+    return r, lines
+
+
+def accepted_steps(lines):
+    out = [int(m.split(": ")[1].split(" steps accepted")[0]) for c, m in lines if c == "logSolver"]
+    return np.array(out)
+
+
+def test_the_built_in_solver_takes_the_tolerance_of_fmi2SetupExperiment_and_logs_its_work(vanderpol):
+    # Communication steps of 0.5 s: long enough for the tolerance, not the step, to set the error.
+    loose, loose_log = solver_run(vanderpol, relative_tolerance=1e-4, output_interval=0.5)
+    tight, tight_log = solver_run(vanderpol, relative_tolerance=1e-11, output_interval=0.5)
+    x = van_der_pol_reference(tight["time"])
+    loose_error = np.max(np.abs(loose["x0"] - x[0]))
+    tight_error = np.max(np.abs(tight["x0"] - x[0]))
+    assert tight_error < 1e-8 < 1e-5 < loose_error < 1e-2, (tight_error, loose_error)
+    # One logSolver line per communication step, naming the solver's work.
+    steps_loose, steps_tight = accepted_steps(loose_log), accepted_steps(tight_log)
+    assert len(steps_loose) == len(steps_tight) == 40
+    assert steps_tight.sum() > 3 * steps_loose.sum() > 0
+    line = next(m for c, m in tight_log if c == "logSolver")
+    assert line.startswith("the step from t = 0 over 0.5 s: ") and "rejected" in line and "evaluations" in line
+
+
+def test_no_solver_lines_without_debug_logging_and_a_wrong_tolerance_is_refused(vanderpol):
+    lines = []
+    logger = lambda env, name, status, category, message: lines.append((category.decode(), message.decode()))
+    simulate_fmu(vanderpol, stop_time=0.1, output_interval=1e-2, logger=logger)
+    assert lines == []
+    for bad, written in [(0.0, "0"), (-1e-6, "-0.000001"), (1.0, "1"), (float("nan"), "NaN")]:
+        host = LoggingHost(vanderpol, name="tolerance")
+        with pytest.raises(FMICallException):
+            host.slave.setupExperiment(tolerance=bad, startTime=0.0)
+        want = f"fmi2SetupExperiment: tolerance {written} must be a relative tolerance: finite, > 0 and < 1"
+        assert want in host.messages, host.messages
+        host.slave.freeInstance()

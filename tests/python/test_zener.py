@@ -1,4 +1,4 @@
-"""ZenerQuarterCar.fmu and DampedOscillator.fmu through fmpy, as an outside user would run them.
+"""ZenerQuarterCar.fmu and ExactOscillator.fmu through fmpy, as an outside user would run them.
 References come from reference.py (numpy/scipy from the equations), never from the project's code."""
 import numpy as np
 import pytest

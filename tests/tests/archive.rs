@@ -22,11 +22,12 @@ fn entries(name: &str) -> Vec<(String, Vec<u8>, zip::DateTime)> {
 }
 
 /// Every FMU the packager builds.
-const ALL: [&str; 7] = [
+const ALL: [&str; 8] = [
     "ZenerQuarterCar",
     "ZenerCorner",
     "VehicleBody",
     "DampedOscillator",
+    "ExactOscillator",
     "Dahlquist",
     "VanDerPol",
     "BouncingBall",

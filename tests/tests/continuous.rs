@@ -581,7 +581,7 @@ fn input_derivatives_are_checked_and_last_one_step() {
 #[test]
 fn the_oscillator_ramps_its_force_exactly_and_differentiates_its_outputs() {
     static FMU: OnceLock<Fmu> = OnceLock::new();
-    let fmu = FMU.get_or_init(|| Fmu::packaged("DampedOscillator"));
+    let fmu = FMU.get_or_init(|| Fmu::packaged("ExactOscillator"));
     let (m, c, k, s): (f64, f64, f64, f64) = (1.0, 0.4, 4.0, 3.0);
     let inst = fmu.instantiate("ramp", false);
     inst.initialize();

@@ -23,7 +23,7 @@ fn ten_million_steps_without_drift_and_with_flat_memory() {
     // Undamped: m x'' + k x = 0 keeps E = (m v^2 + k x^2) / 2. The exact step's matrix has its
     // eigenvalues on the unit circle to within rounding, about one epsilon, so 1e7 steps may move E
     // by up to 1e7 epsilon (2.2e-9), and no more.
-    let osc = Fmu::packaged("DampedOscillator");
+    let osc = Fmu::packaged("ExactOscillator");
     let inst = osc.instantiate("undamped", false);
     assert_eq!(
         inst.set_real(&[("c", 0.0), ("x0", 0.1), ("k", 4.0), ("m", 1.0)]),

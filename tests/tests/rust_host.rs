@@ -1,4 +1,4 @@
-//! The packaged ZenerQuarterCar.fmu and DampedOscillator.fmu driven through the C ABI by the Rust
+//! The packaged ZenerQuarterCar.fmu and ExactOscillator.fmu driven through the C ABI by the Rust
 //! host: the lifecycle, and every host mistake of issue 3 answered by fmi2Error and a log line with
 //! the process alive.
 
@@ -13,7 +13,7 @@ fn zqc() -> &'static Fmu {
 
 fn oscillator() -> &'static Fmu {
     static FMU: OnceLock<Fmu> = OnceLock::new();
-    FMU.get_or_init(|| Fmu::packaged("DampedOscillator"))
+    FMU.get_or_init(|| Fmu::packaged("ExactOscillator"))
 }
 
 /// Asserts an fmi2Error whose last log line contains every fragment.

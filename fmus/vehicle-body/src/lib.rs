@@ -322,6 +322,7 @@ impl FmuModel for VehicleBody {
                 start_time: 0.0,
                 stop_time: 10.0,
                 step_size: 1e-3,
+                tolerance: None,
             },
             variables: variables(),
             documentation_html: include_str!("documentation.html"),
@@ -330,6 +331,7 @@ impl FmuModel for VehicleBody {
                 directional_derivatives: false,
                 interpolates_inputs: false,
                 output_derivatives: false,
+                solver_statistics: false,
             },
             derived: Default::default(),
         })

@@ -589,6 +589,7 @@ macro_rules! kind {
                         start_time: 0.0,
                         stop_time: 2.0,
                         step_size: 1e-3,
+                        tolerance: None,
                     },
                     variables: variables(),
                     documentation_html: include_str!($docs),
@@ -599,6 +600,7 @@ macro_rules! kind {
                         // step moves at body.v: fmu-core's steppers have no room for their rates.
                         interpolates_inputs: !$corner,
                         output_derivatives: true,
+                        solver_statistics: false,
                     },
                     derived: Default::default(),
                 })

@@ -6,9 +6,9 @@ pub struct M {
     /// A state
     #[variable(causality = output, state, unit = "m")]
     x: f64,
-    /// An acceleration nothing would compute
-    #[variable(causality = output, unit = "m/s2")]
-    a: f64,
+    /// An output computed from the state, wrongly given a start value
+    #[variable(causality = output, unit = "m", initial = exact)]
+    y: f64,
 }
 
 fn main() {}

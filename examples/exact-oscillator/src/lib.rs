@@ -1,6 +1,11 @@
-//! DampedOscillator.fmu: `m x'' + c x' + k x = F`, stepped exactly (zero- or first-order hold on
+//! ExactOscillator.fmu: `m x'' + c x' + k x = F`, stepped exactly (zero- or first-order hold on
 //! `F`), with Model Exchange, exact Jacobians and output derivatives, exported by the same machinery
 //! as ZenerQuarterCar. Its physics is this file: it shares nothing with fmu-core.
+//!
+//! It is DampedOscillator.fmu (examples/damped-oscillator, written with `#[derive(FmuModel)]`)
+//! written against the low-level variable table instead, which the derive generates: the way to
+//! go for what the derive does not give, such as an exact stepper with ramped inputs and output
+//! derivatives.
 
 use fmu_export::bytes::{Reader, Writer};
 use fmu_export::{
@@ -12,7 +17,7 @@ use std::path::Path;
 
 /// The oscillator: parameters, input, state, and the cached discretization.
 #[derive(Clone, Debug)]
-pub struct DampedOscillator {
+pub struct ExactOscillator {
     /// Mass m, kg.
     m: f64,
     /// Damping c, N.s/m.
@@ -43,7 +48,7 @@ struct Discretization {
     gamma1: Vector2<f64>,
 }
 
-impl DampedOscillator {
+impl ExactOscillator {
     fn acceleration(&self) -> f64 {
         (self.force - self.c * self.state[1] - self.k * self.state[0]) / self.m
     }
@@ -94,7 +99,7 @@ impl DampedOscillator {
     }
 }
 
-type M = DampedOscillator;
+type M = ExactOscillator;
 
 /// A fixed Real parameter stored in `$field`, checked by `$check` (name, value) -> value.
 macro_rules! parameter {
@@ -279,16 +284,16 @@ fn variables() -> Vec<Variable<M>> {
     ]
 }
 
-impl FmuModel for DampedOscillator {
+impl FmuModel for ExactOscillator {
     fn info() -> &'static ModelInfo<Self> {
-        static INFO: Once<ModelInfo<DampedOscillator>> = Once::new();
+        static INFO: Once<ModelInfo<ExactOscillator>> = Once::new();
         INFO.get_or_init(|| ModelInfo {
-            model_name: "DampedOscillator",
-            model_identifier: "DampedOscillator",
-            description: "Mass-spring-damper m x'' + c x' + k x = F, stepped exactly",
+            model_name: "ExactOscillator",
+            model_identifier: "ExactOscillator",
+            description: "Mass-spring-damper m x'' + c x' + k x = F, stepped exactly (the low-level table API)",
             author: "zener-fmu contributors",
             version: env!("CARGO_PKG_VERSION"),
-            default_experiment: Experiment { start_time: 0.0, stop_time: 10.0, step_size: 1e-2 },
+            default_experiment: Experiment { start_time: 0.0, stop_time: 10.0, step_size: 1e-2, tolerance: None },
             variables: variables(),
             documentation_html: "<h2>The model</h2><p><code>m x'' + c x' + k x = F</code>, starting from \
                 <code>x0</code>, <code>v0</code> when initialization ends. Each Co-Simulation step holds \
@@ -301,13 +306,14 @@ impl FmuModel for DampedOscillator {
                 directional_derivatives: true,
                 interpolates_inputs: true,
                 output_derivatives: true,
+                solver_statistics: false,
             },
             derived: Default::default(),
         })
     }
 
     fn instantiate(_resources: Option<&Path>) -> ModelResult<Self> {
-        Ok(DampedOscillator {
+        Ok(ExactOscillator {
             m: 1.0,
             c: 0.4,
             k: 4.0,
@@ -414,4 +420,4 @@ impl FmuModel for DampedOscillator {
     }
 }
 
-fmu_export::export_fmu!(DampedOscillator);
+fmu_export::export_fmu!(ExactOscillator);
