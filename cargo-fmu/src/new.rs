@@ -57,11 +57,11 @@ strip = "symbols"
 fn model(name: &str, identifier: &str) -> String {
     format!(
         r#"//! {identifier}.fmu: the crate {name}, written with #[derive(FmuModel)]. `cargo fmu build` writes
-//! target/fmu/{identifier}.fmu; `cargo doc -p fmu-export --open`, module `derive`, lists the
-//! attributes.
+//! target/fmu/{identifier}.fmu; docs/export-your-own-model.md in fmu-export's repository is the
+//! guide, with every attribute.
 
 use fmu_export::derive::Continuous;
-use fmu_export::{{export_fmu, FmuModel, ModelError, ModelResult}};
+use fmu_export::{{export_fmu, FmuModel}};
 use serde::{{Deserialize, Serialize}};
 
 /// A first-order lag: der(y) = (u - y) / tau
@@ -69,33 +69,19 @@ use serde::{{Deserialize, Serialize}};
 #[fmu(stop_time = 5.0, step_size = 1e-2)]
 pub struct {identifier} {{
     /// The output, which follows the input, y(0) = 0
-    #[variable(causality = output, state, unit = "1")]
+    #[variable(causality = output, state, unit = "1", start = 0.0)]
     y: f64,
     /// The input
-    #[variable(causality = input, unit = "1")]
+    #[variable(causality = input, unit = "1", start = 1.0)]
     u: f64,
-    /// The time constant
-    #[variable(causality = parameter, unit = "s")]
+    /// The time constant (> 0)
+    #[variable(causality = parameter, unit = "s", min = 0.0, min_exclusive, start = 1.0)]
     tau: f64,
-}}
-
-impl Default for {identifier} {{
-    fn default() -> Self {{
-        {identifier} {{ y: 0.0, u: 1.0, tau: 1.0 }}
-    }}
 }}
 
 impl Continuous for {identifier} {{
     fn derivatives(&self, der: &mut [f64]) {{
         der[0] = (self.u - self.y) / self.tau;
-    }}
-
-    fn check(&self) -> ModelResult {{
-        if self.tau > 0.0 && self.tau.is_finite() {{
-            Ok(())
-        }} else {{
-            Err(ModelError(format!("tau = {{}} is invalid: must be finite and > 0", self.tau)))
-        }}
     }}
 }}
 

@@ -880,3 +880,33 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
         };
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The guide's attribute reference names every attribute the derive accepts, and every choice.
+    #[test]
+    fn the_guide_describes_every_attribute() {
+        let guide = include_str!("../../docs/export-your-own-model.md");
+        let choices = [CAUSALITIES, VARIABILITIES, INITIALS]
+            .iter()
+            .flat_map(|c| c.iter().map(|(name, _)| *name))
+            .filter(|&c| c != "calculated_parameter")
+            .collect::<Vec<_>>();
+        for key in FIELD_KEYS.split(", ").chain(STRUCT_KEYS.split(", ")) {
+            assert!(
+                guide.contains(&format!("| `{key}")) || guide.contains(&format!("`, `{key}")),
+                "the guide's attribute reference lacks `{key}`"
+            );
+        }
+        for choice in choices.iter().chain(&["builtin", "own"]) {
+            assert!(
+                guide.contains(&format!(" {choice} \\|"))
+                    || guide.contains(&format!("\\| {choice}`")),
+                "the guide does not list `{choice}`"
+            );
+        }
+        assert!(guide.contains("`calculated_parameter` is refused"));
+    }
+}

@@ -35,22 +35,22 @@
 //! ```
 //!
 //! # Attributes
-//! On the struct, `#[fmu(...)]`, each optional: `model_identifier = "..."` (the struct's name),
-//! `name` (the model identifier), `version` and `author` (the crate's), `start_time` (0),
-//! `stop_time` (1), `step_size` (1e-3: the default experiment), `tolerance` (1e-8: the solver's
-//! relative tolerance), `stepper = builtin | own` (`own`: the model implements [`OwnStepper`]).
-//! The struct's doc comment is the FMU's description.
+//! The guide, docs/export-your-own-model.md in this repository, has the reference with defaults
+//! and what each capability costs. On the struct, `#[fmu(...)]`, each optional:
+//! `model_identifier`, `name`, `version`, `author`, `start_time`, `stop_time`, `step_size` (the
+//! default experiment), `tolerance` (the built-in solver's relative tolerance unless
+//! fmi2SetupExperiment gives one; 1e-8), `event_indicators = N`, `stepper = builtin | own` (`own`:
+//! the model implements [`OwnStepper`]), `directional_derivatives` (the author's
+//! [`Continuous::partial_derivative`] is exact). The struct's doc comment is the FMU's description.
 //!
-//! On a field, `#[variable(...)]`: `causality = parameter | calculated_parameter | input | output |
-//! local` (required); `variability = constant | fixed | tunable | discrete | continuous` (parameters
-//! fixed, f64 otherwise continuous, the rest discrete); `initial = exact | approx | calculated`
-//! (the standard's default; states exact); `unit = "..."` (required for f64, `"1"` when it has
-//! none); `min`, `max` (f64, i32), `nominal` (f64); `state` (a continuous f64 output or local: its
-//! `der(...)` row is made, in the unit `der_unit`, by default the unit per second; a continuous
-//! output or local must be one, and a discrete one changes in [`Continuous::on_event`]; calculated
-//! parameters are not supported yet); `name = "..."`
-//! (the field's name). The field's doc comment is the description; its value in
-//! `Default::default()` the start value. f64 is Real, i32 Integer, bool Boolean, String String.
+//! On a field, `#[variable(...)]`: `causality = parameter | input | output | local` (required);
+//! `variability`, `initial` (as FMI 2.0 allows; the standard's defaults); `start = ...` (with it on
+//! any field the derive writes `Default`); `unit = "..."` (required for f64); `min`, `max`,
+//! `min_exclusive`, `nominal`; `state` (a continuous f64 output or local; its `der(...)` row is made,
+//! in `der_unit`); `depends_on = "x, u"` (the states and inputs a computed output or a state's
+//! derivative depends on); `name = "..."`. A continuous output or local that is not a state is
+//! computed by [`Continuous::outputs`]. The field's doc comment is the description. f64 is Real,
+//! i32 Integer, bool Boolean, String String.
 
 use crate::bytes::{Reader, Writer};
 use crate::model::{ModelError, ModelResult, SolverStatistics};

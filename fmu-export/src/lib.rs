@@ -4,7 +4,7 @@
 //! ([`abi`], [`export_fmu!`]) and the documentation page ([`docs`]); the packager is the crate
 //! cargo-fmu, which no FMU links.
 //! It knows nothing of any particular model. `#[derive(FmuModel)]` writes the variable table and
-//! the hooks from a plain struct ([`derive`]: the attributes, the built-in solver, serde states).
+//! the hooks from a plain struct ([`derive`](mod@derive): the attributes, the built-in solver, serde states).
 
 pub mod abi;
 pub mod bytes;
@@ -18,7 +18,7 @@ pub mod model;
 pub mod resources;
 pub mod state_machine;
 
-/// `#[derive(FmuModel)]`: see [`derive`].
+/// `#[derive(FmuModel)]`: see [`derive`](mod@derive).
 pub use fmu_derive::FmuModel;
 pub use model::{
     BaseType, Capabilities, Experiment, FmuModel, Lower, ModelError, ModelInfo, ModelResult, Once,

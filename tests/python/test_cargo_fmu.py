@@ -97,7 +97,7 @@ def test_cargo_fmu_new_build_check_and_simulate_outside_the_repository(cargo_fmu
         r = simulate_fmu(str(fmu), fmi_type=fmi_type, output_interval=1e-2, **kwargs)
         assert r["time"][-1] == pytest.approx(5.0)
         assert np.max(np.abs(r["y"] - (1 - np.exp(-r["time"])))) < bound
-    # Its tau is checked: a bad one fails initialization with the model's own words.
+    # Its tau is above 0 (`min = 0.0, min_exclusive`): a set of 0 is refused, and the run with it.
     with pytest.raises(Exception):
         simulate_fmu(str(fmu), start_values={"tau": 0.0}, output_interval=1e-2)
 

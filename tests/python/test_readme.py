@@ -1,5 +1,6 @@
-"""Every fmpy recipe in the README runs as written, prints what the README shows, and computes what
-the tests' own scipy solutions say; the README's variable tables are the generated ones."""
+"""Every fmpy recipe in the README and in the guide (docs/export-your-own-model.md) runs as written,
+prints what the page shows, and computes what the tests' own scipy solutions say; the README's
+variable tables are the generated ones, the sources shown are the ones built."""
 import contextlib
 import io
 import os
@@ -13,13 +14,14 @@ import reference as ref
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 README = (ROOT / "README.md").read_text()
+GUIDE = (ROOT / "docs" / "export-your-own-model.md").read_text()
 
 
-def run_recipe(start):
+def run_recipe(start, page=README):
     """Runs the first ```python block after `start` from the repository root, as a reader would;
     returns the lines it printed (without fmpy's warnings about inputs a signal leaves out), its
-    namespace, and the lines of the ```text block that follows it in the README."""
-    section = README[README.index(start):]
+    namespace, and the lines of the ```text block that follows it on the page."""
+    section = page[page.index(start):]
     block = re.search(r"```python\n(.*?)```(.*?)```text\n(.*?)```", section, re.S)
     code, shown = block.group(1), block.group(3).splitlines()
     out = io.StringIO()
@@ -69,9 +71,35 @@ def test_readme_input_derivatives_recipe_is_exact(zqc):
     assert f"The exact response to that road is hub.z = {hub:.3f} mm, body.z = {body:.3f} mm" in README
 
 
-def test_every_python_block_of_the_readme_is_run_by_a_test():
-    blocks = len(re.findall(r"```python\n", README))
-    assert blocks == 3, "a new recipe in the README needs a test here"
+def test_every_python_block_of_the_readme_and_the_guide_is_run_by_a_test():
+    assert len(re.findall(r"```python\n", README)) == 3, "a new recipe in the README needs a test here"
+    assert len(re.findall(r"```python\n", GUIDE)) == 1, "a new recipe in the guide needs a test here"
+
+
+def test_the_guides_recipe_tests_the_derived_oscillator(damped):
+    lines, ns, shown = run_recipe("## 3. Test it in fmpy", GUIDE)
+    assert lines == shown
+    # Its closed form, checked against an independent one: scipy's DOP853 at 1e-12.
+    from scipy.integrate import solve_ivp
+    t = ns["t"]
+    sol = solve_ivp(lambda _, y: [y[1], 2.0 - 0.4 * y[1] - 4.0 * y[0]], (0.0, t[-1]), [0.0, 0.0],
+                    method="DOP853", rtol=1e-12, atol=1e-14, t_eval=t)
+    assert np.max(np.abs(ns["x"] - sol.y[0])) < 1e-10
+
+
+def line_count(path):
+    return len((ROOT / path).read_text().splitlines())
+
+
+def test_the_guide_and_the_readme_show_the_oscillator_as_it_is_built_with_its_line_counts():
+    marker = "<!-- source:examples/damped-oscillator/src/lib.rs -->\n```rust\n"
+    start = GUIDE.index(marker) + len(marker)
+    assert GUIDE[start:GUIDE.index("```", start)] == (ROOT / "examples/damped-oscillator/src/lib.rs").read_text()
+    derived, by_hand = line_count("examples/damped-oscillator/src/lib.rs"), line_count("examples/exact-oscillator/src/lib.rs")
+    assert derived <= 60
+    assert f"`examples/exact-oscillator/src/lib.rs`, {by_hand} lines" in GUIDE
+    assert f"DampedOscillator.fmu in {derived} lines" in README
+    assert f"ExactOscillator.fmu, {by_hand} lines" in README
 
 
 @pytest.mark.parametrize("name", ["ZenerQuarterCar", "ZenerCorner", "VehicleBody"])
