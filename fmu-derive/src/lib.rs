@@ -44,10 +44,11 @@ const INITIALS: Choices = &[
     ("approx", "Approx"),
     ("calculated", "Calculated"),
 ];
+const SOLVERS: Choices = &[("dopri5", "Dopri5"), ("radau5", "Radau5")];
 const FIELD_KEYS: &str = "causality, variability, initial, start, unit, min, min_exclusive, max, \
                           nominal, state, der_unit, depends_on, name";
 const STRUCT_KEYS: &str = "model_identifier, name, version, author, start_time, stop_time, \
-                           step_size, tolerance, event_indicators, stepper, \
+                           step_size, tolerance, solver, event_indicators, stepper, \
                            directional_derivatives";
 
 /// The variabilities FMI 2.0 allows with each causality.
@@ -390,6 +391,8 @@ struct StructSpec {
     event_indicators: Option<syn::LitInt>,
     own_stepper: Option<bool>,
     directional_derivatives: Option<bool>,
+    /// The variant of `fmu_export::derive::Method`.
+    solver: Option<Ident>,
 }
 
 fn parse_struct(attrs: &[Attribute]) -> Result<StructSpec> {
@@ -426,6 +429,11 @@ fn parse_struct(attrs: &[Attribute]) -> Result<StructSpec> {
                     once(&mut s.own_stepper, own, &key)
                 }
                 "directional_derivatives" => once(&mut s.directional_derivatives, true, &key),
+                "solver" => {
+                    let v: Ident = meta.value()?.parse()?;
+                    let choice = choose(&v, "solver", SOLVERS)?.1;
+                    once(&mut s.solver, choice, &key)
+                }
                 other => Err(Error::new(
                     key.span(),
                     format!("unknown attribute `{other}`; expected one of: {STRUCT_KEYS}"),
@@ -719,6 +727,16 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
     };
     let html = format!("<h2>The model</h2>\n<p>{}</p>\n", escape_html(&description));
     let directional_derivatives = spec.directional_derivatives.unwrap_or(false);
+    let method = spec
+        .solver
+        .clone()
+        .unwrap_or_else(|| Ident::new("Dopri5", ty.span()));
+    if let (Some(solver), true) = (&spec.solver, own_stepper) {
+        return Err(Error::new(
+            solver.span(),
+            "`solver` chooses the built-in solver, which `stepper = own` replaces: give one",
+        ));
+    }
     let (do_step, solve_step, experiment_tolerance) = if own_stepper {
         (
             quote!(
@@ -733,7 +751,8 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
         (
             quote!(
                 let _ = input_rates;
-                ::fmu_export::derive::solve(self, time, step, #tolerance).map(|_| ())
+                ::fmu_export::derive::solve::<Self, #n_states>(self, time, step, #tolerance)
+                    .map(|_| ())
             ),
             quote!(
                 fn solve_step(
@@ -743,7 +762,8 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                     _input_rates: &[f64],
                     tolerance: ::core::option::Option<f64>,
                 ) -> ::fmu_export::ModelResult<::fmu_export::SolverStatistics> {
-                    ::fmu_export::derive::solve(self, time, step, tolerance.unwrap_or(#tolerance))
+                    let tolerance = tolerance.unwrap_or(#tolerance);
+                    ::fmu_export::derive::solve::<Self, #n_states>(self, time, step, tolerance)
                 }
             ),
             quote!(::core::option::Option::Some(#tolerance)),
@@ -784,6 +804,7 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
 
             impl ::fmu_export::derive::States for #ty {
                 const COUNT: usize = #n_states;
+                const METHOD: ::fmu_export::derive::Method = ::fmu_export::derive::Method::#method;
                 const INDICATORS: usize = #indicators;
                 fn states(&self, out: &mut [f64]) {
                     #(out[#indices] = self.#state_idents;)*
@@ -900,7 +921,8 @@ mod tests {
                 "the guide's attribute reference lacks `{key}`"
             );
         }
-        for choice in choices.iter().chain(&["builtin", "own"]) {
+        let solvers = SOLVERS.iter().map(|(name, _)| name);
+        for choice in choices.iter().chain(&["builtin", "own"]).chain(solvers) {
             assert!(
                 guide.contains(&format!(" {choice} \\|"))
                     || guide.contains(&format!("\\| {choice}`")),

@@ -39,7 +39,8 @@
 //! and what each capability costs. On the struct, `#[fmu(...)]`, each optional:
 //! `model_identifier`, `name`, `version`, `author`, `start_time`, `stop_time`, `step_size` (the
 //! default experiment), `tolerance` (the built-in solver's relative tolerance unless
-//! fmi2SetupExperiment gives one; 1e-8), `event_indicators = N`, `stepper = builtin | own` (`own`:
+//! fmi2SetupExperiment gives one; 1e-8), `solver = dopri5 | radau5` ([`Method`]),
+//! `event_indicators = N`, `stepper = builtin | own` (`own`:
 //! the model implements [`OwnStepper`]), `directional_derivatives` (the author's
 //! [`Continuous::partial_derivative`] is exact). The struct's doc comment is the FMU's description.
 //!
@@ -54,10 +55,15 @@
 
 use crate::bytes::{Reader, Writer};
 use crate::model::{ModelError, ModelResult, SolverStatistics};
+use differential_equations::interpolate::Interpolation;
+use differential_equations::methods::{ExplicitRungeKutta, ImplicitRungeKutta};
+use differential_equations::ode::{solve_ode, ODE};
+use differential_equations::solout::Solout;
+use differential_equations::{
+    control::ControlFlag, error::Error as SolverError, solution::Solution,
+};
 use model_description::{Causality, Initial, Variability};
-use ode_solvers::{DVector, Dopri5, System};
 use std::cell::RefCell;
-use std::rc::Rc;
 
 /// A model given by the time derivatives of its states.
 pub trait Continuous {
@@ -103,6 +109,8 @@ pub trait States {
     const COUNT: usize;
     /// How many event indicators (`#[fmu(event_indicators = ...)]`).
     const INDICATORS: usize;
+    /// The built-in solver (`#[fmu(solver = ...)]`).
+    const METHOD: Method;
     /// Writes the states into `out` (`COUNT` long).
     fn states(&self, out: &mut [f64]);
     /// Sets the states from `x` (`COUNT` long).
@@ -155,129 +163,166 @@ fn crossed(before: &[f64], after: &[f64]) -> bool {
 /// The most events one communication step may hold (more is taken as chattering).
 const MAX_EVENTS_PER_STEP: usize = 1000;
 
-/// The right-hand side for the solver: a copy of the model whose states it sets, and, with event
-/// indicators, the first accepted step across which one of them crossed zero.
+/// The right-hand side for the solver: a copy of the model whose states it sets.
 struct RightHandSide<M> {
     model: RefCell<M>,
-    /// The indicators at the last accepted point, and that point.
-    before: Vec<f64>,
-    last: (f64, DVector<f64>),
-    z: Vec<f64>,
-    /// (start, state at the start, end) of the step that crossed, once one did; shared with the
-    /// caller, since the solver keeps the system to itself.
-    crossing: Rc<RefCell<Option<Crossing>>>,
 }
 
-/// (start, state at the start, end) of an accepted step across which an indicator crossed zero.
-type Crossing = (f64, DVector<f64>, f64);
-
-impl<M: Continuous + States> RightHandSide<M> {
-    fn new(
-        m: &M,
-        t: f64,
-        y: &DVector<f64>,
-        watch_events: bool,
-        crossing: Rc<RefCell<Option<Crossing>>>,
-    ) -> Self
-    where
-        M: Clone,
-    {
-        let mut model = m.clone();
-        model.set_states(y.as_slice());
-        // Not watching events: no indicators (the author's function is only ever given all of
-        // them).
-        let n = if watch_events { M::INDICATORS } else { 0 };
-        let mut before = vec![0.0; n];
-        if n > 0 {
-            model.event_indicators(&mut before);
-        }
-        RightHandSide {
-            model: RefCell::new(model),
-            z: before.clone(),
-            before,
-            last: (t, y.clone()),
-            crossing,
-        }
-    }
-}
-
-impl<M: Continuous + States> System<f64, DVector<f64>> for RightHandSide<M> {
-    fn system(&self, _t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+impl<M: Continuous + States, const N: usize> ODE<f64, [f64; N]> for RightHandSide<M> {
+    fn diff(&self, _t: f64, y: &[f64; N], dydt: &mut [f64; N]) {
         let mut m = self.model.borrow_mut();
-        m.set_states(y.as_slice());
-        m.derivatives(dy.as_mut_slice());
+        m.set_states(y);
+        m.derivatives(dydt);
     }
+}
 
-    fn solout(&mut self, x: f64, y: &DVector<f64>, _dy: &DVector<f64>) -> bool {
-        if self.before.is_empty() {
-            return false;
+/// Sees every accepted step: keeps its end, and, watching the event indicators, stops the
+/// integration at the first step across which one of them crossed zero.
+struct Watch<M, const N: usize> {
+    model: M,
+    /// The indicators at the last accepted point (empty: not watching).
+    before: Vec<f64>,
+    z: Vec<f64>,
+    /// The last accepted point.
+    last: (f64, [f64; N]),
+    crossing: Option<Crossing<N>>,
+}
+
+/// (start, state at the start, end, state at the end) of an accepted step across which an
+/// indicator crossed zero.
+type Crossing<const N: usize> = (f64, [f64; N], f64, [f64; N]);
+
+impl<M: Continuous + States, const N: usize> Solout<f64, [f64; N]> for Watch<M, N> {
+    fn solout<I>(
+        &mut self,
+        t: f64,
+        _t_prev: f64,
+        y: &[f64; N],
+        _y_prev: &[f64; N],
+        _interpolator: &mut I,
+        _solution: &mut Solution<f64, [f64; N]>,
+    ) -> ControlFlag<f64, [f64; N]>
+    where
+        I: Interpolation<f64, [f64; N]> + ?Sized,
+    {
+        if !self.before.is_empty() {
+            self.model.set_states(y);
+            self.model.event_indicators(&mut self.z);
+            if crossed(&self.before, &self.z) {
+                self.crossing = Some((self.last.0, self.last.1, t, *y));
+                return ControlFlag::Terminate;
+            }
+            self.before.copy_from_slice(&self.z);
         }
-        let m = self.model.get_mut();
-        m.set_states(y.as_slice());
-        m.event_indicators(&mut self.z);
-        if crossed(&self.before, &self.z) {
-            *self.crossing.borrow_mut() = Some((self.last.0, self.last.1.clone(), x));
-            return true;
+        self.last = (t, *y);
+        ControlFlag::Continue
+    }
+}
+
+/// The built-in solvers (`#[fmu(solver = ...)]`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Dormand-Prince 5(4), explicit: for non-stiff models (the default).
+    Dopri5,
+    /// Radau IIA of order 5, implicit (Newton iterations on a finite-difference Jacobian): for stiff
+    /// models, whose fast decaying modes would hold an explicit method to tiny steps. It reads the
+    /// tolerance as Hairer's RADAU5 does (its local error is held to 0.1 rtol^(2/3)), so at the
+    /// same tolerance its error is larger than Dopri5's.
+    Radau5,
+}
+
+impl Method {
+    fn name(self) -> &'static str {
+        match self {
+            Method::Dopri5 => "Dopri5",
+            Method::Radau5 => "Radau5",
         }
-        self.before.copy_from_slice(&self.z);
-        self.last = (x, y.clone());
-        false
     }
 }
 
 /// Integrates `m`'s equations from (`t0`, `y0`) to `t1`: the state at `t1`, or, watching the
-/// event indicators, at the end of the first step that crossed, with that step.
-fn integrate<M: Continuous + States + Clone>(
+/// event indicators, the first accepted step that crossed.
+#[allow(clippy::too_many_arguments)]
+fn integrate<M: Continuous + States + Clone, const N: usize>(
     m: &M,
     t0: f64,
-    y0: &DVector<f64>,
+    y0: &[f64; N],
     t1: f64,
     watch_events: bool,
     tolerance: f64,
     work: &mut SolverStatistics,
-) -> ModelResult<(DVector<f64>, Option<Crossing>)> {
-    let crossing = Rc::new(RefCell::new(None));
-    let mut solver = Dopri5::new(
-        RightHandSide::new(m, t0, y0, watch_events, crossing.clone()),
-        t0,
-        t1,
-        t1 - t0,
-        y0.clone(),
-        tolerance,
-        tolerance * 1e-2,
-    );
-    // The accepted steps' own end points, not the interpolated dense output (only fourth order).
-    solver.set_output(ode_solvers::dop_shared::OutputType::Sparse);
-    let stats = solver.integrate().map_err(|e| {
+) -> ModelResult<([f64; N], Option<Crossing<N>>)> {
+    let mut model = m.clone();
+    model.set_states(y0);
+    // Not watching events: no indicators (the author's function is only ever given all of them).
+    let n = if watch_events { M::INDICATORS } else { 0 };
+    let mut before = vec![0.0; n];
+    if n > 0 {
+        model.event_indicators(&mut before);
+    }
+    let rhs = RightHandSide {
+        model: RefCell::new(model.clone()),
+    };
+    let mut watch = Watch {
+        model,
+        z: before.clone(),
+        before,
+        last: (t0, *y0),
+        crossing: None,
+    };
+    let (rtol, atol) = (tolerance, tolerance * 1e-2);
+    let solved = match M::METHOD {
+        Method::Dopri5 => {
+            let mut method = ExplicitRungeKutta::dopri5().rtol(rtol).atol(atol);
+            solve_ode(&mut method, &rhs, t0, t1, y0, &mut watch)
+        }
+        Method::Radau5 => {
+            // Each communication step starts the method afresh. Its own guess of the first step
+            // is large on a stiff model, and the first step's error estimate misses what that
+            // costs (Robertson's kinetics, 0.4 s steps at 1e-8: 1.4e-5 off, 7e-10 with this);
+            // Hairer's RADAU5 starts at 1e-6 for the same reason.
+            let first = (t1 - t0) * 1e-6;
+            let mut method = ImplicitRungeKutta::radau5().rtol(rtol).atol(atol).h0(first);
+            solve_ode(&mut method, &rhs, t0, t1, y0, &mut watch)
+        }
+    };
+    let solution = solved.map_err(|e| {
+        let why = match e {
+            SolverError::MaxSteps { t, .. } => format!("too many steps (stopped at t = {t})"),
+            SolverError::StepSize { t, .. } => format!("the step size fell to nothing at t = {t}"),
+            SolverError::Stiffness { t, .. } => format!(
+                "the model is stiff at t = {t}: #[fmu(solver = radau5)] is the solver for it"
+            ),
+            SolverError::LinearAlgebra { t, msg, .. } => format!("{msg} at t = {t}"),
+            SolverError::BadInput { msg } => msg,
+            other => format!("{other:?}"),
+        };
         ModelError(format!(
-            "the built-in solver (Dopri5, relative tolerance {tolerance}) failed from t = {t0} \
-             to {t1}: {e}"
+            "the built-in solver ({}, relative tolerance {tolerance}) failed from t = {t0} to \
+             {t1}: {why}",
+            M::METHOD.name()
         ))
     })?;
-    work.accepted_steps += stats.accepted_steps;
-    work.rejected_steps += stats.rejected_steps;
-    work.evaluations += stats.num_eval;
-    let end = solver
-        .y_out()
-        .last()
-        .cloned()
-        .ok_or_else(|| ModelError("the built-in solver returned no state".into()))?;
+    work.accepted_steps += solution.steps.accepted as u32;
+    work.rejected_steps += solution.steps.rejected as u32;
+    work.evaluations += solution.evals.function as u32;
+    let end = watch.last.1;
     if let Some(bad) = end.iter().position(|v| !v.is_finite()) {
         return Err(ModelError(format!(
             "the built-in solver reached a non-finite state {bad} after t = {t0}; the states are kept"
         )));
     }
-    let crossed = crossing.borrow_mut().take();
-    Ok((end, crossed))
+    Ok((end, watch.crossing))
 }
 
-/// Advances `m` from `time` by `step` with the built-in solver: Dormand-Prince 5(4) with error
-/// control (ode_solvers' Dopri5), relative tolerance `tolerance`, absolute tolerance a hundredth
-/// of it. A zero crossing of an event indicator is located inside the step by bisection
+/// Advances `m` from `time` by `step` with the built-in solver ([`States::METHOD`], from the crate
+/// differential-equations) at relative tolerance `tolerance`, absolute tolerance a hundredth of
+/// it. A zero crossing of an event indicator is located inside the step by bisection
 /// (re-integrating from the last accepted point, to about 1e-13 relative in time); there the
 /// model's [`Continuous::on_event`] may reset the states, and the step goes on. Returns what the
-/// solver did; the states are kept when the step fails.
-pub fn solve<M: Continuous + States + Clone>(
+/// solver did; the states are kept when the step fails. `N` is [`States::COUNT`] (the derive
+/// writes both): the solver's states live on the stack.
+pub fn solve<M: Continuous + States + Clone, const N: usize>(
     m: &mut M,
     time: f64,
     step: f64,
@@ -286,25 +331,24 @@ pub fn solve<M: Continuous + States + Clone>(
     let mut work = SolverStatistics::default();
     let end = time + step;
     let mut t = time;
-    let mut y = DVector::zeros(M::COUNT);
-    m.states(y.as_mut_slice());
+    let mut y = [0.0; N];
+    m.states(&mut y);
     let mut next = m.clone();
     for _ in 0..MAX_EVENTS_PER_STEP {
         let (y_end, crossing) = integrate(&next, t, &y, end, true, tolerance, &mut work)?;
-        let Some((mut lo, mut y_lo, mut hi)) = crossing else {
-            next.set_states(y_end.as_slice());
+        let Some((mut lo, mut y_lo, mut hi, mut y_hi)) = crossing else {
+            next.set_states(&y_end);
             next.outputs();
             *m = next;
             return Ok(work);
         };
-        let indicators = |state: &DVector<f64>, model: &mut M| {
+        let indicators = |state: &[f64; N], model: &mut M| {
             let mut z = vec![0.0; M::INDICATORS];
-            model.set_states(state.as_slice());
+            model.set_states(state);
             model.event_indicators(&mut z);
             z
         };
         let mut z_lo = indicators(&y_lo, &mut next);
-        let mut y_hi = y_end;
         while hi - lo > 1e-13 * hi.abs().max(1.0) {
             let mid = 0.5 * (lo + hi);
             let (y_mid, _) = integrate(&next, lo, &y_lo, mid, false, tolerance, &mut work)?;
@@ -316,10 +360,10 @@ pub fn solve<M: Continuous + States + Clone>(
             }
         }
         // Just past the crossing: the model handles its event there.
-        next.set_states(y_hi.as_slice());
+        next.set_states(&y_hi);
         next.on_event(hi);
         work.events += 1;
-        next.states(y.as_mut_slice());
+        next.states(&mut y);
         t = hi;
         if t >= end {
             next.outputs();
@@ -374,6 +418,7 @@ mod tests {
     impl States for Decay {
         const COUNT: usize = 1;
         const INDICATORS: usize = 0;
+        const METHOD: Method = Method::Dopri5;
         fn states(&self, out: &mut [f64]) {
             out[0] = self.x;
         }
@@ -408,6 +453,7 @@ mod tests {
     impl States for Falling {
         const COUNT: usize = 2;
         const INDICATORS: usize = 1;
+        const METHOD: Method = Method::Dopri5;
         fn states(&self, out: &mut [f64]) {
             out.copy_from_slice(&[self.h, self.v]);
         }
@@ -427,7 +473,7 @@ mod tests {
             };
             let mut t = 0.0;
             while t < 1.0 {
-                solve(&mut m, t, h, 1e-10).unwrap();
+                solve::<_, 2>(&mut m, t, h, 1e-10).unwrap();
                 t += h;
             }
             let landed = m.landed_at.expect("it landed");
@@ -439,11 +485,71 @@ mod tests {
         }
     }
 
+    /// y' = A y with the eigenvalues -1 and -1e5 (A = V diag(-1, -1e5) V^-1, V = [[1, 1], [1, -1]]):
+    /// stiff, with a closed form.
+    #[derive(Clone)]
+    struct Stiff<const RADAU: bool> {
+        y: [f64; 2],
+    }
+    impl<const RADAU: bool> Continuous for Stiff<RADAU> {
+        fn derivatives(&self, der: &mut [f64]) {
+            let (fast, slow) = (-1e5, -1.0);
+            let (p, q) = ((slow + fast) / 2.0, (slow - fast) / 2.0);
+            der[0] = p * self.y[0] + q * self.y[1];
+            der[1] = q * self.y[0] + p * self.y[1];
+        }
+    }
+    impl<const RADAU: bool> States for Stiff<RADAU> {
+        const COUNT: usize = 2;
+        const INDICATORS: usize = 0;
+        const METHOD: Method = if RADAU {
+            Method::Radau5
+        } else {
+            Method::Dopri5
+        };
+        fn states(&self, out: &mut [f64]) {
+            out.copy_from_slice(&self.y);
+        }
+        fn set_states(&mut self, x: &[f64]) {
+            self.y.copy_from_slice(x);
+        }
+    }
+
+    fn stiff_run<const RADAU: bool>() -> ModelResult<(Stiff<RADAU>, SolverStatistics)> {
+        let mut m = Stiff::<RADAU> { y: [1.0, 0.0] };
+        let mut work = SolverStatistics::default();
+        for k in 0..10 {
+            let w = solve::<_, 2>(&mut m, k as f64 * 0.1, 0.1, 1e-8)?;
+            work.accepted_steps += w.accepted_steps;
+            work.evaluations += w.evaluations;
+        }
+        Ok((m, work))
+    }
+
+    #[test]
+    fn the_implicit_solver_takes_a_stiff_model_in_large_steps() {
+        // y(1) from y(0) = (1, 0): half of each mode, (e^-1 +- e^-1e5) / 2.
+        let slow = (-1.0_f64).exp() / 2.0;
+        let (radau, work) = stiff_run::<true>().unwrap();
+        for (got, want) in radau.y.iter().zip([slow, slow]) {
+            assert!((got - want).abs() < 1e-8 * want, "{got} vs {want}");
+        }
+        assert!(work.accepted_steps < 400, "{work}");
+        // The explicit one is held to steps of about 3e-5 s by the fast mode's stability limit.
+        match stiff_run::<false>() {
+            Ok((_, explicit)) => assert!(
+                explicit.accepted_steps > 10_000 && explicit.evaluations > 10 * work.evaluations,
+                "{explicit} vs {work}"
+            ),
+            Err(e) => assert!(e.0.contains("Dopri5"), "{e}"),
+        }
+    }
+
     #[test]
     fn one_step_of_the_built_in_solver_meets_its_tolerance() {
         for (k, h) in [(1.0, 0.1), (3.5, 0.1), (3.5, 1.0), (50.0, 0.1)] {
             let mut m = Decay { x: 1.0, k };
-            solve(&mut m, 0.0, h, 1e-8).unwrap();
+            solve::<_, 1>(&mut m, 0.0, h, 1e-8).unwrap();
             let exact = (-k * h).exp();
             assert!(
                 (m.x - exact).abs() < 1e-8,

@@ -48,6 +48,11 @@ def bouncingball():
 
 
 @pytest.fixture(scope="session")
+def robertson():
+    return _fmu("Robertson")
+
+
+@pytest.fixture(scope="session")
 def corner():
     return _fmu("ZenerCorner")
 

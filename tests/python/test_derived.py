@@ -262,3 +262,36 @@ def test_no_solver_lines_without_debug_logging_and_a_wrong_tolerance_is_refused(
         want = f"fmi2SetupExperiment: tolerance {written} must be a relative tolerance: finite, > 0 and < 1"
         assert want in host.messages, host.messages
         host.slave.freeInstance()
+
+
+def robertson_reference(times):
+    f = lambda t, y: [-0.04 * y[0] + 1e4 * y[1] * y[2], 0.04 * y[0] - 1e4 * y[1] * y[2] - 3e7 * y[1] ** 2,
+                      3e7 * y[1] ** 2]
+    r = solve_ivp(f, (0.0, times[-1]), [1.0, 0.0, 0.0], method="Radau", rtol=1e-13, atol=1e-18, t_eval=times)
+    assert r.success
+    return r.y
+
+
+# The implicit built-in solver at the default 1e-8 (seen: 5.7e-9 in y1, 1.1e-11 in y2); CVode at 1e-10
+# (seen: 7e-10, 3.5e-14).
+@pytest.mark.parametrize("fmi_type,kwargs,bound,bound_fast", [("CoSimulation", {}, 2e-8, 1e-10),
+                                                              ("ModelExchange", {"relative_tolerance": 1e-10}, 5e-9, 1e-12)])
+def test_the_stiff_robertson_kinetics_match_scipys_radau(robertson, fmi_type, kwargs, bound, bound_fast):
+    assert validate_fmu(robertson) == []
+    r = simulate_fmu(robertson, fmi_type=fmi_type, **kwargs)
+    assert r["time"][-1] == pytest.approx(40.0)
+    y = robertson_reference(r["time"])
+    assert np.max(np.abs(r["y1"] - y[0])) < bound and np.max(np.abs(r["y3"] - y[2])) < bound
+    assert np.max(np.abs(r["y2"] - y[1])) < bound_fast
+    # The reactions conserve the total, and the computed output says so.
+    assert np.max(np.abs(r["total"] - 1.0)) < 1e-14
+
+
+def test_the_implicit_solver_takes_the_stiff_model_in_few_steps(robertson):
+    r, lines = solver_run(robertson)
+    steps = accepted_steps(lines)
+    assert len(steps) == 100
+    # Explicit Dormand-Prince would be held to its stability limit, |h lambda| < 3.3, by the fast
+    # mode (|lambda| from 2.2e3 to 3.4e3 1/s after the transient, from the Jacobian along scipy's
+    # solution): about 3.5e4 steps over 40 s. Radau IIA takes a few per 0.4 s step (seen: 805 in all).
+    assert steps.sum() < 2000, steps.sum()

@@ -22,7 +22,7 @@ fn entries(name: &str) -> Vec<(String, Vec<u8>, zip::DateTime)> {
 }
 
 /// Every FMU the packager builds.
-const ALL: [&str; 8] = [
+const ALL: [&str; 9] = [
     "ZenerQuarterCar",
     "ZenerCorner",
     "VehicleBody",
@@ -31,6 +31,7 @@ const ALL: [&str; 8] = [
     "Dahlquist",
     "VanDerPol",
     "BouncingBall",
+    "Robertson",
 ];
 
 /// One archive member's bytes.
