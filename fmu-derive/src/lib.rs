@@ -31,6 +31,7 @@ const CAUSALITIES: Choices = &[
     ("input", "Input"),
     ("output", "Output"),
     ("local", "Local"),
+    ("independent", "Independent"),
 ];
 const VARIABILITIES: Choices = &[
     ("constant", "Constant"),
@@ -56,6 +57,7 @@ fn allowed_variabilities(causality: &str) -> &'static [&'static str] {
     match causality {
         "parameter" | "calculated_parameter" => &["fixed", "tunable"],
         "input" => &["discrete", "continuous"],
+        "independent" => &["continuous"],
         "output" => &["constant", "discrete", "continuous"],
         _ => &["constant", "fixed", "tunable", "discrete", "continuous"],
     }
@@ -151,6 +153,8 @@ struct FieldSpec {
     state: bool,
     /// Computed by `Continuous::outputs` (a continuous output or local that is not a state).
     computed: bool,
+    /// The time (causality independent), which the exporter sets.
+    independent: bool,
     /// `depends_on = "..."`: what its row (or a state's derivative) depends on, narrowed.
     depends_on: Option<LitStr>,
 }
@@ -291,6 +295,29 @@ fn parse_field(field: &syn::Field) -> Result<Option<FieldSpec>> {
         }
         (_, None) => {}
     }
+    if causality.0 == "independent" {
+        let extra = [
+            initial.as_ref().map(Ident::span),
+            min.as_ref().map(Spanned::span),
+            max.as_ref().map(Spanned::span),
+            start.as_ref().map(Spanned::span),
+            state,
+            depends_on.as_ref().map(LitStr::span),
+        ];
+        if kind != Kind::Real {
+            return Err(Error::new(
+                field.ty.span(),
+                "the independent variable (the time) is an f64",
+            ));
+        }
+        if let Some(span) = extra.into_iter().flatten().next() {
+            return Err(Error::new(
+                span,
+                "the independent variable is the time the exporter keeps: it takes only \
+                 `unit`, `nominal` and `name`",
+            ));
+        }
+    }
     let real_only = |e: &Option<Expr>, key: &str, ints_too: bool| match e {
         Some(e) if !(kind == Kind::Real || (ints_too && kind == Kind::Integer)) => Err(Error::new(
             e.span(),
@@ -334,6 +361,7 @@ fn parse_field(field: &syn::Field) -> Result<Option<FieldSpec>> {
     let computed = state.is_none()
         && variability.0 == "continuous"
         && matches!(causality.0.as_str(), "output" | "local");
+    let independent = causality.0 == "independent";
     if computed {
         if let Some(i) = &initial {
             if i != "calculated" {
@@ -373,6 +401,7 @@ fn parse_field(field: &syn::Field) -> Result<Option<FieldSpec>> {
         start,
         state: state.is_some(),
         computed,
+        independent,
         depends_on,
     }))
 }
@@ -498,6 +527,14 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                 format!("the name `{}` is also `{}`'s", a.name, b.ident),
             ));
         }
+    }
+    let mut times = fields.iter().filter(|f| f.independent);
+    let time_field = times.next().map(|f| f.ident.clone());
+    if let Some(second) = times.next() {
+        return Err(Error::new(
+            second.ident.span(),
+            "FMI 2.0 allows one independent variable (the time)",
+        ));
     }
     let states: Vec<&FieldSpec> = fields.iter().filter(|f| f.state).collect();
     let n_states = states.len();
@@ -652,22 +689,27 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
             derivative_of: ::core::option::Option::None,
         }));
     }
-    for (i, f) in states.iter().enumerate() {
+    let der_units: Vec<String> = states
+        .iter()
+        .map(|f| {
+            f.der_unit.as_ref().map_or_else(
+                || {
+                    let u = f.unit.as_ref().unwrap().value();
+                    if u == "1" {
+                        "1/s".to_string()
+                    } else {
+                        format!("{u}/s")
+                    }
+                },
+                |d| d.value(),
+            )
+        })
+        .collect();
+    for (i, (f, unit)) in states.iter().zip(&der_units).enumerate() {
         let depends = narrowed(f)?.unwrap_or_else(|| quote!(KNOWNS));
         let name = &f.name;
         let der_name = format!("der({name})");
         let description = format!("Time derivative of {name}");
-        let unit = f.der_unit.as_ref().map_or_else(
-            || {
-                let u = f.unit.as_ref().unwrap().value();
-                if u == "1" {
-                    "1/s".to_string()
-                } else {
-                    format!("{u}/s")
-                }
-            },
-            |d| d.value(),
-        );
         rows.push(quote!(::fmu_export::Variable {
             name: #der_name,
             description: #description,
@@ -695,6 +737,32 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
         .chain(states.iter().map(|f| format!("der({})", f.name)))
         .collect();
     let state_idents: Vec<&Ident> = states.iter().map(|f| &f.ident).collect();
+    // Every unit is one the exporter can declare: checked at compile time, at the unit.
+    let unit_checks = fields
+        .iter()
+        .filter_map(|f| f.unit.as_ref().map(|u| (f, u)))
+        .map(|(f, u)| {
+            let message = format!(
+                "unit \"{}\" of `{}` is not in fmu-export's table of units \
+             (fmu_export::describe::SI_UNITS)",
+                u.value(),
+                f.ident
+            );
+            quote::quote_spanned!(u.span()=>
+                const _: () = ::core::assert!(::fmu_export::describe::is_known_unit(#u), #message);
+            )
+        });
+    let der_unit_checks = states.iter().zip(&der_units).map(|(f, u)| {
+        let message = format!(
+            "the derivative of `{}` would have the unit \"{u}\", which is not in fmu-export's \
+             table of units (fmu_export::describe::SI_UNITS): give `der_unit = \"...\"`",
+            f.ident
+        );
+        let span = f.der_unit.as_ref().map_or(f.ident.span(), LitStr::span);
+        quote::quote_spanned!(span=>
+            const _: () = ::core::assert!(::fmu_export::describe::is_known_unit(#u), #message);
+        )
+    });
     let indices: Vec<usize> = (0..n_states).collect();
 
     let model_identifier = spec
@@ -727,6 +795,24 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
     };
     let html = format!("<h2>The model</h2>\n<p>{}</p>\n", escape_html(&description));
     let directional_derivatives = spec.directional_derivatives.unwrap_or(false);
+    // With a time field: the solver sets it at every evaluation, the exporter whenever the FMU's
+    // time changes, and the outputs follow.
+    let (set_time_field, set_time_hook) = match &time_field {
+        Some(t) => (
+            quote!(
+                fn set_time(&mut self, time: f64) {
+                    self.#t = time;
+                }
+            ),
+            quote!(
+                fn set_time(&mut self, time: f64) {
+                    ::fmu_export::derive::States::set_time(self, time);
+                    ::fmu_export::derive::Continuous::outputs(self);
+                }
+            ),
+        ),
+        None => (quote!(), quote!()),
+    };
     let method = spec
         .solver
         .clone()
@@ -797,6 +883,8 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
 
     Ok(quote! {
         #default_impl
+        #(#unit_checks)*
+        #(#der_unit_checks)*
 
         const _: () = {
             const KNOWNS: &[(&str, ::fmu_export::DependencyKind)] = #knowns;
@@ -812,6 +900,7 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                 fn set_states(&mut self, x: &[f64]) {
                     #(self.#state_idents = x[#indices];)*
                 }
+                #set_time_field
             }
 
             impl ::fmu_export::FmuModel for #ty {
@@ -867,6 +956,7 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                 }
 
                 #solve_step
+                #set_time_hook
 
                 fn partial_derivative(&self, unknown: usize, known: usize) -> f64 {
                     const NAMES: &[&str] = &[#(#row_names),*];

@@ -44,7 +44,8 @@
 //! the model implements [`OwnStepper`]), `directional_derivatives` (the author's
 //! [`Continuous::partial_derivative`] is exact). The struct's doc comment is the FMU's description.
 //!
-//! On a field, `#[variable(...)]`: `causality = parameter | input | output | local` (required);
+//! On a field, `#[variable(...)]`: `causality = parameter | input | output | local | independent`
+//! (required; `independent`: the time, which the exporter and the solver keep up to date);
 //! `variability`, `initial` (as FMI 2.0 allows; the standard's defaults); `start = ...` (with it on
 //! any field the derive writes `Default`); `unit = "..."` (required for f64); `min`, `max`,
 //! `min_exclusive`, `nominal`; `state` (a continuous f64 output or local; its `der(...)` row is made,
@@ -115,6 +116,8 @@ pub trait States {
     fn states(&self, out: &mut [f64]);
     /// Sets the states from `x` (`COUNT` long).
     fn set_states(&mut self, x: &[f64]);
+    /// Sets the field of causality independent, the time, if the model has one.
+    fn set_time(&mut self, _time: f64) {}
 }
 
 /// A model that steps itself (`#[fmu(stepper = own)]`), such as one with an exact solution.
@@ -169,8 +172,9 @@ struct RightHandSide<M> {
 }
 
 impl<M: Continuous + States, const N: usize> ODE<f64, [f64; N]> for RightHandSide<M> {
-    fn diff(&self, _t: f64, y: &[f64; N], dydt: &mut [f64; N]) {
+    fn diff(&self, t: f64, y: &[f64; N], dydt: &mut [f64; N]) {
         let mut m = self.model.borrow_mut();
+        m.set_time(t);
         m.set_states(y);
         m.derivatives(dydt);
     }
@@ -206,6 +210,7 @@ impl<M: Continuous + States, const N: usize> Solout<f64, [f64; N]> for Watch<M, 
         I: Interpolation<f64, [f64; N]> + ?Sized,
     {
         if !self.before.is_empty() {
+            self.model.set_time(t);
             self.model.set_states(y);
             self.model.event_indicators(&mut self.z);
             if crossed(&self.before, &self.z) {
@@ -253,6 +258,7 @@ fn integrate<M: Continuous + States + Clone, const N: usize>(
     work: &mut SolverStatistics,
 ) -> ModelResult<([f64; N], Option<Crossing<N>>)> {
     let mut model = m.clone();
+    model.set_time(t0);
     model.set_states(y0);
     // Not watching events: no indicators (the author's function is only ever given all of them).
     let n = if watch_events { M::INDICATORS } else { 0 };
@@ -337,22 +343,24 @@ pub fn solve<M: Continuous + States + Clone, const N: usize>(
     for _ in 0..MAX_EVENTS_PER_STEP {
         let (y_end, crossing) = integrate(&next, t, &y, end, true, tolerance, &mut work)?;
         let Some((mut lo, mut y_lo, mut hi, mut y_hi)) = crossing else {
+            next.set_time(end);
             next.set_states(&y_end);
             next.outputs();
             *m = next;
             return Ok(work);
         };
-        let indicators = |state: &[f64; N], model: &mut M| {
+        let indicators = |time: f64, state: &[f64; N], model: &mut M| {
             let mut z = vec![0.0; M::INDICATORS];
+            model.set_time(time);
             model.set_states(state);
             model.event_indicators(&mut z);
             z
         };
-        let mut z_lo = indicators(&y_lo, &mut next);
+        let mut z_lo = indicators(lo, &y_lo, &mut next);
         while hi - lo > 1e-13 * hi.abs().max(1.0) {
             let mid = 0.5 * (lo + hi);
             let (y_mid, _) = integrate(&next, lo, &y_lo, mid, false, tolerance, &mut work)?;
-            let z_mid = indicators(&y_mid, &mut next);
+            let z_mid = indicators(mid, &y_mid, &mut next);
             if crossed(&z_lo, &z_mid) {
                 (hi, y_hi) = (mid, y_mid);
             } else {
@@ -360,12 +368,14 @@ pub fn solve<M: Continuous + States + Clone, const N: usize>(
             }
         }
         // Just past the crossing: the model handles its event there.
+        next.set_time(hi);
         next.set_states(&y_hi);
         next.on_event(hi);
         work.events += 1;
         next.states(&mut y);
         t = hi;
         if t >= end {
+            next.set_time(end);
             next.outputs();
             *m = next;
             return Ok(work);

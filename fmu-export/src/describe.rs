@@ -7,8 +7,27 @@ use model_description::{Causality, DependencyKind, SpaceList, Unknown, UnknownLi
 use std::collections::BTreeSet;
 use std::fmt;
 
-/// SI base-unit exponents (kg, m, s, rad) of the units this exporter declares.
-const SI_UNITS: &[(&str, [i32; 4])] = &[
+/// Whether `unit` is one of [`SI_UNITS`]: the derive checks every unit with it at compile time.
+pub const fn is_known_unit(unit: &str) -> bool {
+    let mut i = 0;
+    while i < SI_UNITS.len() {
+        let (name, wanted) = (SI_UNITS[i].0.as_bytes(), unit.as_bytes());
+        if name.len() == wanted.len() {
+            let mut k = 0;
+            while k < name.len() && name[k] == wanted[k] {
+                k += 1;
+            }
+            if k == name.len() {
+                return true;
+            }
+        }
+        i += 1;
+    }
+    false
+}
+
+/// The units this exporter declares, with their SI base-unit exponents (kg, m, s, rad).
+pub const SI_UNITS: &[(&str, [i32; 4])] = &[
     ("1", [0, 0, 0, 0]),
     ("kg", [1, 0, 0, 0]),
     ("m", [0, 1, 0, 0]),

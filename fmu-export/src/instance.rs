@@ -230,6 +230,7 @@ impl<M: FmuModel> Instance<M> {
             }
         }
         self.time = start;
+        self.model.set_time(start);
         self.stop_time = stop;
         self.tolerance = tolerance;
         Ok(())
@@ -270,6 +271,7 @@ impl<M: FmuModel> Instance<M> {
         self.model = M::instantiate(self.resources.as_deref()).map_err(|e| e.to_string())?;
         self.state = State::Instantiated;
         self.time = 0.0;
+        self.model.set_time(0.0);
         self.stop_time = None;
         self.tolerance = None;
         self.dirty = true;
@@ -315,6 +317,7 @@ impl<M: FmuModel> Instance<M> {
             }
         }
         self.time += h;
+        self.model.set_time(self.time);
         // A ramped input ends the step at its ramped value, and is held from there unless the
         // host sets it again: the rates described the inputs at the point just left.
         if self.input_rates.iter().all(|&r| r == 0.0) {

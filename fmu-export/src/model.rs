@@ -462,6 +462,11 @@ pub trait FmuModel: Clone + Sized + 'static {
             .map(|()| SolverStatistics::default())
     }
 
+    /// The FMU's time is now `time` (fmi2SetupExperiment's start, fmi2SetTime, the end of a
+    /// Co-Simulation step, fmi2Reset), for a model whose equations depend on it. Nothing by
+    /// default.
+    fn set_time(&mut self, _time: f64) {}
+
     /// The `i`-th event indicator at the present state and inputs (Model Exchange): a function
     /// whose sign change marks an event. Called for `i` below [`Capabilities::event_indicators`].
     fn event_indicator(&self, _i: usize) -> f64 {

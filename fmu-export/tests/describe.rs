@@ -324,3 +324,20 @@ fn broken_tables_are_refused_with_the_rule_and_the_variable() {
     let e = text(describe::<BadName>().unwrap_err());
     assert!(e.contains("StructuredName") && e.contains("'a..b'"), "{e}");
 }
+
+/// The guide lists the units the exporter declares, all of them and no other.
+#[test]
+fn the_guide_lists_the_exporters_units() {
+    let guide = include_str!("../../docs/export-your-own-model.md");
+    let start =
+        guide.find("<!-- units -->").expect("the guide's unit list") + "<!-- units -->".len();
+    let end = guide.find("<!-- end units -->").expect("its end");
+    let listed: Vec<&str> = guide[start..end].split(',').map(str::trim).collect();
+    let table: Vec<&str> = fmu_export::describe::SI_UNITS.iter().map(|u| u.0).collect();
+    assert_eq!(listed, table);
+    assert!(table.iter().all(|u| fmu_export::describe::is_known_unit(u)));
+    assert!(
+        !fmu_export::describe::is_known_unit("furlong")
+            && !fmu_export::describe::is_known_unit("k")
+    );
+}

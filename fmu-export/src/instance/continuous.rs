@@ -69,6 +69,7 @@ impl<M: FmuModel> Instance<M> {
             return Err(format!("time {t} must be finite"));
         }
         self.time = t;
+        self.model.set_time(t);
         Ok(())
     }
 

@@ -1,0 +1,116 @@
+//! A derived model whose equations depend on the time: its field of causality independent follows
+//! the FMU's time in both interfaces, inside the built-in solver's steps too, its outputs follow
+//! the time, and an event indicator on the time makes a time event.
+
+use fmu_export::derive::Continuous;
+use fmu_export::instance::Instance;
+use fmu_export::logging::{LogSink, Logger, Status};
+use fmu_export::state_machine::Interface;
+use fmu_export::FmuModel;
+use serde::{Deserialize, Serialize};
+
+/// der(x) = cos(w t), and x jumps by 1 at t = 1 s
+#[derive(Clone, Debug, Serialize, Deserialize, FmuModel)]
+#[fmu(tolerance = 1e-10, event_indicators = 1)]
+pub struct Driven {
+    /// The state
+    #[variable(causality = output, state, unit = "1")]
+    x: f64,
+    /// The time
+    #[variable(causality = independent, unit = "s")]
+    time: f64,
+    /// The phase of the drive, w t
+    #[variable(causality = output, unit = "rad")]
+    phase: f64,
+    /// Angular frequency of the drive
+    #[variable(causality = parameter, unit = "rad/s", start = 3.0)]
+    w: f64,
+    /// The jump at t = 1 s happened.
+    kicked: bool,
+}
+
+impl Continuous for Driven {
+    fn derivatives(&self, der: &mut [f64]) {
+        der[0] = (self.w * self.time).cos();
+    }
+    fn outputs(&mut self) {
+        self.phase = self.w * self.time;
+    }
+    fn event_indicators(&self, z: &mut [f64]) {
+        z[0] = self.time - 1.0;
+    }
+    fn on_event(&mut self, _time: f64) -> bool {
+        if self.time >= 1.0 && !self.kicked {
+            self.kicked = true;
+            self.x += 1.0;
+        }
+        self.kicked
+    }
+}
+
+struct Quiet;
+impl LogSink for Quiet {
+    fn emit(&self, _: Status, _: &str, _: &str) {}
+}
+
+fn instance(interface: Interface) -> Instance<Driven> {
+    let mut i = Instance::new(Logger::new(Box::new(Quiet), false), None, interface).unwrap();
+    i.setup_experiment(None, 0.5, None).unwrap();
+    i.enter_initialization().unwrap();
+    i.exit_initialization().unwrap();
+    i
+}
+
+/// (x, time, phase, der(x)): value references 0, 1, 2 and 4 (w is 3; the der rows come last).
+fn reals(i: &mut Instance<Driven>) -> [f64; 4] {
+    let mut out = [0.0; 4];
+    i.get_real(&[0, 1, 2, 4], &mut out).unwrap();
+    out
+}
+
+#[test]
+fn the_time_is_a_variable_of_causality_independent() {
+    let md = fmu_export::describe::description_xml::<Driven>().unwrap();
+    assert!(
+        md.contains(r#"name="time""#) && md.contains(r#"causality="independent""#),
+        "{md}"
+    );
+}
+
+#[test]
+fn co_simulation_integrates_a_right_hand_side_that_depends_on_the_time() {
+    let w = 3.0_f64;
+    let mut i = instance(Interface::CoSimulation);
+    assert_eq!(reals(&mut i)[1], 0.5);
+    // From t = 0.5 with x = 0: x(t) = (sin(w t) - sin(w / 2)) / w, plus 1 after t = 1 s (inside
+    // the step from 0.95 s, where the solver locates the indicator's crossing).
+    for k in 0..20 {
+        i.do_step(0.5 + 0.15 * k as f64, 0.15).unwrap();
+    }
+    let [x, time, phase, der_x] = reals(&mut i);
+    let t = 3.5_f64;
+    assert!((time - t).abs() < 1e-14, "{time}");
+    let exact = ((w * t).sin() - (w * 0.5).sin()) / w + 1.0;
+    assert!((x - exact).abs() < 1e-9, "{x} vs {exact}");
+    assert!((phase - w * t).abs() < 1e-12);
+    assert!(
+        (der_x - (w * t).cos()).abs() < 1e-12,
+        "{der_x} vs {}",
+        (w * t).cos()
+    );
+}
+
+#[test]
+fn model_exchange_evaluates_at_the_time_the_host_sets() {
+    let mut i = instance(Interface::ModelExchange);
+    i.new_discrete_states().unwrap();
+    i.enter_continuous_time_mode().unwrap();
+    for t in [0.5, 1.25, 7.0] {
+        i.set_time(t).unwrap();
+        let mut der = [0.0];
+        i.get_derivatives(&mut der).unwrap();
+        assert_eq!(der[0], (3.0 * t).cos());
+        let [_, time, phase, _] = reals(&mut i);
+        assert_eq!((time, phase), (t, 3.0 * t));
+    }
+}
