@@ -1,11 +1,32 @@
+import ctypes
 import pathlib
 import zipfile
 
 import pytest
+from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, printLogMessage
+from fmpy.logging import addLoggerProxy
 
 import reference as ref
 
 FMU_DIR = pathlib.Path(__file__).resolve().parents[2] / "target" / "fmu"
+
+
+# fmpy 0.3.32's native logger proxy forwards every message, those of the instances made with fmpy's
+# default callbacks too, to the Python logger registered last (simulate_fmu(logger=...), a test's
+# own callbacks). Once that logger is garbage, the next message of any instance jumps into freed
+# memory: a test that logs to a list of its own would crash a later test that logs nothing. After
+# each test the proxy forwards to fmpy's own printing logger again, which lives for the session.
+# (addLoggerProxy puts the proxy into the callbacks it is given: they get the printing logger back
+# before each call, or the proxy would forward to itself.)
+_PRINTING_LOGGER = fmi2CallbackLoggerTYPE(printLogMessage)
+_SESSION_CALLBACKS = fmi2CallbackFunctions()
+
+
+@pytest.fixture(autouse=True)
+def _logger_proxy_points_at_a_live_logger():
+    yield
+    _SESSION_CALLBACKS.logger = _PRINTING_LOGGER
+    addLoggerProxy(ctypes.byref(_SESSION_CALLBACKS))
 
 
 def _fmu(name):
