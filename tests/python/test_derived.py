@@ -126,7 +126,7 @@ def test_the_bouncing_ball_bounces_at_the_right_times_and_comes_to_rest(bouncing
     nearest = np.array([want[np.argmin(np.abs(want - t))] for t in seen])
     assert len(set(nearest)) == len(seen)
     # The built-in solver locates each crossing inside its step (seen: 2e-12 s), CVode through the
-    # event indicator (seen: 7e-9 s).
+    # event indicator (seen: 5e-9 s).
     assert np.max(np.abs(seen - nearest)) < 1e-6
     # Between bounces the flight is the closed-form parabola.
     flying = (r["time"] > 0.6) & (r["time"] < 1.0)
