@@ -351,16 +351,12 @@ fn parse_field(field: &syn::Field) -> Result<Option<FieldSpec>> {
         }
     } else if let Some(d) = &der_unit {
         return Err(Error::new(d.span(), "`der_unit` is for states"));
-    } else if causality.0 == "calculated_parameter" {
-        return Err(Error::new(
-            causality.1.span(),
-            "calculated parameters are not supported by the derive yet: nothing would compute \
-             them; write the table by hand (fmu_export::Variable) for such a model",
-        ));
     }
-    let computed = state.is_none()
-        && variability.0 == "continuous"
-        && matches!(causality.0.as_str(), "output" | "local");
+    let calculated_parameter = causality.0 == "calculated_parameter";
+    let computed = calculated_parameter
+        || (state.is_none()
+            && variability.0 == "continuous"
+            && matches!(causality.0.as_str(), "output" | "local"));
     let independent = causality.0 == "independent";
     if computed {
         if let Some(i) = &initial {
@@ -368,19 +364,24 @@ fn parse_field(field: &syn::Field) -> Result<Option<FieldSpec>> {
                 return Err(Error::new(
                     i.span(),
                     format!(
-                        "`{ident}` is computed by Continuous::outputs (a continuous output or \
-                         local that is not a state): its initial is calculated"
+                        "`{ident}` is computed by Continuous::outputs ({}): its initial is \
+                         calculated",
+                        if calculated_parameter {
+                            "a calculated parameter"
+                        } else {
+                            "a continuous output or local that is not a state"
+                        }
                     ),
                 ));
             }
         }
     }
     if let Some(d) = &depends_on {
-        if !(computed || state.is_some()) {
+        if !(computed || state.is_some()) || calculated_parameter {
             return Err(Error::new(
                 d.span(),
                 "`depends_on` narrows what a computed output or a state's derivative depends \
-                 on; the other rows depend on nothing",
+                 on; a calculated parameter depends on the parameters, the other rows on nothing",
             ));
         }
     }
@@ -619,6 +620,8 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
         ));
         let depends = if f.state {
             quote!(&[(#name, ::fmu_export::DependencyKind::Constant)])
+        } else if f.causality.0 == "calculated_parameter" {
+            dependencies(&parameters)
         } else if f.computed {
             narrowed(f)?.unwrap_or_else(|| quote!(KNOWNS))
         } else if matches!(f.causality.0.as_str(), "output" | "local") {
@@ -1003,7 +1006,6 @@ mod tests {
         let choices = [CAUSALITIES, VARIABILITIES, INITIALS]
             .iter()
             .flat_map(|c| c.iter().map(|(name, _)| *name))
-            .filter(|&c| c != "calculated_parameter")
             .collect::<Vec<_>>();
         for key in FIELD_KEYS.split(", ").chain(STRUCT_KEYS.split(", ")) {
             assert!(
@@ -1019,6 +1021,5 @@ mod tests {
                 "the guide does not list `{choice}`"
             );
         }
-        assert!(guide.contains("`calculated_parameter` is refused"));
     }
 }

@@ -44,14 +44,15 @@
 //! the model implements [`OwnStepper`]), `directional_derivatives` (the author's
 //! [`Continuous::partial_derivative`] is exact). The struct's doc comment is the FMU's description.
 //!
-//! On a field, `#[variable(...)]`: `causality = parameter | input | output | local | independent`
-//! (required; `independent`: the time, which the exporter and the solver keep up to date);
+//! On a field, `#[variable(...)]`: `causality = parameter | calculated_parameter | input | output |
+//! local | independent` (required; `independent`: the time, which the exporter and the solver keep
+//! up to date);
 //! `variability`, `initial` (as FMI 2.0 allows; the standard's defaults); `start = ...` (with it on
 //! any field the derive writes `Default`); `unit = "..."` (required for f64); `min`, `max`,
 //! `min_exclusive`, `nominal`; `state` (a continuous f64 output or local; its `der(...)` row is made,
 //! in `der_unit`); `depends_on = "x, u"` (the states and inputs a computed output or a state's
-//! derivative depends on); `name = "..."`. A continuous output or local that is not a state is
-//! computed by [`Continuous::outputs`]. The field's doc comment is the description. f64 is Real,
+//! derivative depends on); `name = "..."`. A calculated parameter, and a continuous output or local
+//! that is not a state, is computed by [`Continuous::outputs`]. The field's doc comment is the description. f64 is Real,
 //! i32 Integer, bool Boolean, String String.
 
 use crate::bytes::{Reader, Writer};
@@ -90,8 +91,8 @@ pub trait Continuous {
         false
     }
 
-    /// Computes the continuous outputs that are not states (their fields) from the states,
-    /// inputs and parameters. Called after anything of those changed: a set, a step, an event.
+    /// Computes the calculated parameters and the continuous outputs that are not states (their
+    /// fields) from the states, inputs and parameters. Called after anything of those changed: a set, a step, an event.
     /// Nothing by default.
     fn outputs(&mut self) {}
 

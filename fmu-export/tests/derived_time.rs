@@ -23,8 +23,11 @@ pub struct Driven {
     #[variable(causality = output, unit = "rad")]
     phase: f64,
     /// Angular frequency of the drive
-    #[variable(causality = parameter, unit = "rad/s", start = 3.0)]
+    #[variable(causality = parameter, variability = tunable, unit = "rad/s", start = 3.0)]
     w: f64,
+    /// Period of the drive, 2 pi / w
+    #[variable(causality = calculated_parameter, variability = tunable, unit = "s")]
+    period: f64,
     /// The jump at t = 1 s happened.
     kicked: bool,
 }
@@ -35,6 +38,7 @@ impl Continuous for Driven {
     }
     fn outputs(&mut self) {
         self.phase = self.w * self.time;
+        self.period = std::f64::consts::TAU / self.w;
     }
     fn event_indicators(&self, z: &mut [f64]) {
         z[0] = self.time - 1.0;
@@ -61,11 +65,27 @@ fn instance(interface: Interface) -> Instance<Driven> {
     i
 }
 
-/// (x, time, phase, der(x)): value references 0, 1, 2 and 4 (w is 3; the der rows come last).
+/// (x, time, phase, der(x)): value references 0, 1, 2 and 5 (w is 3, period 4; the der rows come
+/// last).
 fn reals(i: &mut Instance<Driven>) -> [f64; 4] {
     let mut out = [0.0; 4];
-    i.get_real(&[0, 1, 2, 4], &mut out).unwrap();
+    i.get_real(&[0, 1, 2, 5], &mut out).unwrap();
     out
+}
+
+#[test]
+fn a_calculated_parameter_follows_the_parameters() {
+    let md = fmu_export::describe::description_xml::<Driven>().unwrap();
+    assert!(md.contains(r#"name="period""#) && md.contains(r#"causality="calculatedParameter""#));
+    let mut i = instance(Interface::CoSimulation);
+    let mut period = [0.0];
+    i.get_real(&[4], &mut period).unwrap();
+    assert_eq!(period[0], std::f64::consts::TAU / 3.0);
+    // A tunable parameter set between steps: the period follows at once.
+    i.do_step(0.5, 0.1).unwrap();
+    i.set_real(&[3], &[2.0]).unwrap();
+    i.get_real(&[4], &mut period).unwrap();
+    assert_eq!(period[0], std::f64::consts::PI);
 }
 
 #[test]

@@ -37,11 +37,14 @@ pub struct Oscillator {
     /// Spring stiffness
     #[variable(causality = parameter, unit = "N/m")]
     k: f64,
+    /// Undamped natural frequency, sqrt(k / m) / (2 pi)
+    #[variable(causality = calculated_parameter, unit = "Hz")]
+    f_n: f64,
 }
 
 impl Default for Oscillator {
     fn default() -> Self {
-        Oscillator { x: 0.1, v: 0.0, m: 1.0, c: 0.4, k: 4.0 }
+        Oscillator { x: 0.1, v: 0.0, m: 1.0, c: 0.4, k: 4.0, f_n: 0.0 }
     }
 }
 
@@ -49,6 +52,10 @@ impl Continuous for Oscillator {
     fn derivatives(&self, der: &mut [f64]) {
         der[0] = self.v;
         der[1] = -(self.c * self.v + self.k * self.x) / self.m;
+    }
+
+    fn outputs(&mut self) {
+        self.f_n = (self.k / self.m).sqrt() / std::f64::consts::TAU;
     }
 }
 
@@ -106,7 +113,7 @@ def test_cargo_fmu_new_build_check_and_simulate_outside_the_repository(cargo_fmu
     code, out = cargo(offline, crate, "fmu", "build", *windows)
     assert code == 0, out
     md = read_model_description(str(fmu))
-    assert [v.name for v in md.modelVariables] == ["x", "v", "m", "c", "k", "der(x)", "der(v)"]
+    assert [v.name for v in md.modelVariables] == ["x", "v", "m", "c", "k", "f_n", "der(x)", "der(v)"]
     assert validate_fmu(str(fmu)) == []
     wd = np.sqrt(4.0 - 0.2 ** 2)
     for fmi_type, kwargs, bound in [("CoSimulation", {}, 1e-8), ("ModelExchange", {"relative_tolerance": 1e-10}, 1e-6)]:
@@ -114,6 +121,9 @@ def test_cargo_fmu_new_build_check_and_simulate_outside_the_repository(cargo_fmu
         t = r["time"]
         exact = 0.1 * np.exp(-0.2 * t) * (np.cos(wd * t) + 0.2 / wd * np.sin(wd * t))
         assert np.max(np.abs(r["x"] - exact)) < bound
+    # The calculated parameter follows the parameters the host sets.
+    r = simulate_fmu(str(fmu), start_values={"k": 9.0, "m": 4.0}, stop_time=0.1, output=["f_n"])
+    assert np.all(r["f_n"] == np.sqrt(9.0 / 4.0) / (2 * np.pi))
 
 
 def test_cargo_fmu_says_what_is_wrong(cargo_fmu, tmp_path):
