@@ -272,10 +272,13 @@ def robertson_reference(times):
     return r.y
 
 
-# The implicit built-in solver at the default 1e-8 (seen: 5.7e-9 in y1, 1.1e-11 in y2); CVode at 1e-10
-# (seen: 7e-10, 3.5e-14).
-@pytest.mark.parametrize("fmi_type,kwargs,bound,bound_fast", [("CoSimulation", {}, 2e-8, 1e-10),
-                                                              ("ModelExchange", {"relative_tolerance": 1e-10}, 5e-9, 1e-12)])
+# The implicit built-in solver at the default 1e-8 with 0.4 s steps (seen: 5.7e-9 in y1, 1.1e-11 in
+# y2) and with 4 s steps (seen: 2.5e-7, 1.8e-11: Radau5 reads the tolerance as Hairer's RADAU5 does,
+# looser over long steps); CVode at 1e-10 (seen: 7e-10, 3.5e-14).
+@pytest.mark.parametrize("fmi_type,kwargs,bound,bound_fast", [
+    ("CoSimulation", {}, 2e-8, 1e-10),
+    ("CoSimulation", {"output_interval": 4.0}, 1e-6, 1e-10),
+    ("ModelExchange", {"relative_tolerance": 1e-10}, 5e-9, 1e-12)])
 def test_the_stiff_robertson_kinetics_match_scipys_radau(robertson, fmi_type, kwargs, bound, bound_fast):
     assert validate_fmu(robertson) == []
     r = simulate_fmu(robertson, fmi_type=fmi_type, **kwargs)
