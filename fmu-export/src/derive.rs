@@ -46,14 +46,13 @@
 //!
 //! On a field, `#[variable(...)]`: `causality = parameter | calculated_parameter | input | output |
 //! local | independent` (required; `independent`: the time, which the exporter and the solver keep
-//! up to date);
-//! `variability`, `initial` (as FMI 2.0 allows; the standard's defaults); `start = ...` (with it on
-//! any field the derive writes `Default`); `unit = "..."` (required for f64); `min`, `max`,
-//! `min_exclusive`, `nominal`; `state` (a continuous f64 output or local; its `der(...)` row is made,
-//! in `der_unit`); `depends_on = "x, u"` (the states and inputs a computed output or a state's
-//! derivative depends on); `name = "..."`. A calculated parameter, and a continuous output or local
-//! that is not a state, is computed by [`Continuous::outputs`]. The field's doc comment is the description. f64 is Real,
-//! i32 Integer, bool Boolean, String String.
+//! up to date); `variability`, `initial` (as FMI 2.0 allows; the standard's defaults);
+//! `start = ...` (with it on any field the derive writes `Default`); `unit = "..."` (required for
+//! f64); `min`, `max`, `min_exclusive`, `nominal`; `state` (a continuous f64 output or local; its
+//! `der(...)` row is made, in `der_unit`); `depends_on = "x, u"` (the states and inputs a computed
+//! output or a state's derivative depends on); `name = "..."`. A calculated parameter, and a
+//! continuous output or local that is not a state, is computed by [`Continuous::outputs`]. The
+//! field's doc comment is the description. f64 is Real, i32 Integer, bool Boolean, String String.
 
 use crate::bytes::{Reader, Writer};
 use crate::model::{ModelError, ModelResult, SolverStatistics};
@@ -92,8 +91,8 @@ pub trait Continuous {
     }
 
     /// Computes the calculated parameters and the continuous outputs that are not states (their
-    /// fields) from the states, inputs and parameters. Called after anything of those changed: a set, a step, an event.
-    /// Nothing by default.
+    /// fields) from the states, inputs and parameters. Called after anything of those changed: a
+    /// set, a step, an event, the time. Nothing by default.
     fn outputs(&mut self) {}
 
     /// The exact partial derivative of the output or state derivative named `unknown` with respect
@@ -230,10 +229,10 @@ impl<M: Continuous + States, const N: usize> Solout<f64, [f64; N]> for Watch<M, 
 pub enum Method {
     /// Dormand-Prince 5(4), explicit: for non-stiff models (the default).
     Dopri5,
-    /// Radau IIA of order 5, implicit (Newton iterations on a finite-difference Jacobian): for stiff
-    /// models, whose fast decaying modes would hold an explicit method to tiny steps. It reads the
-    /// tolerance as Hairer's RADAU5 does (its local error is held to 0.1 rtol^(2/3)), so at the
-    /// same tolerance its error is larger than Dopri5's.
+    /// Radau IIA of order 5, implicit (Newton iterations on a finite-difference Jacobian): for
+    /// stiff models, whose fast decaying modes would hold an explicit method to tiny steps. It
+    /// reads the tolerance as Hairer's RADAU5 does (its local error is held to 0.1 rtol^(2/3)), so
+    /// at the same tolerance its error is larger than Dopri5's.
     Radau5,
 }
 
@@ -496,8 +495,8 @@ mod tests {
         }
     }
 
-    /// y' = A y with the eigenvalues -1 and -1e5 (A = V diag(-1, -1e5) V^-1, V = [[1, 1], [1, -1]]):
-    /// stiff, with a closed form.
+    /// y' = A y with the eigenvalues -1 and -1e5 (A = V diag(-1, -1e5) V^-1 with
+    /// V = [[1, 1], [1, -1]]): stiff, with a closed form.
     #[derive(Clone)]
     struct Stiff<const RADAU: bool> {
         y: [f64; 2],
