@@ -838,10 +838,9 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
         )
     } else {
         (
+            // One call of the solver: the step without a host's tolerance is solve_step's.
             quote!(
-                let _ = input_rates;
-                ::fmu_export::derive::solve::<Self, #n_states>(self, time, step, #tolerance)
-                    .map(|_| ())
+                ::fmu_export::FmuModel::solve_step(self, time, step, input_rates, None).map(|_| ())
             ),
             quote!(
                 fn solve_step(
