@@ -1,21 +1,99 @@
 #!/usr/bin/env bash
-# Runs every benchmark and prints the medians the README quotes: criterion (fmu-core's exact step,
-# fmi2DoStep through the C ABI), then fmpy's whole-simulation time and the FMU's share of it, then
-# the full-vehicle ride study's whole sweep (five runs).
+# Runs every benchmark on this tree and on a baseline commit, side by side in one run (the machine
+# is shared and noisy: only a ratio measured in the same run means anything), and prints the table
+# of the README's Speed section: the median of each criterion benchmark (the median over the rounds
+# of criterion's medians), the ride study's whole sweep, and after/before ratios. Then fmpy's
+# whole-simulation time on this tree.
+#
+#   bash scripts/bench.sh [BASELINE]
+#
+# BASELINE defaults to 22b4e74, the last commit before the speed work of issue 14. It is checked
+# out in target/bench/baseline (a git worktree with its own target folder, built on first use:
+# a few minutes). BENCH_ROUNDS (default 3) sets how many times each side runs, alternately.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 python=$(bash scripts/venv.sh)
 export PYTHON="$python"
-cargo run --release -q -p cargo-fmu -- build > /dev/null
-cargo bench --workspace --benches -- "$@"
-"$python" - <<'PY'
-import json, pathlib
-for est in sorted(pathlib.Path("target/criterion").glob("*/new/estimates.json")):
+baseline=${1:-22b4e74}
+rounds=${BENCH_ROUNDS:-3}
+base=target/bench/baseline
+want=$(git rev-parse --verify "$baseline^{commit}") || {
+    echo "bench.sh: no commit $baseline in this clone (a shallow clone? git fetch --unshallow)" >&2
+    exit 1
+}
+if [ "$(git -C "$base" rev-parse HEAD 2>/dev/null || true)" != "$want" ]; then
+    git worktree remove --force "$base" 2>/dev/null || rm -rf "$base"
+    git worktree prune
+    git worktree add --detach "$base" "$want" > /dev/null
+fi
+
+build() {
+    (cd "$1" && cargo run --release -q -p cargo-fmu -- build > /dev/null &&
+        cargo bench -q --workspace --benches --no-run 2> /dev/null &&
+        cargo build --release -q --example ride)
+}
+echo "building the baseline ($baseline) and this tree" >&2
+build "$base"
+build .
+
+results=$(mktemp)
+trap 'rm -f "$results"' EXIT
+for round in $(seq "$rounds"); do
+    for side in before after; do
+        tree=.
+        [ "$side" = before ] && tree=$base
+        echo "round $round of $rounds: $side" >&2
+        # Only this round's results: a benchmark that no longer exists leaves none behind.
+        rm -rf "$tree/target/criterion"
+        (cd "$tree" && cargo bench -q --workspace --benches > /dev/null 2>&1)
+        "$python" - "$tree" "$side" >> "$results" <<'PY'
+import json, pathlib, sys
+tree, side = sys.argv[1:]
+for est in sorted(pathlib.Path(tree, "target/criterion").glob("*/new/estimates.json")):
     median = json.loads(est.read_text())["median"]["point_estimate"]
-    print(f"median {est.parent.parent.name}: {median:.2f} ns")
+    print(side, est.parent.parent.name, median)
+PY
+        seconds=$("$tree/target/release/examples/ride" | sed -n 's/^23 settings in \([0-9.]*\) s.*/\1/p')
+        echo "$side ride_sweep_23_settings $seconds" >> "$results"
+    done
+done
+
+"$python" - "$results" "$baseline" <<'PY'
+import collections, statistics, sys
+runs = collections.defaultdict(list)
+for line in open(sys.argv[1]):
+    side, name, value = line.split()
+    runs[(name, side)].append(float(value))
+rows = [
+    ("exact_step_body_free_1ms", "one exact step of fmu-core's body-free model (5 states, 1 ms)", "ns", None),
+    ("fmi2DoStep_body_free_1ms", "fmi2DoStep of ZenerQuarterCar.fmu through the C ABI, body free, 1 ms", "ns", 10),
+    ("host_step_set1_do_get2", "fmi2SetReal + fmi2DoStep + fmi2GetReal (fmpy's calls per step)", "ns", 40),
+    ("map_step_random_road_1ms_setting_0", "1 ms step with the damper map, class C road, setting 0", "ns", 150),
+    ("map_step_random_road_1ms_setting_11", "the same, setting 11", "ns", 150),
+    ("map_step_random_road_1ms_setting_22", "the same, setting 22", "ns", 150),
+    ("ride_sweep_23_settings", "the ride study's sweep, 23 settings x 60 s at 0.25 ms, 2 threads", "s", 4),
+    ("layer_1_exact_stepper", "profile 1: the exact stepper: product, input check, cache lookup (ExactStepper::step_zoh)", "ns", None),
+    ("layer_2_quarter_car_step", "profile 2: + the finite-state check and the damper's branch (QuarterCar::step_zoh)", "ns", None),
+    ("layer_3_model_do_step", "profile 3: + the binding's input handling (FmuModel::do_step)", "ns", None),
+    ("layer_4_instance_do_step", "profile 4: + the FMI rules of the step (Instance::do_step)", "ns", None),
+]
+known = {name for name, *_ in rows}
+rows += [(name, name, "ns", None) for name, _ in sorted(runs) if name not in known]
+rounds = max(len(v) for v in runs.values())
+print(f"medians of {rounds} alternating rounds; before = {sys.argv[2]}, after = this tree")
+print("| what | before | after | after/before | target |")
+print("|---|---|---|---|---|")
+seen = set()
+for name, what, unit, target in rows:
+    if name in seen or (name, "after") not in runs:
+        continue
+    seen.add(name)
+    after = statistics.median(runs[(name, "after")])
+    before = runs.get((name, "before"))
+    fmt = (lambda v: f"{v:.1f} {unit}") if unit == "ns" else (lambda v: f"{v:.2f} {unit}")
+    b = fmt(statistics.median(before)) if before else "-"
+    ratio = f"{after / statistics.median(before):.2f}" if before else "-"
+    goal = f"<= {target} {unit}: {'met' if after <= target else 'not met'}" if target else ""
+    print(f"| {what} (`{name}`) | {b} | {fmt(after)} | {ratio} | {goal} |")
 PY
 "$python" scripts/bench_fmpy.py
-cargo build --release -q --example ride
-for _ in 1 2 3 4 5; do
-    target/release/examples/ride | sed -n 's/^23 settings in \([0-9.]*\) s.*/\1/p'
-done | sort -n | sed -n '3s/.*/median ride sweep (23 settings): & s/p'

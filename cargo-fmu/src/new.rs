@@ -46,6 +46,9 @@ serde = {{ version = "1", features = ["derive"] }}
 # A panic must unwind to the FMU's panic boundary (fmi2Fatal), never abort the host.
 panic = "unwind"
 strip = "symbols"
+# The exporter's layers and the model inlined into one function per FMI call: faster steps.
+lto = "fat"
+codegen-units = 1
 
 # A crate of its own, not a member of an enclosing workspace.
 [workspace]

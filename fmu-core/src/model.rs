@@ -196,6 +196,16 @@ impl StateSpace {
     pub fn outputs(&self, x: &State, u: &Input) -> Outputs {
         self.c * x + self.d * u
     }
+
+    /// One output, `C[o] x + D[o] u`: bit for bit `outputs(x, u)[o]` (the sums in nalgebra's
+    /// order), at a twelfth of the cost.
+    #[inline]
+    pub fn output(&self, o: Output, x: &State, u: &Input) -> f64 {
+        let i = o.index();
+        let cx = (1..N_STATES).fold(x[0] * self.c[(i, 0)], |s, j| x[j] * self.c[(i, j)] + s);
+        let du = (1..N_INPUTS).fold(u[0] * self.d[(i, 0)], |s, j| u[j] * self.d[(i, j)] + s);
+        cx + du
+    }
 }
 
 #[cfg(test)]
@@ -269,6 +279,34 @@ mod tests {
         assert_eq!(get(Output::HubZ), x[0]);
         assert_eq!(get(Output::BodyV), x[4]);
         assert_eq!(get(Output::MountZ), x[2]);
+    }
+
+    #[test]
+    fn one_output_is_the_whole_products_entry_bit_for_bit() {
+        let mut k = 0u64;
+        let mut next = move || {
+            k += 1;
+            ((k as f64 * 0.754_877_666_246_693).fract() - 0.5) * 10f64.powi((k % 7) as i32 - 3)
+        };
+        for config in [
+            Configuration::BodyFree,
+            Configuration::BodyFixed,
+            Configuration::BodyDriven,
+        ] {
+            let ss = StateSpace::new(&damped(), config);
+            for _ in 0..2000 {
+                let x = State::from_fn(|_, _| next());
+                let u = Input::from_fn(|_, _| next());
+                let all = ss.outputs(&x, &u);
+                for o in Output::ALL {
+                    assert_eq!(
+                        ss.output(o, &x, &u).to_bits(),
+                        all[o.index()].to_bits(),
+                        "{o:?}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

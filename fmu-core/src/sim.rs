@@ -1,7 +1,7 @@
 //! A quarter car in time: parameters, configuration, state and its exact stepper.
 
 use crate::damper::DamperMap;
-use crate::model::{Input, Outputs, State, StateSpace};
+use crate::model::{Input, Output, Outputs, State, StateSpace};
 use crate::params::{Configuration, ParamError, Params};
 use crate::piecewise::PiecewiseStepper;
 use crate::stepper::{ExactStepper, StepError};
@@ -91,6 +91,8 @@ impl QuarterCar {
     }
 
     /// Advances by `h` seconds with the road input `u0 + slope t` over the step (first-order hold).
+    /// A step that would not end in a finite state is refused, and the state stays as it was.
+    #[inline]
     pub fn step(&mut self, h: f64, u0: &Input, slope: &Input) -> Result<(), StepError> {
         let before = self.x;
         match &mut self.mapped {
@@ -101,6 +103,7 @@ impl QuarterCar {
     }
 
     /// Advances by `h` seconds with the road input held at `u`.
+    #[inline]
     pub fn step_zoh(&mut self, h: f64, u: &Input) -> Result<(), StepError> {
         let before = self.x;
         match &mut self.mapped {
@@ -110,7 +113,9 @@ impl QuarterCar {
         self.keep_finite(before, h)
     }
 
-    /// Puts `before` back when a step did not give a finite state.
+    /// Puts `before` back when a step did not give a finite state. (Checking the new state before
+    /// storing it, in the stepper, measured slower: 13 against 9 ns in exact_step.)
+    #[inline]
     fn keep_finite(&mut self, before: State, h: f64) -> Result<(), StepError> {
         if self.x.iter().all(|v| v.is_finite()) {
             return Ok(());
@@ -140,6 +145,14 @@ impl QuarterCar {
     pub fn output_rates(&self, u: &Input, u_rate: &Input) -> Outputs {
         let j = self.jacobian();
         j.c * self.derivative(u) + j.d * u_rate
+    }
+
+    /// One output for the present state and road input `u`: bit for bit `outputs(u)[o]`.
+    pub fn output(&self, o: Output, u: &Input) -> f64 {
+        match &self.mapped {
+            Some(m) => m.output(o, &self.x, u),
+            None => self.model().output(o, &self.x, u),
+        }
     }
 
     /// The outputs for the present state and road input `u`.

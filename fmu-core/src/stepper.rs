@@ -135,17 +135,25 @@ impl ExactStepper {
     }
 
     /// The discretization for `h`, rebuilt only when `h` differs from the cached one.
+    #[inline]
     pub fn discretization(&mut self, h: f64) -> Result<&Discretization, StepError> {
         check_step_size(h)?;
-        let stale = self.cache.as_ref().is_none_or(|d| d.h != h);
-        if stale {
-            self.cache = Some(Discretization::new(&self.ss, h));
+        match &self.cache {
+            Some(d) if d.h == h => Ok(self.cache.as_ref().unwrap_or_else(|| unreachable!())),
+            _ => Ok(self.rebuild(h)),
         }
-        // The branch above has just filled the cache.
-        Ok(self.cache.as_ref().unwrap_or_else(|| unreachable!()))
+    }
+
+    /// Fills the cache for `h`: once per step size, off the per-step path (inlined, the
+    /// exponential's frame cost every step 3 ns).
+    #[cold]
+    #[inline(never)]
+    fn rebuild(&mut self, h: f64) -> &Discretization {
+        self.cache.insert(Discretization::new(&self.ss, h))
     }
 
     /// Advances `x` by `h` with the input `u0 + slope t` (first-order hold).
+    #[inline(never)]
     pub fn step(
         &mut self,
         x: &mut State,
@@ -161,6 +169,12 @@ impl ExactStepper {
     }
 
     /// Advances `x` by `h` with the input held at `u` (zero-order hold).
+    // Never inlined, like `step`: as a function of its own the product reads `x` element by
+    // element and writes the new state in place; inlined into a caller that holds the state in a
+    // struct, LLVM loads pairs of elements that straddle the last step's stores, and the store
+    // forwarding stall on the state's critical path costs more than the call (11.7 against 9.2 ns
+    // in the exact_step benchmark, measured side by side).
+    #[inline(never)]
     pub fn step_zoh(&mut self, x: &mut State, h: f64, u: &Input) -> Result<(), StepError> {
         check_finite(u, 0)?;
         let d = self.discretization(h)?;
@@ -170,8 +184,10 @@ impl ExactStepper {
 }
 
 /// Refuses a step size that is not finite and > 0.
+#[inline]
 pub(crate) fn check_step_size(h: f64) -> Result<(), StepError> {
-    if h.is_finite() && h > 0.0 {
+    // Finite and > 0 in two comparisons (NaN fails both), cheaper than `is_finite()`'s bit test.
+    if h > 0.0 && h <= f64::MAX {
         Ok(())
     } else {
         Err(StepError::StepSize(h))
@@ -179,6 +195,7 @@ pub(crate) fn check_step_size(h: f64) -> Result<(), StepError> {
 }
 
 /// Refuses a non-finite input; `first` numbers the inputs in error messages.
+#[inline]
 pub(crate) fn check_finite(u: &Input, first: usize) -> Result<(), StepError> {
     match u.iter().position(|v| !v.is_finite()) {
         Some(i) => Err(StepError::Input {

@@ -120,6 +120,7 @@ impl LogSink for HostLogger {
 }
 
 /// Runs `f`, turning a panic into `on_panic`: no panic crosses the C boundary.
+#[inline]
 fn boundary<R>(on_panic: R, f: impl FnOnce() -> R) -> R {
     catch_unwind(AssertUnwindSafe(f)).unwrap_or(on_panic)
 }
@@ -135,6 +136,7 @@ fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
 ///
 /// # Safety
 /// `c` is NULL or a pointer returned by [`instantiate`] for the same `M` and not yet freed.
+#[inline]
 unsafe fn instance<'a, M: FmuModel>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
     // SAFETY: by this function's contract a non-NULL `c` points to a live `Instance<M>` that the host
     // does not use from another thread during this call (FMI 2.0 section 2.1.5).
@@ -207,6 +209,7 @@ unsafe fn call<M: FmuModel>(
 ///
 /// # Safety
 /// A non-NULL `ptr` points to `n` readable values of `T` that stay valid during the call.
+#[inline]
 unsafe fn slice_in<'a, T>(ptr: *const T, n: usize, what: &str) -> CallResult<&'a [T]> {
     if n == 0 {
         return Ok(&[]);
@@ -221,6 +224,7 @@ unsafe fn slice_in<'a, T>(ptr: *const T, n: usize, what: &str) -> CallResult<&'a
 ///
 /// # Safety
 /// A non-NULL `ptr` points to `n` writable values of `T`, not aliased during the call.
+#[inline]
 unsafe fn slice_out<'a, T>(ptr: *mut T, n: usize, what: &str) -> CallResult<&'a mut [T]> {
     if n == 0 {
         return Ok(&mut []);
@@ -230,6 +234,7 @@ unsafe fn slice_out<'a, T>(ptr: *mut T, n: usize, what: &str) -> CallResult<&'a 
     Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
 }
 
+#[inline]
 fn check_array<T>(ptr: *const T, n: usize, what: &str) -> CallResult {
     if ptr.is_null() {
         return Err(format!("{what} is NULL with {n} elements"));
@@ -258,6 +263,7 @@ unsafe fn text<'a>(s: fmi2String, what: &str) -> CallResult<&'a str> {
     c.to_str().map_err(|_| format!("{what} is not UTF-8"))
 }
 
+#[inline]
 fn bool_from_c(b: fmi2Boolean, what: &str) -> CallResult<bool> {
     match b {
         FMI2_TRUE => Ok(true),
@@ -268,6 +274,7 @@ fn bool_from_c(b: fmi2Boolean, what: &str) -> CallResult<bool> {
     }
 }
 
+#[inline]
 fn ok(r: CallResult) -> CallResult<Status> {
     r.map(|()| Status::Ok)
 }

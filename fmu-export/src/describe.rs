@@ -1,5 +1,6 @@
 //! The modelDescription of a model, derived from its variable table alone.
 
+use crate::instance::SetRule;
 use crate::logging::{Category, LOG_ALL};
 use crate::model::{BaseType, FmuModel, ModelInfo, Value, Variable};
 use model_description as md;
@@ -473,8 +474,12 @@ pub struct Derived {
     pub xml: std::ffi::CString,
     /// documentation/index.html.
     pub html: std::ffi::CString,
-    /// For each base type, the table row of each value reference.
-    pub rows: std::collections::HashMap<BaseType, Vec<usize>>,
+    /// For each base type (by discriminant), the table row of each value reference.
+    pub rows: [Vec<usize>; 4],
+    /// For each table row, the states in which a set call sets it without further question.
+    pub set_now: Vec<crate::state_machine::Mask>,
+    /// For each table row, whether it is a continuous Real input.
+    pub continuous_input: Vec<bool>,
     /// The table rows of the continuous states, in state-vector order.
     pub states: Vec<usize>,
     /// The table rows of their derivatives, in the same order.
@@ -491,9 +496,9 @@ fn derive<M: FmuModel>() -> Result<Derived, String> {
     let description = describe::<M>().map_err(|e| e.to_string())?;
     let xml = md::to_xml(&description).map_err(|e| e.to_string())?;
     let html = crate::docs::documentation::<M>(&description);
-    let mut rows = std::collections::HashMap::<BaseType, Vec<usize>>::new();
+    let mut rows: [Vec<usize>; 4] = Default::default();
     for (row, v) in M::info().variables.iter().enumerate() {
-        rows.entry(v.value.base_type()).or_default().push(row);
+        rows[v.value.base_type() as usize].push(row);
     }
     let c = |s: String| std::ffi::CString::new(s).map_err(|e| format!("text contains NUL: {e}"));
     let vars = &M::info().variables;
@@ -501,11 +506,21 @@ fn derive<M: FmuModel>() -> Result<Derived, String> {
     let continuous_inputs = (0..vars.len())
         .filter(|&i| is_continuous_input(&vars[i]))
         .collect();
+    let set_now = vars
+        .iter()
+        .map(|v| {
+            crate::state_machine::Mask::where_true(|state| {
+                matches!(crate::instance::set_rule(v, state), SetRule::Apply)
+            })
+        })
+        .collect();
     Ok(Derived {
         guid: description.guid,
         xml: c(xml)?,
         html: c(html)?,
         rows,
+        set_now,
+        continuous_input: vars.iter().map(is_continuous_input).collect(),
         states,
         derivatives,
         continuous_inputs,

@@ -48,6 +48,45 @@ enum Setting {
     NotInThisMode,
 }
 
+/// What the standard lets a set call do with a variable in a state (FMI 2.0 sections 3.2.3 and
+/// 4.2.4); [`Instance::may_set`] explains the continuous-time case.
+pub(crate) enum SetRule {
+    /// The value is set.
+    Apply,
+    /// Only event mode may change it: the value it has is no change, another is not set.
+    InEventMode,
+    /// Refused.
+    Refused,
+}
+
+/// The rule for `v` in `state`.
+pub(crate) fn set_rule<M>(v: &Variable<M>, state: State) -> SetRule {
+    let initial = v.effective_initial();
+    let settable = v.value.has_setter() && v.variability != Variability::Constant;
+    let changes_in_event_mode = v.causality == Causality::Input
+        || (v.causality == Causality::Parameter && v.variability == Variability::Tunable);
+    let apply = settable
+        && match state {
+            State::Instantiated => {
+                v.causality == Causality::Input
+                    || matches!(initial, Some(Initial::Exact | Initial::Approx))
+            }
+            State::InitializationMode => {
+                v.causality == Causality::Input || initial == Some(Initial::Exact)
+            }
+            State::StepComplete | State::EventMode => changes_in_event_mode,
+            State::ContinuousTimeMode => crate::describe::is_continuous_input(v),
+            _ => false,
+        };
+    if apply {
+        SetRule::Apply
+    } else if settable && state == State::ContinuousTimeMode && changes_in_event_mode {
+        SetRule::InEventMode
+    } else {
+        SetRule::Refused
+    }
+}
+
 /// A copy of an instance's state (fmi2GetFMUstate): the model and the FMI time, never aliased.
 #[derive(Clone)]
 pub struct Snapshot<M> {
@@ -109,8 +148,14 @@ pub struct Instance<M: FmuModel> {
 /// Relative tolerance of the communication-point check.
 const TIME_TOLERANCE: f64 = 1e-9;
 
+#[inline]
 fn near(a: f64, b: f64) -> bool {
-    (a - b).abs() <= TIME_TOLERANCE * a.abs().max(b.abs()).max(1.0)
+    // Comparisons rather than f64::max, whose NaN rule costs a dozen instructions on every step:
+    // a NaN makes the difference NaN and the answer false all the same.
+    let (a_abs, b_abs) = (a.abs(), b.abs());
+    let larger = if a_abs > b_abs { a_abs } else { b_abs };
+    let scale = if larger > 1.0 { larger } else { 1.0 };
+    (a - b).abs() <= TIME_TOLERANCE * scale
 }
 
 impl<M: FmuModel> Instance<M> {
@@ -157,6 +202,7 @@ impl<M: FmuModel> Instance<M> {
         &self.model
     }
 
+    #[inline]
     fn variables() -> &'static [Variable<M>] {
         &M::info().variables
     }
@@ -167,41 +213,49 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// The position in the table of value reference `vr` of type `t`.
+    #[inline]
     fn row_index(&self, vr: u32, t: BaseType) -> CallResult<usize> {
-        let rows = self.derived.rows.get(&t).map_or(&[][..], Vec::as_slice);
-        if let Some(&row) = rows.get(vr as usize) {
-            return Ok(row);
+        match self.derived.rows[t as usize].get(vr as usize) {
+            Some(&row) => Ok(row),
+            None => Err(self.unknown_reference(vr, t)),
         }
-        let mut others: Vec<(BaseType, &str)> = self
-            .derived
-            .rows
-            .iter()
-            .filter_map(|(ty, r)| {
-                r.get(vr as usize)
-                    .map(|&row| (*ty, Self::variables()[row].name))
+    }
+
+    /// Why `vr` is no `t` variable.
+    #[cold]
+    #[inline(never)]
+    fn unknown_reference(&self, vr: u32, t: BaseType) -> String {
+        let others: Vec<String> = BaseType::ALL
+            .into_iter()
+            .filter_map(|ty| {
+                self.derived.rows[ty as usize]
+                    .get(vr as usize)
+                    .map(|&row| format!("{ty:?} {vr} is '{}'", Self::variables()[row].name))
             })
             .collect();
-        others.sort_by_key(|(ty, _)| *ty as u8);
-        let others: Vec<String> = others
-            .iter()
-            .map(|(ty, name)| format!("{ty:?} {vr} is '{name}'"))
-            .collect();
-        Err(if others.is_empty() {
+        if others.is_empty() {
             format!("unknown {t:?} value reference {vr}")
         } else {
             format!(
                 "value reference {vr} is not a {t:?} variable ({})",
                 others.join(", ")
             )
-        })
+        }
     }
 
+    #[inline]
     fn refresh(&mut self) -> CallResult {
         // In state Error the values are read as they are, for debugging.
         if self.dirty && self.state != State::Error {
-            self.model.update().map_err(|e| e.to_string())?;
-            self.dirty = false;
+            self.update()?;
         }
+        Ok(())
+    }
+
+    #[cold]
+    fn update(&mut self) -> CallResult {
+        self.model.update().map_err(|e| e.to_string())?;
+        self.dirty = false;
         Ok(())
     }
 
@@ -282,7 +336,9 @@ impl<M: FmuModel> Instance<M> {
 
     /// fmi2DoStep.
     pub fn do_step(&mut self, t: f64, h: f64) -> CallResult {
-        if !(h.is_finite() && h > 0.0) {
+        // Two comparisons (NaN fails both); `is_finite() && h > 0.0` compiles to a dozen integer
+        // instructions on every step.
+        if !(h > 0.0 && h <= f64::MAX) {
             return Err(format!("communicationStepSize {h} must be finite and > 0"));
         }
         if !t.is_finite() || !near(t, self.time) {
@@ -305,7 +361,7 @@ impl<M: FmuModel> Instance<M> {
             .solve_step(self.time, h, &self.input_rates, self.tolerance)
         {
             Ok(work) => {
-                if M::info().capabilities.solver_statistics {
+                if self.logger.logs(Category::Solver) && M::info().capabilities.solver_statistics {
                     self.logger.debug(Category::Solver, || {
                         format!("the step from t = {} over {h} s: {work}", self.time)
                     });
@@ -357,33 +413,26 @@ impl<M: FmuModel> Instance<M> {
     /// (fmpy in its root function, at the instant of an input's change too): the value it has, or
     /// had before the event at this instant, is no change; another is not set, with a warning.
     /// `unchanged` says whether the value is no change (asked only in continuous-time mode).
-    fn may_set(&self, v: &Variable<M>, unchanged: impl FnOnce() -> bool) -> CallResult<Setting> {
-        let initial = v.effective_initial();
-        let settable = v.value.has_setter() && v.variability != Variability::Constant;
-        let changes_in_event_mode = v.causality == Causality::Input
-            || (v.causality == Causality::Parameter && v.variability == Variability::Tunable);
-        let ok = settable
-            && match self.state {
-                State::Instantiated => {
-                    v.causality == Causality::Input
-                        || matches!(initial, Some(Initial::Exact | Initial::Approx))
-                }
-                State::InitializationMode => {
-                    v.causality == Causality::Input || initial == Some(Initial::Exact)
-                }
-                State::StepComplete | State::EventMode => changes_in_event_mode,
-                State::ContinuousTimeMode if crate::describe::is_continuous_input(v) => true,
-                State::ContinuousTimeMode if changes_in_event_mode => {
-                    return Ok(if unchanged() {
-                        Setting::Unchanged
-                    } else {
-                        Setting::NotInThisMode
-                    });
-                }
-                _ => false,
-            };
-        if ok {
+    fn may_set(
+        &self,
+        row: usize,
+        v: &Variable<M>,
+        unchanged: impl FnOnce() -> bool,
+    ) -> CallResult<Setting> {
+        // The per-step case, decided once per row and state when the FMU was described.
+        if self.derived.set_now[row].contains(self.state) {
             return Ok(Setting::Apply);
+        }
+        match set_rule(v, self.state) {
+            SetRule::Apply => return Ok(Setting::Apply),
+            SetRule::InEventMode => {
+                return Ok(if unchanged() {
+                    Setting::Unchanged
+                } else {
+                    Setting::NotInThisMode
+                });
+            }
+            SetRule::Refused => {}
         }
         let rule = match self.state {
             State::StepComplete | State::EventMode => {
@@ -440,11 +489,21 @@ impl<M: FmuModel> Instance<M> {
         apply: impl Fn(&Variable<M>, &mut M, T) -> CallResult,
         read: impl Fn(&Variable<M>, &M) -> Option<T>,
     ) -> CallResult<Status> {
+        // A host's per-step input, alone: nothing to put back, no update, no event bookkeeping.
+        if let ([vr], [value]) = (vrs, values) {
+            let row = self.row_index(*vr, t)?;
+            if self.derived.continuous_input[row] && self.derived.set_now[row].contains(self.state)
+            {
+                let v = &Self::variables()[row];
+                check(v, *value)?;
+                return apply(v, &mut self.model, *value).map(|()| Status::Ok);
+            }
+        }
         // What the call does with each row: in continuous-time mode a discrete value that it has,
         // or had just before the event at this instant, is no change.
         let setting = |inst: &Self, row: usize, value: T| {
             let v = &Self::variables()[row];
-            inst.may_set(v, || {
+            inst.may_set(row, v, || {
                 // A value that cannot be read back (a string) is compared as the log writes it.
                 let has = read(v, &inst.model).map_or_else(
                     || v.value.present(&inst.model) == format!("{value:?}"),
@@ -484,7 +543,7 @@ impl<M: FmuModel> Instance<M> {
                 }
             }
             check(v, value)?;
-            needs_update |= !crate::describe::is_continuous_input(v);
+            needs_update |= !self.derived.continuous_input[row];
         }
         // A change that must wait for event mode: the call sets nothing, and says so.
         if let Some((v, value)) = not_now {
@@ -534,8 +593,8 @@ impl<M: FmuModel> Instance<M> {
             match self.state {
                 // Continuous-time mode sets its continuous inputs only: past the checks above, every
                 // other row of the call is no change.
-                State::ContinuousTimeMode if !crate::describe::is_continuous_input(v) => continue,
-                State::EventMode if !crate::describe::is_continuous_input(v) => {
+                State::ContinuousTimeMode if !self.derived.continuous_input[row] => continue,
+                State::EventMode if !self.derived.continuous_input[row] => {
                     self.record_before_event(row, &value);
                 }
                 _ => {}

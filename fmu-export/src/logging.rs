@@ -149,6 +149,7 @@ impl Logger {
     }
 
     /// Whether a debug category is being logged.
+    #[inline]
     pub fn logs(&self, category: Category) -> bool {
         self.debug_on && self.enabled & category.bit() != 0
     }

@@ -107,6 +107,16 @@ pub enum BaseType {
     String,
 }
 
+impl BaseType {
+    /// Every base type, in the order of their discriminants.
+    pub const ALL: [BaseType; 4] = [
+        BaseType::Real,
+        BaseType::Integer,
+        BaseType::Boolean,
+        BaseType::String,
+    ];
+}
+
 impl<M> Value<M> {
     /// The base type.
     pub fn base_type(&self) -> BaseType {

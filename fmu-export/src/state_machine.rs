@@ -64,10 +64,12 @@ impl State {
     ];
 
     /// Whether an instance of `interface` can be in this state.
-    pub fn belongs_to(self, interface: Interface) -> bool {
+    pub const fn belongs_to(self, interface: Interface) -> bool {
         match self {
-            State::StepComplete => interface == Interface::CoSimulation,
-            State::EventMode | State::ContinuousTimeMode => interface == Interface::ModelExchange,
+            State::StepComplete => matches!(interface, Interface::CoSimulation),
+            State::EventMode | State::ContinuousTimeMode => {
+                matches!(interface, Interface::ModelExchange)
+            }
             _ => true,
         }
     }
@@ -104,17 +106,31 @@ impl Mask {
     }
 
     /// Whether `state` is in the set.
-    pub fn contains(self, state: State) -> bool {
+    #[inline]
+    pub const fn contains(self, state: State) -> bool {
         self.0 & state.bit() != 0
     }
 
+    /// The states for which `holds` is true.
+    pub fn where_true(holds: impl Fn(State) -> bool) -> Mask {
+        Mask(
+            State::ALL
+                .into_iter()
+                .filter(|&s| holds(s))
+                .fold(0, |bits, s| bits | s.bit()),
+        )
+    }
+
     /// The states of the set that an instance of `interface` can be in.
-    fn within(self, interface: Interface) -> Mask {
+    const fn within(self, interface: Interface) -> Mask {
         let mut bits = 0;
-        for s in State::ALL {
+        let mut i = 0;
+        while i < State::ALL.len() {
+            let s = State::ALL[i];
             if self.contains(s) && s.belongs_to(interface) {
                 bits |= s.bit();
             }
+            i += 1;
         }
         Mask(bits)
     }
@@ -282,7 +298,7 @@ impl Func {
     }
 
     /// The interface the function belongs to, or `None` for the common ones.
-    pub fn interface(self) -> Option<Interface> {
+    pub const fn interface(self) -> Option<Interface> {
         match self {
             Func::SetRealInputDerivatives
             | Func::GetRealOutputDerivatives
@@ -309,12 +325,21 @@ impl Func {
 
     /// The states in which the standard allows the call on an instance of `interface`: none for a
     /// function of the other interface. fmi2CancelStep is allowed only in StepInProgress, which this
-    /// exporter never enters (no asynchronous steps).
+    /// exporter never enters (no asynchronous steps). A lookup in a table that the compiler builds
+    /// from [`Func::rule`], so that every entry point pays one load for its check.
+    #[inline]
     pub fn allowed(self, interface: Interface) -> Mask {
-        if self.interface().is_some_and(|i| i != interface) {
-            return Mask::of(&[]);
+        ALLOWED[self as usize][interface as usize]
+    }
+
+    /// The rule behind [`Func::allowed`].
+    const fn rule(self, interface: Interface) -> Mask {
+        let me = matches!(interface, Interface::ModelExchange);
+        match self.interface() {
+            Some(Interface::ModelExchange) if !me => return Mask::of(&[]),
+            Some(Interface::CoSimulation) if me => return Mask::of(&[]),
+            _ => {}
         }
-        let me = interface == Interface::ModelExchange;
         let mask = match self {
             Func::SetDebugLogging
             | Func::FreeInstance
@@ -383,6 +408,19 @@ impl Func {
         mask.within(interface)
     }
 }
+
+/// [`Func::rule`] for every function (by its discriminant) and interface (likewise).
+const ALLOWED: [[Mask; 2]; Func::ALL.len()] = {
+    let mut table = [[Mask(0); 2]; Func::ALL.len()];
+    let mut i = 0;
+    while i < Func::ALL.len() {
+        let f = Func::ALL[i];
+        table[f as usize][Interface::ModelExchange as usize] = f.rule(Interface::ModelExchange);
+        table[f as usize][Interface::CoSimulation as usize] = f.rule(Interface::CoSimulation);
+        i += 1;
+    }
+    table
+};
 
 /// Why a function allowed in a state still returns fmi2Error with valid arguments, if it always
 /// does: the status kinds that only asynchronous steps have.
@@ -494,6 +532,22 @@ pub fn call_matrix_markdown() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The table is indexed by discriminant: `Func::ALL` must list every function once, in
+    /// declaration order, or some function would be refused everywhere.
+    #[test]
+    fn the_table_holds_the_rule_of_every_function() {
+        for (i, f) in Func::ALL.into_iter().enumerate() {
+            assert_eq!(f as usize, i, "{}", f.name());
+            for interface in [Interface::ModelExchange, Interface::CoSimulation] {
+                assert_eq!(f.allowed(interface), f.rule(interface), "{}", f.name());
+            }
+        }
+        assert_eq!(
+            Func::GetNominalsOfContinuousStates as usize + 1,
+            Func::ALL.len()
+        );
+    }
 
     #[test]
     fn fatal_allows_no_call_free_instance_is_checked_apart() {

@@ -102,7 +102,7 @@ impl<K: Kind> Zener<K> {
     }
 
     fn output(&self, o: Output) -> f64 {
-        self.car.outputs(&self.road)[o.index()]
+        self.car.output(o, &self.road)
     }
 
     /// Sets one parameter after checking its own rule; rules between parameters wait for `update`.
@@ -577,6 +577,7 @@ macro_rules! kind {
         impl Kind for $kind {
             const CORNER: bool = $corner;
 
+            #[inline]
             fn info() -> &'static ModelInfo<Zener<Self>> {
                 static INFO: Once<ModelInfo<Zener<$kind>>> = Once::new();
                 INFO.get_or_init(|| ModelInfo {
@@ -631,6 +632,7 @@ kind!(
 );
 
 impl<K: Kind> FmuModel for Zener<K> {
+    #[inline]
     fn info() -> &'static ModelInfo<Self> {
         K::info()
     }
@@ -847,6 +849,7 @@ impl<K: Kind> FmuModel for Zener<K> {
 
 /// The road's rates among the continuous inputs' (the road inputs come first in both tables; the
 /// corner's body inputs have none, as it does not interpolate).
+#[inline]
 fn road_rates(input_rates: &[f64]) -> Input {
     Input::from_fn(|i, _| input_rates.get(i).copied().unwrap_or(0.0))
 }
