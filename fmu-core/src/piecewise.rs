@@ -116,9 +116,12 @@ struct AffineStep {
     constant: State,
 }
 
+/// The blocks `phi`, `gamma0`, `gamma1` and `constant` of an affine step's exponential.
+type Blocks = (MatA, MatB, MatB, State);
+
 /// The exponential of `[[A, B, 0, g], [0, 0, I, 0], [0, 0, 0, 0], [0, 0, 0, 0]] tau` (state, input,
-/// input slope, constant one): its blocks `phi`, `gamma0`, `gamma1` and `constant`.
-fn affine_exponential(m: &PieceModel, tau: f64) -> (MatA, MatB, MatB, State) {
+/// input slope, constant one), as its [`Blocks`].
+fn affine_exponential(m: &PieceModel, tau: f64) -> Blocks {
     const U: usize = N_STATES;
     const S: usize = N_STATES + N_INPUTS;
     const N: usize = N_STATES + 2 * N_INPUTS + 1;
@@ -139,9 +142,6 @@ fn affine_exponential(m: &PieceModel, tau: f64) -> (MatA, MatB, MatB, State) {
         e.fixed_view::<N_STATES, 1>(0, N - 1).into_owned(),
     )
 }
-
-/// The blocks of [`affine_exponential`].
-type Blocks = (MatA, MatB, MatB, State);
 
 /// The damper velocity at the end of a sub-step of piece `m` with blocks `b`, as coefficients of
 /// `[x, u, slope, 1]` at its start: the velocity row of the outputs times the blocks.

@@ -475,7 +475,7 @@ pub struct Derived {
     /// documentation/index.html.
     pub html: std::ffi::CString,
     /// For each base type (by discriminant), the table row of each value reference.
-    pub rows: [Vec<usize>; 4],
+    pub rows: [Vec<usize>; BaseType::ALL.len()],
     /// For each table row, the states in which a set call sets it without further question.
     pub set_now: Vec<crate::state_machine::Mask>,
     /// For each table row, whether it is a continuous Real input.
@@ -496,7 +496,7 @@ fn derive<M: FmuModel>() -> Result<Derived, String> {
     let description = describe::<M>().map_err(|e| e.to_string())?;
     let xml = md::to_xml(&description).map_err(|e| e.to_string())?;
     let html = crate::docs::documentation::<M>(&description);
-    let mut rows: [Vec<usize>; 4] = Default::default();
+    let mut rows: [Vec<usize>; BaseType::ALL.len()] = Default::default();
     for (row, v) in M::info().variables.iter().enumerate() {
         rows[v.value.base_type() as usize].push(row);
     }
