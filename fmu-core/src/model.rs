@@ -198,7 +198,7 @@ impl StateSpace {
     }
 
     /// One output, `C[o] x + D[o] u`: bit for bit `outputs(x, u)[o]` (the sums in nalgebra's
-    /// order), at a twelfth of the cost.
+    /// order), one row of the product instead of all [`N_OUTPUTS`].
     #[inline]
     pub fn output(&self, o: Output, x: &State, u: &Input) -> f64 {
         let i = o.index();
