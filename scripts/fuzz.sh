@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Fuzzes the FMU's C entry points for SECONDS (default 60; 0 skips): random sequences of FMI 2.0 calls
+# Fuzzes the FMU's C entry points for SECONDS (default 60; 0 skips): random sequences of FMI 2.0 and FMI 3.0 calls
 # of both interfaces with random arguments (fuzz/fuzz_targets/api_calls.rs), starting from the corpus
 # kept in fuzz/corpus/api_calls. Installs the nightly toolchain and cargo-fuzz if they are missing.
-# Any crash, panic, fmi2Fatal or input that takes over 10 s fails the run; libFuzzer writes the
+# Any crash, panic, fmi2Fatal/fmi3Fatal or input that takes over 10 s fails the run; libFuzzer writes the
 # input into fuzz/artifacts.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs every test on a fresh machine with the Rust toolchain and Python 3: the pinned Python venv,
 # valgrind (from Debian, if missing), the FMUs, the Rust tests (unit, C-ABI hosts in Rust and C, the
-# call matrix, the C host under valgrind, many instances and threads, ten million steps, property
+# call matrix, the FMI 2.0 and FMI 3.0 C hosts under valgrind, many instances and threads, ten million steps, property
 # tests of serialized states, the doc test), every test binary run again (scripts/repeat.sh), the
 # reproducibility of the archives, the paper's example, the ride
 # study, the fmpy tests, and a bounded fuzzing run (FUZZ_SECONDS, default 60; 0 skips it).
@@ -15,7 +15,7 @@ if ! command -v valgrind >/dev/null 2>&1; then
 fi
 
 python=$(bash scripts/venv.sh)
-export PYTHON="$python"   # tests/build.rs finds the FMI 2.0 headers inside this venv's fmpy
+export PYTHON="$python"   # tests/build.rs finds the FMI 2.0 and 3.0 headers inside this venv's fmpy
 
 # FMU_REQUIRE_WINDOWS=1 (CI) makes the win64 binaries and their Wine tests obligatory.
 windows=()
@@ -43,9 +43,9 @@ if [ -d target/x86_64-pc-windows-gnu ]; then
     cargo clean --release --target x86_64-pc-windows-gnu "${fmu_crates[@]}"
 fi
 cargo run --release -p cargo-fmu -- build --out target/fmu-rebuild "${windows[@]}" > /dev/null
-for f in target/fmu/*.fmu; do
-    cmp "$f" "target/fmu-rebuild/$(basename "$f")"
-    echo "identical: $(basename "$f")"
+for f in target/fmu/*.fmu target/fmu/fmi3/*.fmu; do
+    cmp "$f" "target/fmu-rebuild/${f#target/fmu/}"
+    echo "identical: ${f#target/fmu/}"
 done
 
 echo "== the paper's results"

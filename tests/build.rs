@@ -1,6 +1,6 @@
-//! Compiles the C parts of the test hosts against the FMI 2.0 headers shipped inside the installed
-//! fmpy package (never copied into this repository): the printf-style logger the Rust host hands to
-//! FMUs, and the C host program.
+//! Compiles the C parts of the test hosts against the FMI 2.0 and FMI 3.0 headers shipped inside the
+//! installed fmpy package (never copied into this repository): the printf-style logger the Rust host
+//! hands to FMUs, and the two C host programs.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -42,6 +42,8 @@ fn main() {
     println!("cargo:rerun-if-env-changed=PYTHON");
     println!("cargo:rerun-if-changed=c/logger.c");
     println!("cargo:rerun-if-changed=c/host.c");
+    println!("cargo:rerun-if-changed=c/host3.c");
+    println!("cargo:rerun-if-changed=c/host.h");
 
     cc::Build::new()
         .file("c/logger.c")
@@ -51,22 +53,28 @@ fn main() {
         .warnings_into_errors(true)
         .compile("fmu_test_logger");
 
-    // The C host is a program of its own: compile it with the compiler cc selects.
+    // The C hosts are programs of their own: compile them with the compiler cc selects, each
+    // against its standard's headers (both in fmpy's c-code folder).
     let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
-    let exe = out.join("c_host");
     let compiler = cc::Build::new().get_compiler();
-    let status = compiler
-        .to_command()
-        .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-g", "-O1"])
-        .arg("-I")
-        .arg(&include)
-        .arg("c/host.c")
-        .arg("-o")
-        .arg(&exe)
-        .arg("-ldl")
-        .arg("-lm")
-        .status()
-        .expect("the C compiler runs");
-    assert!(status.success(), "compiling c/host.c failed");
-    println!("cargo:rustc-env=C_HOST={}", exe.display());
+    for (source, name, variable) in [
+        ("c/host.c", "c_host", "C_HOST"),
+        ("c/host3.c", "c_host3", "C_HOST3"),
+    ] {
+        let exe = out.join(name);
+        let status = compiler
+            .to_command()
+            .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-g", "-O1"])
+            .arg("-I")
+            .arg(&include)
+            .arg(source)
+            .arg("-o")
+            .arg(&exe)
+            .arg("-ldl")
+            .arg("-lm")
+            .status()
+            .expect("the C compiler runs");
+        assert!(status.success(), "compiling {source} failed");
+        println!("cargo:rustc-env={variable}={}", exe.display());
+    }
 }

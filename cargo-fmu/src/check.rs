@@ -1,6 +1,6 @@
-//! `cargo fmu check FILE.fmu`: an archive against the exporter's own rules.
+//! `cargo fmu check FILE.fmu`: an archive (FMI 2.0 or FMI 3.0) against the exporter's own rules.
 
-use crate::package::{self_description, PLATFORM};
+use crate::package::{self_description, FMI3_PLATFORMS, PLATFORM};
 use model_description as md;
 use std::io::Read;
 use std::path::Path;
@@ -31,31 +31,67 @@ fn check(path: &Path) -> Result<String, Vec<String>> {
     };
     let xml =
         String::from_utf8(xml).map_err(|_| vec!["modelDescription.xml is not UTF-8".into()])?;
-    let d = match md::from_xml(&xml) {
-        Ok(d) => d,
+    // FMI 3.0 archives (cargo fmu build writes them to fmi3/) are told by their fmiVersion.
+    let fmi3 = xml.contains("fmiVersion=\"3.0\"");
+    let parsed = if fmi3 {
+        md::fmi3::from_xml3(&xml).map(|d| {
+            let id = d.co_simulation.as_ref().map(|c| c.model_identifier.clone());
+            let summary = (
+                d.model_name.clone(),
+                d.instantiation_token.clone(),
+                d.model_variables.variables.len(),
+            );
+            let broken = md::fmi3::check3(&d);
+            (
+                id.or_else(|| {
+                    d.model_exchange
+                        .as_ref()
+                        .map(|m| m.model_identifier.clone())
+                }),
+                summary,
+                broken,
+            )
+        })
+    } else {
+        md::from_xml(&xml).map(|d| {
+            let id = d.co_simulation.as_ref().map(|c| c.model_identifier.clone());
+            let summary = (
+                d.model_name.clone(),
+                d.guid.clone(),
+                d.model_variables.variables.len(),
+            );
+            let broken = md::validate(&d)
+                .err()
+                .map(|v| vec![v.to_string()])
+                .unwrap_or_default();
+            (
+                id.or_else(|| {
+                    d.model_exchange
+                        .as_ref()
+                        .map(|m| m.model_identifier.clone())
+                }),
+                summary,
+                broken,
+            )
+        })
+    };
+    let (identifier, (model_name, token, variables), broken) = match parsed {
+        Ok(p) => p,
         Err(e) => {
             problems.push(format!("modelDescription.xml does not parse: {e}"));
             return Err(problems);
         }
     };
-    if let Err(v) = md::validate(&d) {
+    let standard = if fmi3 { "FMI 3.0" } else { "FMI 2.0" };
+    for b in broken {
         problems.push(format!(
-            "modelDescription.xml breaks the FMI 2.0 rules: {v}"
+            "modelDescription.xml breaks the {standard} rules: {b}"
         ));
     }
     if read("documentation/index.html").is_none() {
         problems.push("no documentation/index.html".into());
     }
-    let identifier = d
-        .co_simulation
-        .as_ref()
-        .map(|c| c.model_identifier.clone())
-        .or_else(|| {
-            d.model_exchange
-                .as_ref()
-                .map(|m| m.model_identifier.clone())
-        })
-        .unwrap_or_default();
+    let identifier = identifier.unwrap_or_default();
     let mut platforms = vec![];
     for n in names.iter().filter_map(|n| n.strip_prefix("binaries/")) {
         let Some((platform, file)) = n.split_once('/') else {
@@ -73,7 +109,9 @@ fn check(path: &Path) -> Result<String, Vec<String>> {
         platforms.push(platform.to_string());
     }
     // The binary of this machine's platform must describe itself as the archive does.
-    let binary = format!("binaries/{PLATFORM}/{identifier}.so");
+    let platform = if fmi3 { FMI3_PLATFORMS[0] } else { PLATFORM };
+    let binary = format!("binaries/{platform}/{identifier}.so");
+    let what = if fmi3 { "instantiation token" } else { "GUID" };
     match read(&binary) {
         None => problems.push(format!("no {binary}")),
         Some(bytes) => {
@@ -86,21 +124,25 @@ fn check(path: &Path) -> Result<String, Vec<String>> {
                 .and_then(|()| self_description(&tmp));
             let _ = std::fs::remove_file(&tmp);
             match described {
-                Ok(own) if own.description.guid == d.guid => {}
-                Ok(own) => problems.push(format!(
-                    "{binary} describes itself with GUID {}, the archive says {}",
-                    own.description.guid, d.guid
-                )),
+                Ok(own) => {
+                    let own_token = if fmi3 {
+                        own.description3.instantiation_token
+                    } else {
+                        own.description.guid
+                    };
+                    if own_token != token {
+                        problems.push(format!(
+                            "{binary} describes itself with {what} {own_token}, the archive says {token}"
+                        ));
+                    }
+                }
                 Err(e) => problems.push(format!("{binary}: {e}")),
             }
         }
     }
     if problems.is_empty() {
         Ok(format!(
-            "{} (GUID {}), {} variables, platforms: {}",
-            d.model_name,
-            d.guid,
-            d.model_variables.variables.len(),
+            "{standard} {model_name} ({what} {token}), {variables} variables, platforms: {}",
             platforms.join(", ")
         ))
     } else {

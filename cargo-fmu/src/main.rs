@@ -24,15 +24,18 @@ const USAGE: &str = "usage:
       depending on fmu-export at PATH (default: the sources this cargo fmu was built from).
   cargo fmu build [--out DIR] [--require-windows]
       Builds the FMU crate of the current folder, or every crate of the workspace with
-      [package.metadata.fmu], and writes DIR/<modelIdentifier>.fmu (DIR defaults to
-      <target dir>/fmu) and DIR/call-matrix.md. Each FMU carries binaries/linux64 and, when the
-      Rust target x86_64-pc-windows-gnu and the cross linker x86_64-w64-mingw32-gcc are installed,
-      binaries/win64; without them it says what is missing and writes Linux-only FMUs, unless
-      --require-windows makes that an error. `package` is another name for `build`.
+      [package.metadata.fmu], and writes DIR/<modelIdentifier>.fmu (FMI 2.0),
+      DIR/fmi3/<modelIdentifier>.fmu (FMI 3.0, the same binaries), DIR/call-matrix.md and
+      DIR/call-matrix-fmi3.md (DIR defaults to <target dir>/fmu). Each FMU carries binaries for
+      Linux (linux64, FMI 3.0: x86_64-linux) and, when the Rust target x86_64-pc-windows-gnu and
+      the cross linker x86_64-w64-mingw32-gcc are installed, Windows (win64, x86_64-windows);
+      without them it says what is missing and writes Linux-only FMUs, unless --require-windows
+      makes that an error. `package` is another name for `build`.
   cargo fmu check FILE.fmu...
-      Checks each archive: its layout, its modelDescription against every FMI 2.0 rule the
-      exporter knows, the binaries it declares, and that the linux64 binary describes itself with
-      the archive's GUID.";
+      Checks each archive, FMI 2.0 or FMI 3.0: its layout, its modelDescription against every
+      rule of its standard the exporter knows, the binaries it declares, and that the Linux binary
+      (linux64, FMI 3.0: x86_64-linux) describes itself with the archive's GUID or instantiation
+      token.";
 
 fn build_command(mut it: std::slice::Iter<'_, String>) -> Result<(), String> {
     let mut out: Option<PathBuf> = None;
@@ -74,9 +77,15 @@ fn build_command(mut it: std::slice::Iter<'_, String>) -> Result<(), String> {
     };
     let out = out.unwrap_or_else(|| target.join("fmu"));
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let matrix = out.join("call-matrix.md");
-    std::fs::write(&matrix, fmu_export::state_machine::call_matrix_markdown())
-        .map_err(|e| format!("{}: {e}", matrix.display()))?;
+    use fmu_export::state_machine::{call_matrix_markdown, Standard};
+    for (file, standard) in [
+        ("call-matrix.md", Standard::Fmi2),
+        ("call-matrix-fmi3.md", Standard::Fmi3),
+    ] {
+        let matrix = out.join(file);
+        std::fs::write(&matrix, call_matrix_markdown(standard))
+            .map_err(|e| format!("{}: {e}", matrix.display()))?;
+    }
     for c in &crates {
         let p = package(c, &target, &out, windows).map_err(|e| format!("{}: {e}", c.package))?;
         println!("{}", summary(&p));

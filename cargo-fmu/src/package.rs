@@ -36,6 +36,8 @@ pub const WINDOWS_TARGET: &str = "x86_64-pc-windows-gnu";
 pub const WINDOWS_LINKER: &str = "x86_64-w64-mingw32-gcc";
 /// The FMI 2.0 platform folder of the Windows binaries.
 pub const WINDOWS_PLATFORM: &str = "win64";
+/// The FMI 3.0 platform folders (architecture-os) of the Linux and Windows binaries.
+pub const FMI3_PLATFORMS: [&str; 2] = ["x86_64-linux", "x86_64-windows"];
 
 /// Whether the Windows binaries can be built here: `Err` says exactly what is missing and how to
 /// install it.
@@ -187,6 +189,8 @@ pub struct SelfDescription {
     pub description: md::ModelDescription,
     /// documentation/index.html.
     pub html: String,
+    /// The FMI 3.0 description.
+    pub description3: md::fmi3::ModelDescription3,
 }
 
 /// Loads the built binary and reads its description, checking it against every FMI 2.0 rule.
@@ -200,7 +204,22 @@ pub fn self_description(binary: &Path) -> PackageResult<SelfDescription> {
     let html = read_text(&lib, b"fmu_export_documentation")?;
     let description = md::from_xml(&xml).map_err(|e| e.to_string())?;
     md::validate(&description).map_err(|e| e.to_string())?;
-    Ok(SelfDescription { description, html })
+    let xml3 = read_text(&lib, b"fmu_export_model_description3").map_err(|e| {
+        format!(
+            "{}: FMI 3.0 modelDescription refused: {e}",
+            binary.display()
+        )
+    })?;
+    let description3 = md::fmi3::from_xml3(&xml3).map_err(|e| format!("FMI 3.0: {e}"))?;
+    let problems = md::fmi3::check3(&description3);
+    if !problems.is_empty() {
+        return Err(format!("FMI 3.0 modelDescription: {}", problems.join("; ")));
+    }
+    Ok(SelfDescription {
+        description,
+        html,
+        description3,
+    })
 }
 
 /// Files below `dir`, as (path inside `prefix`, contents), sorted by name.
@@ -268,6 +287,8 @@ pub struct Packaged {
     pub size: u64,
     /// The platforms it carries binaries for.
     pub platforms: Vec<String>,
+    /// The FMI 3.0 archive of the same binaries.
+    pub path3: PathBuf,
 }
 
 /// Packages one built crate into `out_dir/<modelIdentifier>.fmu`, with its Windows DLL too when
@@ -306,25 +327,51 @@ pub fn package(
         binaries.push((WINDOWS_PLATFORM, "dll", bytes));
     }
     let platforms: Vec<String> = binaries.iter().map(|b| b.0.to_string()).collect();
-    let (description, xml, html) = with_platforms(described, &platforms)?;
-    let mut entries = vec![("modelDescription.xml".to_string(), xml.into_bytes(), 0o644)];
+    let platforms3: Vec<String> = FMI3_PLATFORMS[..binaries.len()]
+        .iter()
+        .map(|p| p.to_string())
+        .collect();
     let id = &c.model_identifier;
-    entries.extend(
-        binaries.into_iter().map(|(platform, ext, bytes)| {
-            (format!("binaries/{platform}/{id}.{ext}"), bytes, 0o755)
-        }),
-    );
-    entries.push((
-        "documentation/index.html".to_string(),
-        html.into_bytes(),
-        0o644,
-    ));
-    if let Some(dir) = &c.resources {
-        entries.extend(folder_entries(dir, "resources")?);
-    }
-    std::fs::create_dir_all(out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
-    let path = out_dir.join(format!("{}.fmu", c.model_identifier));
-    write_archive(&path, &entries)?;
+    let resources = match &c.resources {
+        Some(dir) => folder_entries(dir, "resources")?,
+        None => vec![],
+    };
+    // The same binaries, documentation and resources in both archives; the description and the
+    // platform folders are each standard's.
+    let entries = |xml: String, html: String, platforms: &[String]| {
+        let mut entries = vec![("modelDescription.xml".to_string(), xml.into_bytes(), 0o644)];
+        entries.extend(
+            binaries
+                .iter()
+                .zip(platforms)
+                .map(|((_, ext, bytes), platform)| {
+                    (
+                        format!("binaries/{platform}/{id}.{ext}"),
+                        bytes.clone(),
+                        0o755,
+                    )
+                }),
+        );
+        entries.push((
+            "documentation/index.html".to_string(),
+            html.into_bytes(),
+            0o644,
+        ));
+        entries.extend(resources.iter().cloned());
+        entries
+    };
+    let mut description3 = described.description3.clone();
+    let html3 = with_platforms_html(&described.html, &platforms3, id)?;
+    let text = description3.description.take().unwrap_or_default();
+    description3.description = Some(format!("{text} (binaries: {})", platforms3.join(", ")));
+    let xml3 = md::fmi3::to_xml3(&description3).map_err(|e| format!("FMI 3.0: {e}"))?;
+    let (description, xml, html) = with_platforms(described, &platforms)?;
+    std::fs::create_dir_all(out_dir.join("fmi3"))
+        .map_err(|e| format!("{}: {e}", out_dir.display()))?;
+    let path = out_dir.join(format!("{id}.fmu"));
+    write_archive(&path, &entries(xml, html, &platforms))?;
+    let path3 = out_dir.join("fmi3").join(format!("{id}.fmu"));
+    write_archive(&path3, &entries(xml3, html3, &platforms3))?;
     let table = fmu_export::docs::variable_table_markdown(&description);
     let md_path = out_dir.join(format!("{}.variables.md", c.model_identifier));
     std::fs::write(&md_path, table).map_err(|e| format!("{}: {e}", md_path.display()))?;
@@ -334,6 +381,7 @@ pub fn package(
         description,
         size,
         platforms,
+        path3,
     })
 }
 
@@ -347,29 +395,35 @@ fn with_platforms(
     let text = d.description.take().unwrap_or_default();
     d.description = Some(format!("{text} (binaries: {list})"));
     let xml = md::to_xml(&d).map_err(|e| format!("modelDescription.xml: {e}"))?;
+    let id = d
+        .co_simulation
+        .as_ref()
+        .map_or("", |cs| cs.model_identifier.as_str());
+    let html = with_platforms_html(&described.html, platforms, id)?;
+    Ok((d, xml, html))
+}
+
+/// The binary's documentation page, saying which platforms the archive carries.
+fn with_platforms_html(page: &str, platforms: &[String], id: &str) -> PackageResult<String> {
+    let list = platforms.join(", ");
     let note = format!(
         "<h2 id=\"platforms\">Platforms</h2>\n<p>This FMU carries binaries for {list} \
-         (binaries/&lt;platform&gt;/{}), built from the same sources with the same exported \
-         functions.</p>\n",
-        d.co_simulation
-            .as_ref()
-            .map_or("", |cs| cs.model_identifier.as_str())
+         (binaries/&lt;platform&gt;/{id}), built from the same sources with the same exported \
+         functions.</p>\n"
     );
     let marker = fmu_export::docs::PLATFORMS_MARKER;
-    let (Some(intro), Some(end)) = (described.html.find(marker), described.html.rfind("</body>"))
-    else {
+    let (Some(intro), Some(end)) = (page.find(marker), page.rfind("</body>")) else {
         return Err(format!(
             "the binary's documentation page has no {marker} or no </body>: built by another \
              fmu-export?"
         ));
     };
-    let html = format!(
+    Ok(format!(
         "{} Platforms: <a href=\"#platforms\">{list}</a>.{}{note}{}",
-        &described.html[..intro],
-        &described.html[intro + marker.len()..end],
-        &described.html[end..]
-    );
-    Ok((d, xml, html))
+        &page[..intro],
+        &page[intro + marker.len()..end],
+        &page[end..]
+    ))
 }
 
 /// A one-screen summary of a packaged FMU.
@@ -387,8 +441,9 @@ pub fn summary(p: &Packaged) -> String {
     };
     let cs = d.co_simulation.clone().unwrap_or_default();
     let mut s = format!(
-        "{}\n  model {} (GUID {}), {} bytes, platforms: {}\n",
+        "{} (FMI 3.0: {})\n  model {} (GUID {}), {} bytes, platforms: {}\n",
         p.path.display(),
+        p.path3.display(),
         d.model_name,
         d.guid,
         p.size,

@@ -6,10 +6,12 @@
 
 #![allow(non_camel_case_types)] // The C type names of the standard.
 
+pub mod fmi3;
+
 use crate::instance::{CallResult, Instance};
 use crate::logging::{LogSink, Logger, Status};
 use crate::model::FmuModel;
-use crate::state_machine::{Func, Interface, State};
+use crate::state_machine::{Func, Interface, Standard, State};
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
@@ -143,12 +145,29 @@ unsafe fn instance<'a, M: FmuModel>(c: fmi2Component) -> Option<&'a mut Instance
     unsafe { c.cast::<Instance<M>>().as_mut() }
 }
 
-/// The common path of every entry point that takes an instance: NULL check, fatal check, call
-/// trace, state-machine check, panic catch, and the error log line.
+/// The common path of every FMI 2.0 entry point that takes an instance: see [`call_in`].
 ///
 /// # Safety
 /// As for [`instance`].
+#[inline]
 unsafe fn call<M: FmuModel>(
+    c: fmi2Component,
+    func: Func,
+    trace: impl FnOnce() -> String,
+    body: impl FnOnce(&mut Instance<M>) -> CallResult<Status>,
+) -> Status {
+    // SAFETY: forwarded contract.
+    unsafe { call_in(Standard::Fmi2, c, func, trace, body) }
+}
+
+/// The common path of every entry point of `standard` that takes an instance: NULL check, fatal
+/// check, standard check (an instance of the other standard's functions is refused), call trace,
+/// state-machine check, panic catch, and the error log line.
+///
+/// # Safety
+/// As for [`instance`].
+pub(crate) unsafe fn call_in<M: FmuModel>(
+    standard: Standard,
     c: fmi2Component,
     func: Func,
     trace: impl FnOnce() -> String,
@@ -159,34 +178,44 @@ unsafe fn call<M: FmuModel>(
         let Some(inst) = (unsafe { instance::<M>(c) }) else {
             return Status::Error;
         };
+        let name = func.name_in(standard);
         if inst.state == State::Fatal {
             inst.logger.status(
                 Status::Error,
                 &format!(
-                    "{}: the instance failed fatally; only fmi2FreeInstance is allowed",
-                    func.name()
+                    "{name}: the instance failed fatally; only {} is allowed",
+                    Func::FreeInstance.name_in(standard)
                 ),
             );
             return Status::Error;
         }
-        inst.logger.call(|| format!("{}({})", func.name(), trace()));
-        if !func.allowed(inst.interface).contains(inst.state) {
+        if inst.standard != standard {
+            inst.logger.status(
+                Status::Error,
+                &format!(
+                    "{name}: an {standard} function, and this instance was instantiated through {}",
+                    inst.standard
+                ),
+            );
+            return Status::Error;
+        }
+        inst.logger.call(|| format!("{name}({})", trace()));
+        if !func.allowed(standard, inst.interface).contains(inst.state) {
             let why = match func.interface() {
                 Some(i) if i != inst.interface => format!(
                     "a {i} function, and this instance was instantiated for {}",
                     inst.interface
                 ),
-                _ => format!("not allowed in state {}", inst.state),
+                _ => format!("not allowed in state {}", inst.state.name_in(standard)),
             };
-            inst.logger
-                .status(Status::Error, &format!("{}: {why}", func.name()));
+            inst.logger.status(Status::Error, &format!("{name}: {why}"));
             return Status::Error;
         }
         match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
             Ok(Ok(status)) => status,
             Ok(Err(message)) => {
                 inst.logger
-                    .status(Status::Error, &format!("{}: {message}", func.name()));
+                    .status(Status::Error, &format!("{name}: {message}"));
                 Status::Error
             }
             Err(p) => {
@@ -194,8 +223,7 @@ unsafe fn call<M: FmuModel>(
                 inst.logger.status(
                     Status::Fatal,
                     &format!(
-                        "{}: internal error, the instance is unusable: {}",
-                        func.name(),
+                        "{name}: internal error, the instance is unusable: {}",
                         panic_text(&*p)
                     ),
                 );
@@ -269,7 +297,7 @@ fn bool_from_c(b: fmi2Boolean, what: &str) -> CallResult<bool> {
         FMI2_TRUE => Ok(true),
         FMI2_FALSE => Ok(false),
         other => Err(format!(
-            "{what} = {other} is neither fmi2True (1) nor fmi2False (0)"
+            "{what} = {other} is neither true (1) nor false (0)"
         )),
     }
 }
@@ -391,7 +419,8 @@ pub unsafe fn instantiate<M: FmuModel>(
     })
 }
 
-/// fmi2FreeInstance: allowed in every state, also after a fatal error; NULL is ignored.
+/// fmi2FreeInstance and fmi3FreeInstance (either frees an instance of either standard): allowed in
+/// every state, also after a fatal error; NULL is ignored.
 ///
 /// # Safety
 /// As for [`instance`]; `c` is not used afterwards.
@@ -403,7 +432,8 @@ pub unsafe fn free_instance<M: FmuModel>(c: fmi2Component) {
         // SAFETY: `c` came from `Box::into_raw` in `instantiate` for this `M` (the contract) and the
         // host gives up the pointer with this call, so the box is reclaimed exactly once.
         let inst = unsafe { Box::from_raw(c.cast::<Instance<M>>()) };
-        inst.logger.call(|| "fmi2FreeInstance()".into());
+        inst.logger
+            .call(|| format!("{}()", Func::FreeInstance.name_in(inst.standard)));
         drop(inst);
     })
 }
@@ -413,6 +443,7 @@ pub unsafe fn free_instance<M: FmuModel>(c: fmi2Component) {
 /// # Safety
 /// As for [`instance`]; `categories` NULL or `n` valid strings.
 pub unsafe fn set_debug_logging<M: FmuModel>(
+    standard: Standard,
     c: fmi2Component,
     logging_on: fmi2Boolean,
     n: usize,
@@ -420,7 +451,8 @@ pub unsafe fn set_debug_logging<M: FmuModel>(
 ) -> Status {
     // SAFETY: forwarded contract.
     unsafe {
-        call::<M>(
+        call_in::<M>(
+            standard,
             c,
             Func::SetDebugLogging,
             || format!("loggingOn={logging_on}, nCategories={n}"),
@@ -471,9 +503,9 @@ macro_rules! simple_call {
         ///
         /// # Safety
         /// As for [`instance`].
-        pub unsafe fn $fn_name<M: FmuModel>(c: fmi2Component) -> Status {
+        pub unsafe fn $fn_name<M: FmuModel>(standard: Standard, c: fmi2Component) -> Status {
             // SAFETY: forwarded contract.
-            unsafe { call::<M>(c, $func, String::new, |inst| ok(inst.$method())) }
+            unsafe { call_in::<M>(standard, c, $func, String::new, |inst| ok(inst.$method())) }
         }
     };
 }
@@ -504,6 +536,7 @@ macro_rules! get_set_in_place {
         /// # Safety
         /// As for [`instance`]; `vr` and `value` NULL or `n` valid elements.
         pub unsafe fn $get<M: FmuModel>(
+            standard: Standard,
             c: fmi2Component,
             vr: *const fmi2ValueReference,
             n: usize,
@@ -511,7 +544,8 @@ macro_rules! get_set_in_place {
         ) -> Status {
             // SAFETY: forwarded contract.
             unsafe {
-                call::<M>(
+                call_in::<M>(
+                    standard,
                     c,
                     $gfunc,
                     || format!("nvr={n}"),
@@ -529,6 +563,7 @@ macro_rules! get_set_in_place {
         /// # Safety
         /// As for [`instance`]; `vr` and `value` NULL or `n` valid elements.
         pub unsafe fn $set<M: FmuModel>(
+            standard: Standard,
             c: fmi2Component,
             vr: *const fmi2ValueReference,
             n: usize,
@@ -536,7 +571,8 @@ macro_rules! get_set_in_place {
         ) -> Status {
             // SAFETY: forwarded contract.
             unsafe {
-                call::<M>(
+                call_in::<M>(
+                    standard,
                     c,
                     $sfunc,
                     || format!("nvr={n}"),
@@ -632,6 +668,7 @@ pub unsafe fn set_boolean<M: FmuModel>(
 /// # Safety
 /// As for [`instance`]; `vr` and `value` NULL or `n` valid elements.
 pub unsafe fn get_string<M: FmuModel>(
+    standard: Standard,
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     n: usize,
@@ -639,7 +676,8 @@ pub unsafe fn get_string<M: FmuModel>(
 ) -> Status {
     // SAFETY: forwarded contract.
     unsafe {
-        call::<M>(
+        call_in::<M>(
+            standard,
             c,
             Func::GetString,
             || format!("nvr={n}"),
@@ -661,6 +699,7 @@ pub unsafe fn get_string<M: FmuModel>(
 /// # Safety
 /// As for [`instance`]; `vr` and `value` NULL or `n` valid elements, each string NUL-terminated.
 pub unsafe fn set_string<M: FmuModel>(
+    standard: Standard,
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     n: usize,
@@ -668,7 +707,8 @@ pub unsafe fn set_string<M: FmuModel>(
 ) -> Status {
     // SAFETY: forwarded contract.
     unsafe {
-        call::<M>(
+        call_in::<M>(
+            standard,
             c,
             Func::SetString,
             || format!("nvr={n}"),
@@ -689,10 +729,14 @@ pub unsafe fn set_string<M: FmuModel>(
 ///
 /// # Safety
 /// As for [`instance`]; `state` NULL or valid for reading and writing one pointer.
-pub unsafe fn get_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUstate) -> Status {
+pub unsafe fn get_fmu_state<M: FmuModel>(
+    standard: Standard,
+    c: fmi2Component,
+    state: *mut fmi2FMUstate,
+) -> Status {
     // SAFETY: forwarded contract.
     unsafe {
-        call::<M>(c, Func::GetFMUstate, String::new, |inst| {
+        call_in::<M>(standard, c, Func::GetFMUstate, String::new, |inst| {
             let slot = slice_out(state, 1, "FMUstate")?;
             slot[0] = inst
                 .get_fmu_state(slot[0].cast_const().cast())?
@@ -707,10 +751,15 @@ pub unsafe fn get_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUst
 ///
 /// # Safety
 /// As for [`instance`]. `state` is only compared, never dereferenced unless it is one of ours.
-pub unsafe fn set_fmu_state<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate) -> Status {
+pub unsafe fn set_fmu_state<M: FmuModel>(
+    standard: Standard,
+    c: fmi2Component,
+    state: fmi2FMUstate,
+) -> Status {
     // SAFETY: forwarded contract.
     unsafe {
-        call::<M>(
+        call_in::<M>(
+            standard,
             c,
             Func::SetFMUstate,
             || format!("FMUstate={state:p}"),
@@ -723,10 +772,14 @@ pub unsafe fn set_fmu_state<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate) 
 ///
 /// # Safety
 /// As for [`instance`]; `state` NULL or valid for one pointer.
-pub unsafe fn free_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUstate) -> Status {
+pub unsafe fn free_fmu_state<M: FmuModel>(
+    standard: Standard,
+    c: fmi2Component,
+    state: *mut fmi2FMUstate,
+) -> Status {
     // SAFETY: forwarded contract.
     unsafe {
-        call::<M>(c, Func::FreeFMUstate, String::new, |inst| {
+        call_in::<M>(standard, c, Func::FreeFMUstate, String::new, |inst| {
             if state.is_null() {
                 return Ok(Status::Ok);
             }
@@ -743,13 +796,15 @@ pub unsafe fn free_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUs
 /// # Safety
 /// As for [`instance`]; `size` valid for one `size_t`.
 pub unsafe fn serialized_fmu_state_size<M: FmuModel>(
+    standard: Standard,
     c: fmi2Component,
     state: fmi2FMUstate,
     size: *mut usize,
 ) -> Status {
     // SAFETY: forwarded contract.
     unsafe {
-        call::<M>(
+        call_in::<M>(
+            standard,
             c,
             Func::SerializedFMUstateSize,
             || format!("FMUstate={state:p}"),
@@ -767,6 +822,7 @@ pub unsafe fn serialized_fmu_state_size<M: FmuModel>(
 /// # Safety
 /// As for [`instance`]; `bytes` NULL or valid for `size` bytes.
 pub unsafe fn serialize_fmu_state<M: FmuModel>(
+    standard: Standard,
     c: fmi2Component,
     state: fmi2FMUstate,
     bytes: *mut fmi2Byte,
@@ -774,7 +830,8 @@ pub unsafe fn serialize_fmu_state<M: FmuModel>(
 ) -> Status {
     // SAFETY: forwarded contract.
     unsafe {
-        call::<M>(
+        call_in::<M>(
+            standard,
             c,
             Func::SerializeFMUstate,
             || format!("FMUstate={state:p}, size={size}"),
@@ -799,6 +856,7 @@ pub unsafe fn serialize_fmu_state<M: FmuModel>(
 /// # Safety
 /// As for [`instance`]; `bytes` NULL or `size` readable bytes; `state` valid for one pointer.
 pub unsafe fn deserialize_fmu_state<M: FmuModel>(
+    standard: Standard,
     c: fmi2Component,
     bytes: *const fmi2Byte,
     size: usize,
@@ -806,7 +864,8 @@ pub unsafe fn deserialize_fmu_state<M: FmuModel>(
 ) -> Status {
     // SAFETY: forwarded contract.
     unsafe {
-        call::<M>(
+        call_in::<M>(
+            standard,
             c,
             Func::DeSerializeFMUstate,
             || format!("size={size}"),
@@ -921,10 +980,15 @@ pub unsafe fn completed_integrator_step<M: FmuModel>(
 ///
 /// # Safety
 /// As for [`instance`].
-pub unsafe fn set_time<M: FmuModel>(c: fmi2Component, time: fmi2Real) -> Status {
+pub unsafe fn set_time<M: FmuModel>(
+    standard: Standard,
+    c: fmi2Component,
+    time: fmi2Real,
+) -> Status {
     // SAFETY: forwarded contract.
     unsafe {
-        call::<M>(
+        call_in::<M>(
+            standard,
             c,
             Func::SetTime,
             || format!("time={time}"),
@@ -938,13 +1002,15 @@ pub unsafe fn set_time<M: FmuModel>(c: fmi2Component, time: fmi2Real) -> Status 
 /// # Safety
 /// As for [`instance`]; `x` NULL or `nx` readable values.
 pub unsafe fn set_continuous_states<M: FmuModel>(
+    standard: Standard,
     c: fmi2Component,
     x: *const fmi2Real,
     nx: usize,
 ) -> Status {
     // SAFETY: forwarded contract.
     unsafe {
-        call::<M>(
+        call_in::<M>(
+            standard,
             c,
             Func::SetContinuousStates,
             || format!("nx={nx}"),
@@ -961,13 +1027,15 @@ macro_rules! real_array_out {
         /// # Safety
         /// As for [`instance`]; the array NULL or `n` writable values.
         pub unsafe fn $fn_name<M: FmuModel>(
+            standard: Standard,
             c: fmi2Component,
             values: *mut fmi2Real,
             n: usize,
         ) -> Status {
             // SAFETY: forwarded contract.
             unsafe {
-                call::<M>(
+                call_in::<M>(
+                    standard,
                     c,
                     $func,
                     || format!("n={n}"),
@@ -1002,7 +1070,9 @@ real_array_out!(
 ///
 /// # Safety
 /// As for [`instance`]; each array NULL or of the length given.
+#[allow(clippy::too_many_arguments)] // The standard's arguments and which standard's.
 pub unsafe fn get_directional_derivative<M: FmuModel>(
+    standard: Standard,
     c: fmi2Component,
     unknown: *const fmi2ValueReference,
     n_unknown: usize,
@@ -1013,7 +1083,8 @@ pub unsafe fn get_directional_derivative<M: FmuModel>(
 ) -> Status {
     // SAFETY: forwarded contract.
     unsafe {
-        call::<M>(
+        call_in::<M>(
+            standard,
             c,
             Func::GetDirectionalDerivative,
             || format!("nUnknown={n_unknown}, nKnown={n_known}"),
@@ -1059,6 +1130,7 @@ pub unsafe fn set_real_input_derivatives<M: FmuModel>(
 /// # Safety
 /// As for [`instance`]; each array NULL or `n` values.
 pub unsafe fn get_real_output_derivatives<M: FmuModel>(
+    standard: Standard,
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     n: usize,
@@ -1067,7 +1139,8 @@ pub unsafe fn get_real_output_derivatives<M: FmuModel>(
 ) -> Status {
     // SAFETY: forwarded contract.
     unsafe {
-        call::<M>(
+        call_in::<M>(
+            standard,
             c,
             Func::GetRealOutputDerivatives,
             || format!("nvr={n}"),

@@ -49,6 +49,46 @@ pub const SI_UNITS: &[(&str, [i32; 4])] = &[
     ("W", [1, 2, -3, 0]),
 ];
 
+/// The display units offered with a unit (name, factor from the unit): what vehicle and machine
+/// engineers read values in. Declared in UnitDefinitions of both standards; no variable is given
+/// one as its default, so a tool shows SI units unless its user picks another.
+pub const DISPLAY_UNITS: &[(&str, &[(&str, f64)])] = &[
+    ("m", &[("mm", 1e3)]),
+    ("s", &[("ms", 1e3)]),
+    ("rad", &[("deg", 180.0 / std::f64::consts::PI)]),
+    (
+        "rad/s",
+        &[
+            ("deg/s", 180.0 / std::f64::consts::PI),
+            ("rpm", 30.0 / std::f64::consts::PI),
+        ],
+    ),
+    ("m/s", &[("mm/s", 1e3), ("km/h", 3.6)]),
+    ("N", &[("kN", 1e-3)]),
+    ("N/m", &[("N/mm", 1e-3), ("kN/m", 1e-3)]),
+    ("N.s/m", &[("kN.s/m", 1e-3)]),
+    ("N.m", &[("kN.m", 1e-3)]),
+];
+
+/// The UnitDefinitions entry of one of [`SI_UNITS`].
+fn unit_definition(name: &str, [kg, m, s, rad]: [i32; 4]) -> md::Unit {
+    let display = DISPLAY_UNITS
+        .iter()
+        .find(|d| d.0 == name)
+        .map_or(&[][..], |d| d.1);
+    md::Unit {
+        name: name.to_string(),
+        base_unit: Some(md::BaseUnit { kg, m, s, rad }),
+        display_units: display
+            .iter()
+            .map(|&(name, factor)| md::DisplayUnit {
+                name: name.into(),
+                factor,
+            })
+            .collect(),
+    }
+}
+
 /// Why no description could be made.
 #[derive(Debug, Clone, PartialEq)]
 pub enum DescribeError {
@@ -78,6 +118,8 @@ pub enum DescribeError {
     },
     /// The description breaks FMI 2.0 rules.
     Rules(md::Violations),
+    /// The FMI 3.0 description breaks an FMI 3.0 rule.
+    Fmi3(String),
     /// XML could not be written.
     Xml(md::XmlError),
 }
@@ -99,6 +141,7 @@ impl fmt::Display for DescribeError {
                 write!(f, "state derivative '{variable}': {reason}")
             }
             DescribeError::Rules(v) => v.fmt(f),
+            DescribeError::Fmi3(reason) => write!(f, "FMI 3.0 description: {reason}"),
             DescribeError::Xml(e) => e.fmt(f),
         }
     }
@@ -228,15 +271,7 @@ fn units<M>(info: &ModelInfo<M>) -> Result<md::UnitDefinitions, DescribeError> {
     let units = SI_UNITS
         .iter()
         .filter(|(n, _)| used.contains(n))
-        .map(|(name, [kg, m, s, rad])| md::Unit {
-            name: name.to_string(),
-            base_unit: Some(md::BaseUnit {
-                kg: *kg,
-                m: *m,
-                s: *s,
-                rad: *rad,
-            }),
-        })
+        .map(|(name, exponents)| unit_definition(name, *exponents))
         .collect();
     Ok(md::UnitDefinitions { units })
 }
@@ -465,6 +500,248 @@ pub fn description_xml<M: FmuModel>() -> Result<String, DescribeError> {
     md::to_xml(&describe::<M>()?).map_err(DescribeError::Xml)
 }
 
+/// The FMI 3.0 value references of a table of `rows` variables with `indicators` event
+/// indicators: the independent variable `time` is 0 (unless the table has its own, which keeps its
+/// row's reference), table row `r` is `r + 1` (so that a reference is the FMI 2.0 ModelStructure
+/// index of the same variable), and event indicator `k` (from 0) is `rows + 1 + k`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Fmi3References {
+    /// Number of table rows.
+    pub rows: usize,
+    /// Number of event indicators.
+    pub indicators: usize,
+}
+
+impl Fmi3References {
+    /// The reference of `time`.
+    pub const TIME: u32 = 0;
+
+    /// The reference of table row `row`.
+    pub const fn row(row: usize) -> u32 {
+        row as u32 + 1
+    }
+
+    /// The reference of event indicator `k` (from 0).
+    pub const fn indicator(self, k: usize) -> u32 {
+        (self.rows + 1 + k) as u32
+    }
+}
+
+/// Whether the table declares its own independent variable (then FMI 3.0 adds no `time`).
+pub fn has_own_time<M>(vars: &[Variable<M>]) -> bool {
+    vars.iter().any(|v| v.causality == Causality::Independent)
+}
+
+/// The name of event indicator `k` (from 0) as an FMI 3.0 variable.
+pub fn event_indicator_name(k: usize) -> String {
+    format!("event_indicator_{}", k + 1)
+}
+
+/// The FMI 3.0 variable of one table row.
+fn variable3<M>(v: &Variable<M>, vr: u32, derivative: Option<u32>) -> md::fmi3::Variable3 {
+    use md::fmi3::{Boolean3, Float64, Int32, String3, StringStart, Variable3};
+    let (name, description) = (v.name.to_string(), Some(v.description.to_string()));
+    let (causality, variability, initial) = (Some(v.causality), Some(v.variability), v.initial);
+    macro_rules! element {
+        ($ty:ident { $($f:ident: $x:expr),* }) => {
+            $ty {
+                name,
+                value_reference: vr,
+                description,
+                causality,
+                variability,
+                initial,
+                $($f: $x),*
+            }
+        };
+    }
+    match &v.value {
+        Value::Real {
+            unit,
+            start,
+            min,
+            max,
+            nominal,
+            ..
+        } => Variable3::Float64(element!(Float64 {
+            unit: Some((*unit).to_string()),
+            min: *min,
+            max: *max,
+            nominal: *nominal,
+            start: *start,
+            derivative: derivative
+        })),
+        Value::Integer {
+            start, min, max, ..
+        } => Variable3::Int32(element!(Int32 {
+            min: *min,
+            max: *max,
+            start: *start
+        })),
+        Value::Boolean { start, .. } => Variable3::Boolean(element!(Boolean3 { start: *start })),
+        Value::String { start, .. } => Variable3::String(element!(String3 {
+            start: start.map(|s| StringStart {
+                value: s.to_string()
+            })
+        })),
+    }
+}
+
+/// The FMI 3.0 modelDescription of `M`, from the same table as [`describe`] (whose checks it
+/// relies on: call that first), with its instantiation token.
+pub fn describe3<M: FmuModel>(
+    fmi2: &md::ModelDescription,
+) -> Result<md::fmi3::ModelDescription3, DescribeError> {
+    use md::fmi3::*;
+    let info = M::info();
+    let caps = info.capabilities;
+    let refs = Fmi3References {
+        rows: info.variables.len(),
+        indicators: caps.event_indicators,
+    };
+    let rule = DescribeError::Fmi3;
+    // A table with its own independent variable keeps it (at its row's reference); otherwise FMI
+    // 3.0's required one is added as `time`, reference 0.
+    let own_time = has_own_time(&info.variables);
+    let added_time = (!own_time).then(|| "time".to_string());
+    for reserved in added_time
+        .into_iter()
+        .chain((0..refs.indicators).map(event_indicator_name))
+    {
+        if info.variables.iter().any(|v| v.name == reserved) {
+            return Err(rule(format!(
+                "variable '{reserved}': FMI 3.0 gives this name to a variable of its own (the \
+                 independent variable or an event indicator); rename it"
+            )));
+        }
+    }
+    let (derivatives, states) = state_rows(&info.variables)?;
+    let time = |name: String, vr: u32, causality, description: &str| {
+        Variable3::Float64(Float64 {
+            name,
+            value_reference: vr,
+            description: Some(description.to_string()),
+            causality: Some(causality),
+            variability: Some(md::Variability::Continuous),
+            initial: None,
+            unit: Some("s".into()),
+            min: None,
+            max: None,
+            nominal: None,
+            start: None,
+            derivative: None,
+        })
+    };
+    let mut variables = vec![];
+    if !own_time {
+        variables.push(time(
+            "time".into(),
+            Fmi3References::TIME,
+            Causality::Independent,
+            "Simulation time",
+        ));
+    }
+    for (row, v) in info.variables.iter().enumerate() {
+        let derivative = derivatives
+            .iter()
+            .position(|&d| d == row)
+            .map(|k| Fmi3References::row(states[k]));
+        variables.push(variable3(v, Fmi3References::row(row), derivative));
+    }
+    for k in 0..refs.indicators {
+        let mut z = time(
+            event_indicator_name(k),
+            refs.indicator(k),
+            Causality::Local,
+            &format!(
+                "Event indicator {} of Model Exchange: an event where it changes sign",
+                k + 1
+            ),
+        );
+        if let Variable3::Float64(f) = &mut z {
+            f.unit = Some("1".into());
+        }
+        variables.push(z);
+    }
+    // FMI 2.0's indices are the FMI 3.0 references of the same rows (Fmi3References).
+    let unknowns = |list: &Option<md::UnknownList>| -> Vec<Unknown3> {
+        list.iter()
+            .flat_map(|l| &l.unknowns)
+            .map(|u| Unknown3 {
+                value_reference: u.index,
+                dependencies: u.dependencies.clone(),
+                dependencies_kind: u.dependencies_kind.clone(),
+            })
+            .collect()
+    };
+    let s = &fmi2.model_structure;
+    let mut units = fmi2.unit_definitions.clone().unwrap_or_default().units;
+    for needed in ["s", "1"] {
+        if !units.iter().any(|u| u.name == needed) && (needed == "s" || refs.indicators > 0) {
+            let exponents = SI_UNITS
+                .iter()
+                .find(|u| u.0 == needed)
+                .map_or([0; 4], |u| u.1);
+            units.push(unit_definition(needed, exponents));
+        }
+    }
+    units.sort_by_key(|u| SI_UNITS.iter().position(|k| k.0 == u.name));
+    let interface = |id: &str| (id.to_string(), caps.directional_derivatives);
+    let (id, derivatives_provided) = interface(info.model_identifier);
+    let mut out = ModelDescription3 {
+        fmi_version: "3.0".into(),
+        model_name: fmi2.model_name.clone(),
+        instantiation_token: String::new(),
+        description: fmi2.description.clone(),
+        author: fmi2.author.clone(),
+        version: fmi2.version.clone(),
+        generation_tool: fmi2.generation_tool.clone(),
+        variable_naming_convention: fmi2.variable_naming_convention,
+        model_exchange: Some(ModelExchange3 {
+            model_identifier: id.clone(),
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            provides_directional_derivatives: derivatives_provided,
+            provides_adjoint_derivatives: derivatives_provided,
+            ..Default::default()
+        }),
+        co_simulation: Some(CoSimulation3 {
+            model_identifier: id,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            provides_directional_derivatives: derivatives_provided,
+            provides_adjoint_derivatives: derivatives_provided,
+            can_handle_variable_communication_step_size: true,
+            max_output_derivative_order: u32::from(caps.output_derivatives),
+            ..Default::default()
+        }),
+        unit_definitions: Some(UnitDefinitions3 { units }),
+        log_categories: fmi2.log_categories.clone().map(|c| LogCategories3 {
+            categories: c.categories,
+        }),
+        default_experiment: fmi2.default_experiment.clone(),
+        model_variables: ModelVariables3 { variables },
+        model_structure: ModelStructure3 {
+            outputs: unknowns(&s.outputs),
+            derivatives: unknowns(&s.derivatives),
+            initial_unknowns: unknowns(&s.initial_unknowns),
+            event_indicators: (0..refs.indicators)
+                .map(|k| Unknown3 {
+                    value_reference: refs.indicator(k),
+                    dependencies: None,
+                    dependencies_kind: None,
+                })
+                .collect(),
+        },
+    };
+    out.instantiation_token = derive_token(&out).map_err(DescribeError::Xml)?;
+    let problems = check3(&out);
+    if !problems.is_empty() {
+        return Err(rule(problems.join("; ")));
+    }
+    Ok(out)
+}
+
 /// What is derived from a variable table once per process: the description text, its GUID, the
 /// documentation page, and the lookup from value reference to table row.
 pub struct Derived {
@@ -472,6 +749,14 @@ pub struct Derived {
     pub guid: String,
     /// modelDescription.xml.
     pub xml: std::ffi::CString,
+    /// The FMI 3.0 instantiation token.
+    pub token3: String,
+    /// The FMI 3.0 modelDescription.xml.
+    pub xml3: std::ffi::CString,
+    /// The base type of each table row (FMI 3.0 references are rows: see [`Fmi3References`]).
+    pub types: Vec<BaseType>,
+    /// Whether FMI 3.0 reference 0 is the added `time` (false: the table has its own).
+    pub added_time: bool,
     /// documentation/index.html.
     pub html: std::ffi::CString,
     /// For each base type (by discriminant), the table row of each value reference.
@@ -495,7 +780,9 @@ pub struct DerivedCache(std::sync::OnceLock<Result<Derived, std::ffi::CString>>)
 fn derive<M: FmuModel>() -> Result<Derived, String> {
     let description = describe::<M>().map_err(|e| e.to_string())?;
     let xml = md::to_xml(&description).map_err(|e| e.to_string())?;
-    let html = crate::docs::documentation::<M>(&description);
+    let description3 = describe3::<M>(&description).map_err(|e| e.to_string())?;
+    let xml3 = md::fmi3::to_xml3(&description3).map_err(|e| e.to_string())?;
+    let html = crate::docs::documentation::<M>(&description, &description3);
     let mut rows: [Vec<usize>; BaseType::ALL.len()] = Default::default();
     for (row, v) in M::info().variables.iter().enumerate() {
         rows[v.value.base_type() as usize].push(row);
@@ -517,6 +804,10 @@ fn derive<M: FmuModel>() -> Result<Derived, String> {
     Ok(Derived {
         guid: description.guid,
         xml: c(xml)?,
+        token3: description3.instantiation_token,
+        xml3: c(xml3)?,
+        types: vars.iter().map(|v| v.value.base_type()).collect(),
+        added_time: !has_own_time(vars),
         html: c(html)?,
         rows,
         set_now,

@@ -94,8 +94,8 @@ pub fn variable_table(d: &md::ModelDescription, min_exclusive: impl Fn(&str) -> 
 }
 
 /// The call matrix of [`crate::state_machine::call_matrix_markdown`], as an HTML table.
-fn call_matrix_html() -> String {
-    use crate::state_machine::{expected, Func, Interface, MATRIX_STATES};
+fn call_matrix_html(standard: crate::state_machine::Standard) -> String {
+    use crate::state_machine::{expected, matrix_functions, short, Interface, MATRIX_STATES};
     let mut out = String::from("<table>\n<tr><th>function</th>");
     for (i, states) in MATRIX_STATES {
         let tag = if i == Interface::CoSimulation {
@@ -104,15 +104,15 @@ fn call_matrix_html() -> String {
             "ME"
         };
         for s in states {
-            out += &format!("<th>{tag} {s}</th>");
+            out += &format!("<th>{tag} {}</th>", short(*s, standard));
         }
     }
     out += "</tr>\n";
-    for f in Func::ALL.iter().filter(|&&f| f != Func::FreeInstance) {
-        out += &format!("<tr><td><code>{}</code></td>", f.name());
+    for f in matrix_functions(standard) {
+        out += &format!("<tr><td><code>{}</code></td>", f.name_in(standard));
         for (i, states) in MATRIX_STATES {
             for s in states {
-                out += &format!("<td>{}</td>", expected(*f, i, *s));
+                out += &format!("<td>{}</td>", expected(standard, f, i, *s));
             }
         }
         out += "</tr>\n";
@@ -125,7 +125,10 @@ fn call_matrix_html() -> String {
 pub const PLATFORMS_MARKER: &str = "<!-- platforms -->";
 
 /// The whole page.
-pub fn documentation<M: FmuModel>(d: &md::ModelDescription) -> String {
+pub fn documentation<M: FmuModel>(
+    d: &md::ModelDescription,
+    d3: &md::fmi3::ModelDescription3,
+) -> String {
     let info = M::info();
     let cs = d.co_simulation.clone().unwrap_or_default();
     let e = info.default_experiment;
@@ -145,11 +148,12 @@ code, pre {{ background: #f4f4f4; }}
 <body>
 <h1>{name}</h1>
 <p>{description}</p>
-<p>FMI 2.0 FMU for {interfaces}, model version {version}, GUID
-<code>{guid}</code>.{platforms}</p>
+<p>FMU for {interfaces}, model version {version}, in two archives from one build: FMI 2.0
+(GUID <code>{guid}</code>) and FMI 3.0 (instantiation token <code>{token}</code>).{platforms}</p>
 {model_html}
 <h2>Variables</h2>
-<p>Every Real carries its SI unit. Value references are per type, in table order.</p>
+<p>Every Real carries its SI unit. Value references are those of FMI 2.0: per type, in table order
+(FMI 3.0 numbers them together: see <a href='#fmi3'>FMI 2.0 or FMI 3.0</a>).</p>
 {table}
 <h2>Capabilities</h2>
 <ul>
@@ -175,10 +179,32 @@ the model. A discrete input or tunable parameter set to the value it has, or (at
 event) to the value it had just before it, is no change. A call that would change one sets nothing
 and returns <code>fmi2Warning</code> with a line naming the value: they change only in event mode
 (FMI 2.0 section 3.2.3).</p>
+<h2 id="fmi3">FMI 2.0 or FMI 3.0</h2>
+<p>Both archives carry the same binary, which exports the functions of both standards, and give
+the same results bit for bit. Pick FMI 3.0 where the host imports it (fmpy, fmusim and current
+co-simulation tools do); FMI 2.0 for hosts that import nothing newer. What differs:</p>
+<ul>
+<li>Value references: FMI 2.0 numbers each base type from 0 (the table above); FMI 3.0 numbers all
+variables together: <code>time</code> (the independent variable FMI 3.0 requires) is 0, the
+variable of table row <i>r</i> (from 0) is <i>r</i> + 1, and the {indicators} event indicator(s)
+of Model Exchange follow as Float64 variables <code>event_indicator_1</code>, ...</li>
+<li>Types: Real is Float64, Integer is Int32; Boolean is a C <code>bool</code> and any byte other
+than 0 or 1 is refused.</li>
+<li>Co-Simulation in FMI 3.0 has no event mode (<code>hasEventMode = false</code>,
+<code>eventModeUsed</code> is refused), never returns early and has no intermediate updates; FMI 3.0
+has no input derivatives, so input interpolation is FMI 2.0 only. Adjoint derivatives
+(fmi3GetAdjointDerivative) are offered wherever directional derivatives are.</li>
+<li>Clocks, configuration mode, Scheduled Execution, per-element dependencies and the array and
+binary types are not used: their functions return <code>fmi3Error</code> with a log line, and the
+capability flags say so.</li>
+</ul>
 <h2>Calls and states</h2>
 <p>What each function returns when called with valid arguments in each state (I Instantiated, IM
-InitializationMode, SC StepComplete, EM EventMode, CT ContinuousTimeMode, T Terminated, E Error):</p>
+InitializationMode, SC StepComplete, EM EventMode, CT ContinuousTimeMode, T Terminated, E Error),
+FMI 2.0:</p>
 {matrix}
+<p>FMI 3.0 (SM StepMode):</p>
+{matrix3}
 </body>
 </html>
 "#,
@@ -220,7 +246,9 @@ InitializationMode, SC StepComplete, EM EventMode, CT ContinuousTimeMode, T Term
             .model_exchange
             .as_ref()
             .is_some_and(|m| m.provides_directional_derivative),
-        matrix = call_matrix_html(),
+        matrix = call_matrix_html(crate::state_machine::Standard::Fmi2),
+        matrix3 = call_matrix_html(crate::state_machine::Standard::Fmi3),
+        token = escape(&d3.instantiation_token),
         start = e.start_time,
         stop = e.stop_time,
         step = e.step_size,

@@ -6,7 +6,7 @@ use crate::bytes::{Reader, Writer};
 use crate::describe::{derived, Derived};
 use crate::logging::{Category, Logger, Status};
 use crate::model::{BaseType, FmuModel, Value, Variable};
-use crate::state_machine::{Interface, State};
+use crate::state_machine::{Func, Interface, Standard, State};
 use model_description::{Causality, Initial, Variability};
 use std::ffi::CString;
 use std::path::PathBuf;
@@ -117,6 +117,8 @@ pub struct Instance<M: FmuModel> {
     pub state: State,
     /// The interface it was instantiated for.
     pub interface: Interface,
+    /// The standard it was instantiated through: its value references, names and state rules.
+    pub standard: Standard,
     time: f64,
     stop_time: Option<f64>,
     /// The relative tolerance fmi2SetupExperiment defined, for a model stepped by a solver.
@@ -171,6 +173,7 @@ impl<M: FmuModel> Instance<M> {
             logger,
             state: State::Instantiated,
             interface,
+            standard: Standard::Fmi2,
             time: 0.0,
             stop_time: None,
             tolerance: None,
@@ -190,6 +193,11 @@ impl<M: FmuModel> Instance<M> {
     /// The GUID this binary was built for.
     pub fn guid() -> CallResult<&'static str> {
         Ok(derived::<M>()?.guid.as_str())
+    }
+
+    /// The number of continuous states (Model Exchange).
+    pub fn number_of_states(&self) -> usize {
+        self.derived.states.len()
     }
 
     /// The FMU's own time.
@@ -212,11 +220,19 @@ impl<M: FmuModel> Instance<M> {
         Ok(&Self::variables()[self.row_index(vr, t)?])
     }
 
-    /// The position in the table of value reference `vr` of type `t`.
+    /// The position in the table of value reference `vr` of type `t`. FMI 2.0 numbers each base
+    /// type from 0; FMI 3.0 numbers every row from 1 (0 is the independent variable `time`, and the
+    /// event indicators follow the rows; see [`crate::describe::Fmi3References`]).
     #[inline]
     fn row_index(&self, vr: u32, t: BaseType) -> CallResult<usize> {
-        match self.derived.rows[t as usize].get(vr as usize) {
-            Some(&row) => Ok(row),
+        let found = match self.standard {
+            Standard::Fmi2 => self.derived.rows[t as usize].get(vr as usize).copied(),
+            Standard::Fmi3 => (vr as usize)
+                .checked_sub(1)
+                .filter(|&row| self.derived.types.get(row) == Some(&t)),
+        };
+        match found {
+            Some(row) => Ok(row),
             None => Err(self.unknown_reference(vr, t)),
         }
     }
@@ -225,6 +241,33 @@ impl<M: FmuModel> Instance<M> {
     #[cold]
     #[inline(never)]
     fn unknown_reference(&self, vr: u32, t: BaseType) -> String {
+        if self.standard == Standard::Fmi3 {
+            let name = t.fmi3_name();
+            let rows = self.derived.types.len();
+            let indicators = M::info().capabilities.event_indicators;
+            return match vr as usize {
+                0 if self.derived.added_time => {
+                    "value reference 0 is the independent variable 'time' (a Float64: \
+                      fmi3GetFloat64 reads it; fmi3EnterInitializationMode, fmi3DoStep and \
+                      fmi3SetTime set it)"
+                        .to_string()
+                }
+                r if (1..=rows).contains(&r) => {
+                    let v = &Self::variables()[r - 1];
+                    format!(
+                        "value reference {vr} is '{}', a {} variable, not {name}",
+                        v.name,
+                        v.value.base_type().fmi3_name()
+                    )
+                }
+                r if r > rows && r <= rows + indicators => format!(
+                    "value reference {vr} is event indicator {} (a local Float64: it can be \
+                     read, not set), not a settable {name} variable",
+                    r - rows
+                ),
+                _ => format!("unknown {name} value reference {vr}"),
+            };
+        }
         let others: Vec<String> = BaseType::ALL
             .into_iter()
             .filter_map(|ty| {
@@ -302,8 +345,8 @@ impl<M: FmuModel> Instance<M> {
         if let Err(e) = self.refresh() {
             self.state = State::Error;
             return Err(format!(
-                "the model cannot start: {e}; the instance is in state Error (fmi2Reset, \
-                 fmi2SetFMUstate or fmi2FreeInstance)"
+                "the model cannot start: {e}; the instance is in state Error (Reset, \
+                 SetFMUState or FreeInstance)"
             ));
         }
         self.state = match self.interface {
@@ -350,7 +393,7 @@ impl<M: FmuModel> Instance<M> {
         if let Some(stop) = self.stop_time {
             if self.time + h > stop && !near(self.time + h, stop) {
                 return Err(format!(
-                    "the step to {} would pass the stopTime {stop} given in fmi2SetupExperiment",
+                    "the step to {} would pass the stopTime {stop} given at the start of the experiment",
                     self.time + h
                 ));
             }
@@ -478,6 +521,17 @@ impl<M: FmuModel> Instance<M> {
                 .any(|(r, before)| *r == row && *before == format!("{value:?}"))
     }
 
+    /// The name of the set function of `t` in this instance's standard, for log lines.
+    fn set_function(&self, t: BaseType) -> &'static str {
+        let f = match t {
+            BaseType::Real => Func::SetReal,
+            BaseType::Integer => Func::SetInteger,
+            BaseType::Boolean => Func::SetBoolean,
+            BaseType::String => Func::SetString,
+        };
+        f.name_in(self.standard)
+    }
+
     /// Sets `values` at `vrs` of base type `t`, all or nothing: every value is checked first, and the
     /// model is restored if one of its setters refuses a value.
     fn set<T: Copy + PartialEq + std::fmt::Debug>(
@@ -531,8 +585,9 @@ impl<M: FmuModel> Instance<M> {
                             format!("its value before the event at t = {}", self.time)
                         };
                         format!(
-                            "fmi2Set{t:?}: '{}' = {value:?} in state ContinuousTimeMode is {what}: \
+                            "{}: '{}' = {value:?} in state ContinuousTimeMode is {what}: \
                              no change, it stays {present}",
+                            self.set_function(t),
                             v.name
                         )
                     });
@@ -550,15 +605,17 @@ impl<M: FmuModel> Instance<M> {
             self.logger.status(
                 Status::Warning,
                 &format!(
-                    "fmi2Set{t:?}: '{}' ({:?}, {:?}) = {value:?} not set in state \
+                    "{}: '{}' ({:?}, {:?}) = {value:?} not set in state \
                      ContinuousTimeMode at t = {} (it stays {}): discrete inputs and tunable \
-                     parameters change only in event mode (fmi2EnterEventMode); nothing of this \
+                     parameters change only in event mode ({}); nothing of this \
                      call was set",
+                    self.set_function(t),
                     v.name,
                     v.causality,
                     v.variability,
                     self.time,
-                    v.value.present(&self.model)
+                    v.value.present(&self.model),
+                    Func::EnterEventMode.name_in(self.standard),
                 ),
             );
             return Ok(Status::Warning);
@@ -734,12 +791,57 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
-    /// fmi2GetReal.
+    /// fmi2GetReal and fmi3GetFloat64.
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
+        if self.standard == Standard::Fmi3 {
+            let rows = self.derived.types.len() as u32;
+            if vrs
+                .iter()
+                .any(|&vr| (vr == 0 && self.derived.added_time) || vr > rows)
+            {
+                return self.get_float64_beyond_rows(vrs, out);
+            }
+        }
         self.get(BaseType::Real, vrs, out, |v, m| match v.value {
             Value::Real { get, .. } => get(m),
             _ => unreachable!("row() returned a Real"),
         })
+    }
+
+    /// fmi3GetFloat64 of references that include `time` (0) or the event indicators (after the
+    /// rows): FMI 3.0 makes both variables.
+    #[cold]
+    fn get_float64_beyond_rows(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
+        let rows = self.derived.types.len();
+        let indicators = M::info().capabilities.event_indicators;
+        for &vr in vrs {
+            let r = vr as usize;
+            if (r == 0 && !self.derived.added_time) || r > rows + indicators {
+                return Err(self.unknown_reference(vr, BaseType::Real));
+            }
+            if (1..=rows).contains(&r) {
+                self.row(vr, BaseType::Real)?;
+            }
+        }
+        self.refresh()?;
+        let mut z = vec![0.0; indicators];
+        if vrs.iter().any(|&vr| vr as usize > rows) {
+            self.get_event_indicators(&mut z)?;
+        }
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            let r = vr as usize;
+            *slot = if r == 0 {
+                self.time
+            } else if r > rows {
+                z[r - rows - 1]
+            } else {
+                match self.row(vr, BaseType::Real)?.value {
+                    Value::Real { get, .. } => get(&self.model),
+                    _ => unreachable!("row() returned a Real"),
+                }
+            };
+        }
+        Ok(())
     }
 
     /// fmi2GetInteger.

@@ -1,8 +1,9 @@
-//! Generic FMI 2.0 Co-Simulation machinery for any Rust model: the variable table ([`model`]), the
-//! modelDescription derived from it ([`describe`]), the instance with its state machine, argument
-//! checks and FMU states ([`instance`], [`state_machine`]), logging ([`logging`]), the C entry points
-//! ([`abi`], [`export_fmu!`]) and the documentation page ([`docs`]); the packager is the crate
-//! cargo-fmu, which no FMU links.
+//! Generic FMI 2.0 and FMI 3.0 Model Exchange and Co-Simulation machinery for any Rust model: the
+//! variable table ([`model`]), the modelDescriptions of both standards derived from it
+//! ([`describe`]), the instance with its state machines, argument checks and FMU states
+//! ([`instance`], [`state_machine`]), logging ([`logging`]), the C entry points of both standards
+//! ([`abi`], [`abi::fmi3`], [`export_fmu!`]) and the documentation page ([`docs`]); the packager is
+//! the crate cargo-fmu, which no FMU links.
 //! It knows nothing of any particular model. `#[derive(FmuModel)]` writes the variable table and
 //! the hooks from a plain struct ([`derive`](mod@derive): the attributes, the built-in solver, serde states).
 

@@ -115,6 +115,16 @@ impl BaseType {
         BaseType::Boolean,
         BaseType::String,
     ];
+
+    /// The FMI 3.0 name of the type: fmi2Real is Float64 there, fmi2Integer Int32.
+    pub const fn fmi3_name(self) -> &'static str {
+        match self {
+            BaseType::Real => "Float64",
+            BaseType::Integer => "Int32",
+            BaseType::Boolean => "Boolean",
+            BaseType::String => "String",
+        }
+    }
 }
 
 impl<M> Value<M> {

@@ -45,7 +45,39 @@ impl fmt::Display for Interface {
     }
 }
 
+/// The standard an instance was instantiated through: the same machinery serves both, with the
+/// names, value references and state rules of each.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Standard {
+    /// FMI 2.0: fmi2Instantiate.
+    Fmi2,
+    /// FMI 3.0: fmi3InstantiateModelExchange or fmi3InstantiateCoSimulation.
+    Fmi3,
+}
+
+impl Standard {
+    /// Both, in table order.
+    pub const ALL: [Standard; 2] = [Standard::Fmi2, Standard::Fmi3];
+}
+
+impl fmt::Display for Standard {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Standard::Fmi2 => "FMI 2.0",
+            Standard::Fmi3 => "FMI 3.0",
+        })
+    }
+}
+
 impl State {
+    /// The standard's name of the state: FMI 3.0 calls StepComplete StepMode.
+    pub fn name_in(self, standard: Standard) -> &'static str {
+        match (self, standard) {
+            (State::StepComplete, Standard::Fmi3) => "StepMode",
+            _ => self.name(),
+        }
+    }
+
     const fn bit(self) -> u8 {
         1 << self as u8
     }
@@ -75,9 +107,10 @@ impl State {
     }
 }
 
-impl fmt::Display for State {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
+impl State {
+    /// The FMI 2.0 name of the state.
+    pub const fn name(self) -> &'static str {
+        match self {
             State::Instantiated => "Instantiated",
             State::InitializationMode => "InitializationMode",
             State::StepComplete => "StepComplete",
@@ -86,7 +119,13 @@ impl fmt::Display for State {
             State::Fatal => "Fatal",
             State::EventMode => "EventMode",
             State::ContinuousTimeMode => "ContinuousTimeMode",
-        })
+        }
+    }
+}
+
+impl fmt::Display for State {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -157,7 +196,10 @@ const GETTABLE: Mask = Mask::of(&[
 ]);
 const STATUS: Mask = Mask::of(&[StepComplete, Terminated]);
 
-/// The functions of FMI 2.0 Model Exchange and Co-Simulation that take an instance.
+/// The functions of FMI 2.0 and FMI 3.0 (Model Exchange and Co-Simulation) that take an instance.
+/// A function that exists in one standard only is refused everywhere by the other's rules; the
+/// shared ones (fmi2GetReal and fmi3GetFloat64, fmi2NewDiscreteStates and
+/// fmi3UpdateDiscreteStates) are one variant with the name of each standard.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[allow(missing_docs)] // Each variant is the FMI function of that name.
 pub enum Func {
@@ -202,11 +244,50 @@ pub enum Func {
     GetEventIndicators,
     GetContinuousStates,
     GetNominalsOfContinuousStates,
+    // FMI 3.0 only.
+    GetFloat32,
+    GetInt8,
+    GetUInt8,
+    GetInt16,
+    GetUInt16,
+    GetUInt32,
+    GetInt64,
+    GetUInt64,
+    GetBinary,
+    SetFloat32,
+    SetInt8,
+    SetUInt8,
+    SetInt16,
+    SetUInt16,
+    SetUInt32,
+    SetInt64,
+    SetUInt64,
+    SetBinary,
+    GetNumberOfVariableDependencies,
+    GetVariableDependencies,
+    GetAdjointDerivative,
+    EnterConfigurationMode,
+    ExitConfigurationMode,
+    GetClock,
+    SetClock,
+    GetIntervalDecimal,
+    GetIntervalFraction,
+    GetShiftDecimal,
+    GetShiftFraction,
+    SetIntervalDecimal,
+    SetIntervalFraction,
+    SetShiftDecimal,
+    SetShiftFraction,
+    EvaluateDiscreteStates,
+    GetNumberOfEventIndicators,
+    GetNumberOfContinuousStates,
+    EnterStepMode,
+    ActivateModelPartition,
 }
 
 impl Func {
-    /// Every function, in the order of the standard's header.
-    pub const ALL: [Func; 41] = [
+    /// Every function: FMI 2.0's in the order of its header, then FMI 3.0's own.
+    pub const ALL: [Func; 79] = [
         Func::SetDebugLogging,
         Func::FreeInstance,
         Func::SetupExperiment,
@@ -248,11 +329,70 @@ impl Func {
         Func::GetEventIndicators,
         Func::GetContinuousStates,
         Func::GetNominalsOfContinuousStates,
+        Func::GetFloat32,
+        Func::GetInt8,
+        Func::GetUInt8,
+        Func::GetInt16,
+        Func::GetUInt16,
+        Func::GetUInt32,
+        Func::GetInt64,
+        Func::GetUInt64,
+        Func::GetBinary,
+        Func::SetFloat32,
+        Func::SetInt8,
+        Func::SetUInt8,
+        Func::SetInt16,
+        Func::SetUInt16,
+        Func::SetUInt32,
+        Func::SetInt64,
+        Func::SetUInt64,
+        Func::SetBinary,
+        Func::GetNumberOfVariableDependencies,
+        Func::GetVariableDependencies,
+        Func::GetAdjointDerivative,
+        Func::EnterConfigurationMode,
+        Func::ExitConfigurationMode,
+        Func::GetClock,
+        Func::SetClock,
+        Func::GetIntervalDecimal,
+        Func::GetIntervalFraction,
+        Func::GetShiftDecimal,
+        Func::GetShiftFraction,
+        Func::SetIntervalDecimal,
+        Func::SetIntervalFraction,
+        Func::SetShiftDecimal,
+        Func::SetShiftFraction,
+        Func::EvaluateDiscreteStates,
+        Func::GetNumberOfEventIndicators,
+        Func::GetNumberOfContinuousStates,
+        Func::EnterStepMode,
+        Func::ActivateModelPartition,
     ];
 
-    /// The C name.
+    /// The FMI 2.0 C name (of an FMI 3.0-only function: its FMI 3.0 name).
     pub fn name(self) -> &'static str {
-        match self {
+        self.fmi2_name()
+            .unwrap_or_else(|| self.fmi3_name().unwrap_or("?"))
+    }
+
+    /// The C name in `standard`.
+    pub fn name_in(self, standard: Standard) -> &'static str {
+        match standard {
+            Standard::Fmi2 => self.name(),
+            Standard::Fmi3 => self.fmi3_name().unwrap_or_else(|| self.name()),
+        }
+    }
+
+    /// Whether `standard` has this function.
+    pub fn exists_in(self, standard: Standard) -> bool {
+        match standard {
+            Standard::Fmi2 => self.fmi2_name().is_some(),
+            Standard::Fmi3 => self.fmi3_name().is_some(),
+        }
+    }
+
+    const fn fmi2_name(self) -> Option<&'static str> {
+        Some(match self {
             Func::SetDebugLogging => "fmi2SetDebugLogging",
             Func::FreeInstance => "fmi2FreeInstance",
             Func::SetupExperiment => "fmi2SetupExperiment",
@@ -294,7 +434,92 @@ impl Func {
             Func::GetEventIndicators => "fmi2GetEventIndicators",
             Func::GetContinuousStates => "fmi2GetContinuousStates",
             Func::GetNominalsOfContinuousStates => "fmi2GetNominalsOfContinuousStates",
-        }
+            _ => return None,
+        })
+    }
+
+    const fn fmi3_name(self) -> Option<&'static str> {
+        Some(match self {
+            Func::SetDebugLogging => "fmi3SetDebugLogging",
+            Func::FreeInstance => "fmi3FreeInstance",
+            Func::EnterInitializationMode => "fmi3EnterInitializationMode",
+            Func::ExitInitializationMode => "fmi3ExitInitializationMode",
+            Func::Terminate => "fmi3Terminate",
+            Func::Reset => "fmi3Reset",
+            Func::GetReal => "fmi3GetFloat64",
+            Func::GetInteger => "fmi3GetInt32",
+            Func::GetBoolean => "fmi3GetBoolean",
+            Func::GetString => "fmi3GetString",
+            Func::SetReal => "fmi3SetFloat64",
+            Func::SetInteger => "fmi3SetInt32",
+            Func::SetBoolean => "fmi3SetBoolean",
+            Func::SetString => "fmi3SetString",
+            Func::GetFMUstate => "fmi3GetFMUState",
+            Func::SetFMUstate => "fmi3SetFMUState",
+            Func::FreeFMUstate => "fmi3FreeFMUState",
+            Func::SerializedFMUstateSize => "fmi3SerializedFMUStateSize",
+            Func::SerializeFMUstate => "fmi3SerializeFMUState",
+            Func::DeSerializeFMUstate => "fmi3DeserializeFMUState",
+            Func::GetDirectionalDerivative => "fmi3GetDirectionalDerivative",
+            Func::GetRealOutputDerivatives => "fmi3GetOutputDerivatives",
+            Func::DoStep => "fmi3DoStep",
+            Func::EnterEventMode => "fmi3EnterEventMode",
+            Func::NewDiscreteStates => "fmi3UpdateDiscreteStates",
+            Func::EnterContinuousTimeMode => "fmi3EnterContinuousTimeMode",
+            Func::CompletedIntegratorStep => "fmi3CompletedIntegratorStep",
+            Func::SetTime => "fmi3SetTime",
+            Func::SetContinuousStates => "fmi3SetContinuousStates",
+            Func::GetDerivatives => "fmi3GetContinuousStateDerivatives",
+            Func::GetEventIndicators => "fmi3GetEventIndicators",
+            Func::GetContinuousStates => "fmi3GetContinuousStates",
+            Func::GetNominalsOfContinuousStates => "fmi3GetNominalsOfContinuousStates",
+            Func::GetFloat32 => "fmi3GetFloat32",
+            Func::GetInt8 => "fmi3GetInt8",
+            Func::GetUInt8 => "fmi3GetUInt8",
+            Func::GetInt16 => "fmi3GetInt16",
+            Func::GetUInt16 => "fmi3GetUInt16",
+            Func::GetUInt32 => "fmi3GetUInt32",
+            Func::GetInt64 => "fmi3GetInt64",
+            Func::GetUInt64 => "fmi3GetUInt64",
+            Func::GetBinary => "fmi3GetBinary",
+            Func::SetFloat32 => "fmi3SetFloat32",
+            Func::SetInt8 => "fmi3SetInt8",
+            Func::SetUInt8 => "fmi3SetUInt8",
+            Func::SetInt16 => "fmi3SetInt16",
+            Func::SetUInt16 => "fmi3SetUInt16",
+            Func::SetUInt32 => "fmi3SetUInt32",
+            Func::SetInt64 => "fmi3SetInt64",
+            Func::SetUInt64 => "fmi3SetUInt64",
+            Func::SetBinary => "fmi3SetBinary",
+            Func::GetNumberOfVariableDependencies => "fmi3GetNumberOfVariableDependencies",
+            Func::GetVariableDependencies => "fmi3GetVariableDependencies",
+            Func::GetAdjointDerivative => "fmi3GetAdjointDerivative",
+            Func::EnterConfigurationMode => "fmi3EnterConfigurationMode",
+            Func::ExitConfigurationMode => "fmi3ExitConfigurationMode",
+            Func::GetClock => "fmi3GetClock",
+            Func::SetClock => "fmi3SetClock",
+            Func::GetIntervalDecimal => "fmi3GetIntervalDecimal",
+            Func::GetIntervalFraction => "fmi3GetIntervalFraction",
+            Func::GetShiftDecimal => "fmi3GetShiftDecimal",
+            Func::GetShiftFraction => "fmi3GetShiftFraction",
+            Func::SetIntervalDecimal => "fmi3SetIntervalDecimal",
+            Func::SetIntervalFraction => "fmi3SetIntervalFraction",
+            Func::SetShiftDecimal => "fmi3SetShiftDecimal",
+            Func::SetShiftFraction => "fmi3SetShiftFraction",
+            Func::EvaluateDiscreteStates => "fmi3EvaluateDiscreteStates",
+            Func::GetNumberOfEventIndicators => "fmi3GetNumberOfEventIndicators",
+            Func::GetNumberOfContinuousStates => "fmi3GetNumberOfContinuousStates",
+            Func::EnterStepMode => "fmi3EnterStepMode",
+            Func::ActivateModelPartition => "fmi3ActivateModelPartition",
+            Func::SetupExperiment
+            | Func::SetRealInputDerivatives
+            | Func::CancelStep
+            | Func::GetStatus
+            | Func::GetRealStatus
+            | Func::GetIntegerStatus
+            | Func::GetBooleanStatus
+            | Func::GetStringStatus => return None,
+        })
     }
 
     /// The interface the function belongs to, or `None` for the common ones.
@@ -308,9 +533,9 @@ impl Func {
             | Func::GetRealStatus
             | Func::GetIntegerStatus
             | Func::GetBooleanStatus
-            | Func::GetStringStatus => Some(Interface::CoSimulation),
-            Func::EnterEventMode
-            | Func::NewDiscreteStates
+            | Func::GetStringStatus
+            | Func::EnterStepMode => Some(Interface::CoSimulation),
+            Func::NewDiscreteStates
             | Func::EnterContinuousTimeMode
             | Func::CompletedIntegratorStep
             | Func::SetTime
@@ -318,23 +543,37 @@ impl Func {
             | Func::GetDerivatives
             | Func::GetEventIndicators
             | Func::GetContinuousStates
-            | Func::GetNominalsOfContinuousStates => Some(Interface::ModelExchange),
+            | Func::GetNominalsOfContinuousStates
+            | Func::GetNumberOfEventIndicators
+            | Func::GetNumberOfContinuousStates => Some(Interface::ModelExchange),
+            // FMI 2.0 has it in Model Exchange only; FMI 3.0 in every interface with event mode,
+            // which this exporter's Co-Simulation does not have (hasEventMode = false).
+            Func::EnterEventMode => Some(Interface::ModelExchange),
             _ => None,
         }
     }
 
-    /// The states in which the standard allows the call on an instance of `interface`: none for a
-    /// function of the other interface. fmi2CancelStep is allowed only in StepInProgress, which this
-    /// exporter never enters (no asynchronous steps). A lookup in a table that the compiler builds
-    /// from [`Func::rule`], so that every entry point pays one load for its check.
+    /// The states in which `standard` allows the call on an instance of `interface`: none for a
+    /// function of the other interface or of the other standard. fmi2CancelStep is allowed only
+    /// in StepInProgress, which this exporter never enters (no asynchronous steps). A lookup in
+    /// a table that the compiler builds from [`Func::rule`], so that every entry point pays one
+    /// load for its check.
     #[inline]
-    pub fn allowed(self, interface: Interface) -> Mask {
-        ALLOWED[self as usize][interface as usize]
+    pub fn allowed(self, standard: Standard, interface: Interface) -> Mask {
+        ALLOWED[standard as usize][self as usize][interface as usize]
     }
 
     /// The rule behind [`Func::allowed`].
-    const fn rule(self, interface: Interface) -> Mask {
+    const fn rule(self, standard: Standard, interface: Interface) -> Mask {
         let me = matches!(interface, Interface::ModelExchange);
+        let fmi3 = matches!(standard, Standard::Fmi3);
+        let exists = match standard {
+            Standard::Fmi2 => self.fmi2_name().is_some(),
+            Standard::Fmi3 => self.fmi3_name().is_some(),
+        };
+        if !exists {
+            return Mask::of(&[]);
+        }
         match self.interface() {
             Some(Interface::ModelExchange) if !me => return Mask::of(&[]),
             Some(Interface::CoSimulation) if me => return Mask::of(&[]),
@@ -349,8 +588,17 @@ impl Func {
             | Func::FreeFMUstate
             | Func::SerializedFMUstateSize
             | Func::SerializeFMUstate
-            | Func::DeSerializeFMUstate => ANY_ALIVE,
+            | Func::DeSerializeFMUstate
+            | Func::GetNumberOfVariableDependencies
+            | Func::GetVariableDependencies
+            | Func::GetNumberOfEventIndicators
+            | Func::GetNumberOfContinuousStates => ANY_ALIVE,
             Func::SetupExperiment | Func::EnterInitializationMode => Mask::of(&[Instantiated]),
+            // Configuration mode is entered from Instantiated (and StepMode in Co-Simulation);
+            // with no structural parameters this FMU refuses to enter it (always_refused).
+            Func::EnterConfigurationMode if me => Mask::of(&[Instantiated]),
+            Func::EnterConfigurationMode => Mask::of(&[Instantiated, StepComplete]),
+            Func::ExitConfigurationMode => Mask::of(&[]),
             Func::ExitInitializationMode => Mask::of(&[InitializationMode]),
             Func::Terminate if me => Mask::of(&[EventMode, ContinuousTimeMode]),
             Func::Terminate => Mask::of(&[StepComplete]),
@@ -358,25 +606,50 @@ impl Func {
             | Func::GetInteger
             | Func::GetBoolean
             | Func::GetString
-            | Func::GetDirectionalDerivative => GETTABLE,
+            | Func::GetFloat32
+            | Func::GetInt8
+            | Func::GetUInt8
+            | Func::GetInt16
+            | Func::GetUInt16
+            | Func::GetUInt32
+            | Func::GetInt64
+            | Func::GetUInt64
+            | Func::GetBinary
+            | Func::GetDirectionalDerivative
+            | Func::GetAdjointDerivative => GETTABLE,
             // In continuous-time mode the instance sets continuous inputs only; a discrete value
             // is no change or waits for event mode (instance::Instance::may_set).
-            Func::SetReal | Func::SetInteger | Func::SetBoolean | Func::SetString if me => {
-                Mask::of(&[
-                    Instantiated,
-                    InitializationMode,
-                    EventMode,
-                    ContinuousTimeMode,
-                ])
-            }
-            Func::SetReal | Func::SetInteger | Func::SetBoolean | Func::SetString => {
-                Mask::of(&[Instantiated, InitializationMode, StepComplete])
+            Func::SetReal
+            | Func::SetInteger
+            | Func::SetBoolean
+            | Func::SetString
+            | Func::SetFloat32
+            | Func::SetInt8
+            | Func::SetUInt8
+            | Func::SetInt16
+            | Func::SetUInt16
+            | Func::SetUInt32
+            | Func::SetInt64
+            | Func::SetUInt64
+            | Func::SetBinary => {
+                if me {
+                    Mask::of(&[
+                        Instantiated,
+                        InitializationMode,
+                        EventMode,
+                        ContinuousTimeMode,
+                    ])
+                } else {
+                    Mask::of(&[Instantiated, InitializationMode, StepComplete])
+                }
             }
             Func::SetRealInputDerivatives => {
                 Mask::of(&[Instantiated, InitializationMode, StepComplete])
             }
             Func::GetRealOutputDerivatives => Mask::of(&[StepComplete, Terminated, Error]),
             Func::DoStep => Mask::of(&[StepComplete]),
+            // Entered from event mode, which this Co-Simulation never has.
+            Func::EnterStepMode => Mask::of(&[]),
             Func::CancelStep => Mask::of(&[]),
             Func::GetStatus
             | Func::GetRealStatus
@@ -389,6 +662,14 @@ impl Func {
                 Mask::of(&[ContinuousTimeMode])
             }
             Func::SetTime => Mask::of(&[EventMode, ContinuousTimeMode]),
+            // FMI 3.0 adds initialization mode, where the initial derivatives are known.
+            Func::GetDerivatives if fmi3 => Mask::of(&[
+                InitializationMode,
+                EventMode,
+                ContinuousTimeMode,
+                Terminated,
+                Error,
+            ]),
             Func::GetDerivatives => Mask::of(&[EventMode, ContinuousTimeMode, Terminated, Error]),
             Func::GetEventIndicators | Func::GetContinuousStates => Mask::of(&[
                 InitializationMode,
@@ -404,31 +685,70 @@ impl Func {
                 Terminated,
                 Error,
             ]),
+            // Clocks live in event mode and in the clock-activation mode of scheduled execution;
+            // this FMU has no clocks (always_refused says so wherever the call could be made).
+            Func::GetClock
+            | Func::GetIntervalDecimal
+            | Func::GetIntervalFraction
+            | Func::GetShiftDecimal
+            | Func::GetShiftFraction => GETTABLE,
+            Func::SetClock
+            | Func::SetIntervalDecimal
+            | Func::SetIntervalFraction
+            | Func::SetShiftDecimal
+            | Func::SetShiftFraction => Mask::of(&[Instantiated, InitializationMode, EventMode]),
+            Func::EvaluateDiscreteStates => Mask::of(&[EventMode, ContinuousTimeMode]),
+            // Scheduled Execution only, which this FMU does not provide.
+            Func::ActivateModelPartition => Mask::of(&[]),
         };
         mask.within(interface)
     }
 }
 
-/// [`Func::rule`] for every function (by its discriminant) and interface (likewise).
-const ALLOWED: [[Mask; 2]; Func::ALL.len()] = {
-    let mut table = [[Mask(0); 2]; Func::ALL.len()];
-    let mut i = 0;
-    while i < Func::ALL.len() {
-        let f = Func::ALL[i];
-        table[f as usize][Interface::ModelExchange as usize] = f.rule(Interface::ModelExchange);
-        table[f as usize][Interface::CoSimulation as usize] = f.rule(Interface::CoSimulation);
-        i += 1;
+/// [`Func::rule`] for every standard, function (by discriminant) and interface.
+const ALLOWED: [[[Mask; 2]; Func::ALL.len()]; 2] = {
+    let mut table = [[[Mask(0); 2]; Func::ALL.len()]; 2];
+    let mut k = 0;
+    while k < Standard::ALL.len() {
+        let standard = Standard::ALL[k];
+        let mut i = 0;
+        while i < Func::ALL.len() {
+            let f = Func::ALL[i];
+            let row = &mut table[standard as usize][f as usize];
+            row[Interface::ModelExchange as usize] = f.rule(standard, Interface::ModelExchange);
+            row[Interface::CoSimulation as usize] = f.rule(standard, Interface::CoSimulation);
+            i += 1;
+        }
+        k += 1;
     }
     table
 };
 
-/// Why a function allowed in a state still returns fmi2Error with valid arguments, if it always
-/// does: the status kinds that only asynchronous steps have.
+/// Why a function allowed in a state still returns an error with valid arguments, if it always
+/// does: the status kinds that only asynchronous steps have, and the FMI 3.0 features this FMU
+/// does not declare (clocks, configuration mode, per-element dependencies).
 pub fn always_refused(f: Func) -> Option<&'static str> {
     match f {
         Func::GetStatus | Func::GetIntegerStatus | Func::GetStringStatus => {
             Some("no such status: steps are synchronous")
         }
+        Func::GetClock
+        | Func::SetClock
+        | Func::GetIntervalDecimal
+        | Func::GetIntervalFraction
+        | Func::GetShiftDecimal
+        | Func::GetShiftFraction
+        | Func::SetIntervalDecimal
+        | Func::SetIntervalFraction
+        | Func::SetShiftDecimal
+        | Func::SetShiftFraction
+        | Func::EvaluateDiscreteStates => {
+            Some("this FMU has no clocks (providesEvaluateDiscreteStates = false)")
+        }
+        Func::EnterConfigurationMode => Some("this FMU has no structural parameters to configure"),
+        Func::GetNumberOfVariableDependencies | Func::GetVariableDependencies => Some(
+            "this FMU gives its dependencies in ModelStructure only (providesPerElementDependencies = false)",
+        ),
         _ => None,
     }
 }
@@ -458,23 +778,28 @@ pub const MATRIX_STATES: [(Interface, &[State]); 2] = [
     ),
 ];
 
-/// What a call with valid arguments returns in a state: `OK`, or `Error` with the reason.
-pub fn expected(f: Func, interface: Interface, state: State) -> &'static str {
+/// What a call with valid arguments returns in a state: `OK`, or the reason for the error.
+pub fn expected(standard: Standard, f: Func, interface: Interface, state: State) -> &'static str {
     if f.interface().is_some_and(|i| i != interface) {
         "other interface"
-    } else if !f.allowed(interface).contains(state) {
+    } else if !f.allowed(standard, interface).contains(state) {
         "refused"
     } else if always_refused(f).is_some() {
-        "no such status"
+        match standard {
+            Standard::Fmi2 => "no such status",
+            Standard::Fmi3 => "not provided",
+        }
     } else {
         "OK"
     }
 }
 
-fn short(s: State) -> &'static str {
+/// The short name of a state in the call matrix headers.
+pub fn short(s: State, standard: Standard) -> &'static str {
     match s {
         State::Instantiated => "I",
         State::InitializationMode => "IM",
+        State::StepComplete if standard == Standard::Fmi3 => "SM",
         State::StepComplete => "SC",
         State::Terminated => "T",
         State::Error => "E",
@@ -484,23 +809,49 @@ fn short(s: State) -> &'static str {
     }
 }
 
-/// The call matrix as a Markdown table: every function that takes an instance, in every state of
-/// both interfaces, with what a call with valid arguments returns.
-pub fn call_matrix_markdown() -> String {
-    let mut out = String::from(
-        "What each FMI 2.0 function returns when called with valid arguments in each state: `OK`, or \
-         `fmi2Error` because it is `refused` in that state, belongs to the `other interface`, or \
-         asks for a status that does not exist (`no such status`). Every `fmi2Error` logs one line \
-         naming the function and the state or the reason; the instance can still be reset and freed.\n\
-         States: I Instantiated, IM InitializationMode, SC StepComplete, EM EventMode, \
-         CT ContinuousTimeMode, T Terminated, E Error. fmi2FreeInstance is allowed in every state, \
-         after a fatal error too; fmi2GetVersion and fmi2GetTypesPlatform take no instance. In ME \
-         CT the set functions change continuous inputs only: a discrete input or tunable \
-         parameter set to the value it has (or had before the event at that instant) is no \
-         change, and a call with any other value for one sets nothing and returns fmi2Warning. \
-         Generated by fmu-export (`state_machine::call_matrix_markdown`); a test drives every cell \
-         through the C ABI of ZenerQuarterCar.fmu.\n\n",
-    );
+/// The functions of `standard` in its call matrix: every one that takes an instance, except
+/// FreeInstance, which is allowed everywhere.
+pub fn matrix_functions(standard: Standard) -> impl Iterator<Item = Func> {
+    Func::ALL
+        .into_iter()
+        .filter(move |&f| f != Func::FreeInstance && f.exists_in(standard))
+}
+
+/// The call matrix of `standard` as a Markdown table: every function that takes an instance, in
+/// every state of both interfaces, with what a call with valid arguments returns.
+pub fn call_matrix_markdown(standard: Standard) -> String {
+    let mut out = match standard {
+        Standard::Fmi2 => String::from(
+            "What each FMI 2.0 function returns when called with valid arguments in each state: `OK`, or \
+             `fmi2Error` because it is `refused` in that state, belongs to the `other interface`, or \
+             asks for a status that does not exist (`no such status`). Every `fmi2Error` logs one line \
+             naming the function and the state or the reason; the instance can still be reset and freed.\n\
+             States: I Instantiated, IM InitializationMode, SC StepComplete, EM EventMode, \
+             CT ContinuousTimeMode, T Terminated, E Error. fmi2FreeInstance is allowed in every state, \
+             after a fatal error too; fmi2GetVersion and fmi2GetTypesPlatform take no instance. In ME \
+             CT the set functions change continuous inputs only: a discrete input or tunable \
+             parameter set to the value it has (or had before the event at that instant) is no \
+             change, and a call with any other value for one sets nothing and returns fmi2Warning. \
+             Generated by fmu-export (`state_machine::call_matrix_markdown`); a test drives every cell \
+             through the C ABI of ZenerQuarterCar.fmu.\n\n",
+        ),
+        Standard::Fmi3 => String::from(
+            "What each FMI 3.0 function returns when called with valid arguments in each state: `OK`, or \
+             `fmi3Error` because it is `refused` in that state, belongs to the `other interface`, or \
+             is a feature this FMU does not declare (`not provided`: clocks, configuration mode, \
+             per-element dependencies). Every `fmi3Error` logs one line naming the function and the \
+             state or the reason; the instance can still be reset and freed.\n\
+             States: I Instantiated, IM InitializationMode, SM StepMode, EM EventMode, \
+             CT ContinuousTimeMode, T Terminated, E Error (after a failed model computation). \
+             Co-Simulation has no event mode (hasEventMode = false: fmi3InstantiateCoSimulation \
+             refuses eventModeUsed) and never returns early. fmi3FreeInstance is allowed in every \
+             state; fmi3GetVersion and fmi3InstantiateScheduledExecution take no instance (the \
+             latter returns NULL: no Scheduled Execution). In ME CT the set functions change \
+             continuous inputs only, as in FMI 2.0. Generated by fmu-export \
+             (`state_machine::call_matrix_markdown`); a test drives every cell through the C ABI of \
+             the FMI 3.0 ZenerQuarterCar.fmu.\n\n",
+        ),
+    };
     let mut header = String::from("| function |");
     let mut rule = String::from("|---|");
     for (i, states) in MATRIX_STATES {
@@ -509,19 +860,16 @@ pub fn call_matrix_markdown() -> String {
             Interface::ModelExchange => "ME",
         };
         for s in states {
-            header += &format!(" {tag} {} |", short(*s));
+            header += &format!(" {tag} {} |", short(*s, standard));
             rule += "---|";
         }
     }
     out += &format!("{header}\n{rule}\n");
-    for f in Func::ALL {
-        if f == Func::FreeInstance {
-            continue;
-        }
-        out += &format!("| {} |", f.name());
+    for f in matrix_functions(standard) {
+        out += &format!("| {} |", f.name_in(standard));
         for (i, states) in MATRIX_STATES {
             for s in states {
-                out += &format!(" {} |", expected(f, i, *s));
+                out += &format!(" {} |", expected(standard, f, i, *s));
             }
         }
         out += "\n";
@@ -539,25 +887,34 @@ mod tests {
     fn the_table_holds_the_rule_of_every_function() {
         for (i, f) in Func::ALL.into_iter().enumerate() {
             assert_eq!(f as usize, i, "{}", f.name());
-            for interface in [Interface::ModelExchange, Interface::CoSimulation] {
-                assert_eq!(f.allowed(interface), f.rule(interface), "{}", f.name());
+            for standard in Standard::ALL {
+                for interface in [Interface::ModelExchange, Interface::CoSimulation] {
+                    assert_eq!(
+                        f.allowed(standard, interface),
+                        f.rule(standard, interface),
+                        "{}",
+                        f.name()
+                    );
+                }
             }
         }
-        assert_eq!(
-            Func::GetNominalsOfContinuousStates as usize + 1,
-            Func::ALL.len()
-        );
+        assert_eq!(Func::ActivateModelPartition as usize + 1, Func::ALL.len());
     }
 
     #[test]
     fn fatal_allows_no_call_free_instance_is_checked_apart() {
         for f in Func::ALL {
-            for i in [Interface::ModelExchange, Interface::CoSimulation] {
-                assert!(!f.allowed(i).contains(Fatal), "{}", f.name());
-                // No function is allowed in a state the interface never enters.
-                for s in State::ALL {
-                    if f.allowed(i).contains(s) {
-                        assert!(s.belongs_to(i), "{} {s} {i}", f.name());
+            for standard in Standard::ALL {
+                for i in [Interface::ModelExchange, Interface::CoSimulation] {
+                    let allowed = f.allowed(standard, i);
+                    assert!(!allowed.contains(Fatal), "{}", f.name());
+                    // No function is allowed in a state the interface never enters, and none
+                    // anywhere by a standard that lacks it.
+                    for s in State::ALL {
+                        if allowed.contains(s) {
+                            assert!(s.belongs_to(i), "{} {s} {i}", f.name());
+                            assert!(f.exists_in(standard), "{} {standard}", f.name());
+                        }
                     }
                 }
             }
@@ -568,33 +925,60 @@ mod tests {
     fn spot_checks_against_the_standard_table() {
         let cs = Interface::CoSimulation;
         let me = Interface::ModelExchange;
-        assert!(Func::DoStep.allowed(cs).contains(StepComplete));
-        assert!(!Func::DoStep.allowed(cs).contains(InitializationMode));
-        assert!(!Func::GetReal.allowed(cs).contains(Instantiated));
-        assert!(Func::Terminate.allowed(cs).contains(StepComplete));
-        assert!(!Func::Terminate.allowed(cs).contains(Instantiated));
-        assert!(Func::Reset.allowed(cs).contains(Error));
-        assert!(!Func::SetReal.allowed(cs).contains(Terminated));
-        assert!(Func::ALL.iter().all(|f| f.name().starts_with("fmi2")));
+        let allowed = |f: Func, i| f.allowed(Standard::Fmi2, i);
+        assert!(allowed(Func::DoStep, cs).contains(StepComplete));
+        assert!(!allowed(Func::DoStep, cs).contains(InitializationMode));
+        assert!(!allowed(Func::GetReal, cs).contains(Instantiated));
+        assert!(allowed(Func::Terminate, cs).contains(StepComplete));
+        assert!(!allowed(Func::Terminate, cs).contains(Instantiated));
+        assert!(allowed(Func::Reset, cs).contains(Error));
+        assert!(!allowed(Func::SetReal, cs).contains(Terminated));
+        assert!(matrix_functions(Standard::Fmi2).all(|f| f.name().starts_with("fmi2")));
+        assert!(
+            matrix_functions(Standard::Fmi3).all(|f| f.name_in(Standard::Fmi3).starts_with("fmi3"))
+        );
         // Model Exchange (FMI 2.0 section 3.2.3).
-        assert!(Func::GetDerivatives
-            .allowed(me)
-            .contains(ContinuousTimeMode));
-        assert!(!Func::GetDerivatives.allowed(me).contains(Instantiated));
-        assert!(Func::SetInteger.allowed(me).contains(EventMode));
+        assert!(allowed(Func::GetDerivatives, me).contains(ContinuousTimeMode));
+        assert!(!allowed(Func::GetDerivatives, me).contains(Instantiated));
+        assert!(allowed(Func::SetInteger, me).contains(EventMode));
         // Per variable: a discrete value only if it stays the same (instance tests).
-        assert!(Func::SetInteger.allowed(me).contains(ContinuousTimeMode));
-        assert!(Func::SetReal.allowed(me).contains(ContinuousTimeMode));
-        assert!(Func::Terminate.allowed(me).contains(EventMode));
-        assert!(!Func::NewDiscreteStates
-            .allowed(me)
-            .contains(ContinuousTimeMode));
+        assert!(allowed(Func::SetInteger, me).contains(ContinuousTimeMode));
+        assert!(allowed(Func::SetReal, me).contains(ContinuousTimeMode));
+        assert!(allowed(Func::Terminate, me).contains(EventMode));
+        assert!(!allowed(Func::NewDiscreteStates, me).contains(ContinuousTimeMode));
         // Each interface refuses the other's functions everywhere.
         assert!(State::ALL
             .iter()
-            .all(|&s| !Func::DoStep.allowed(me).contains(s)));
+            .all(|&s| !allowed(Func::DoStep, me).contains(s)));
         assert!(State::ALL
             .iter()
-            .all(|&s| !Func::SetTime.allowed(cs).contains(s)));
+            .all(|&s| !allowed(Func::SetTime, cs).contains(s)));
+    }
+
+    #[test]
+    fn fmi3_spot_checks() {
+        let cs = Interface::CoSimulation;
+        let me = Interface::ModelExchange;
+        let allowed = |f: Func, i| f.allowed(Standard::Fmi3, i);
+        assert!(allowed(Func::DoStep, cs).contains(StepComplete));
+        assert!(!allowed(Func::SetupExperiment, cs).contains(Instantiated));
+        assert!(!allowed(Func::SetRealInputDerivatives, cs).contains(StepComplete));
+        assert!(!allowed(Func::GetRealStatus, cs).contains(StepComplete));
+        assert!(allowed(Func::GetDerivatives, me).contains(InitializationMode));
+        assert!(!Func::GetDerivatives
+            .allowed(Standard::Fmi2, me)
+            .contains(InitializationMode));
+        assert!(allowed(Func::GetNumberOfContinuousStates, me).contains(Instantiated));
+        assert!(State::ALL
+            .iter()
+            .all(|&s| !allowed(Func::EnterStepMode, cs).contains(s)));
+        assert!(State::ALL
+            .iter()
+            .all(|&s| !Func::GetFloat32.allowed(Standard::Fmi2, cs).contains(s)));
+        assert_eq!(
+            Func::NewDiscreteStates.name_in(Standard::Fmi3),
+            "fmi3UpdateDiscreteStates"
+        );
+        assert_eq!(StepComplete.name_in(Standard::Fmi3), "StepMode");
     }
 }

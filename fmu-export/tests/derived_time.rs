@@ -134,3 +134,55 @@ fn model_exchange_evaluates_at_the_time_the_host_sets() {
         assert_eq!((time, phase), (t, 3.0 * t));
     }
 }
+
+/// In FMI 3.0 the table's own independent variable is the FMU's: no second `time` is added,
+/// reference 0 is no variable, and the rows keep their references (row + 1).
+#[test]
+fn fmi3_keeps_the_tables_own_independent_variable() {
+    let d2 = fmu_export::describe::describe::<Driven>().unwrap();
+    let d3 = fmu_export::describe::describe3::<Driven>(&d2).unwrap();
+    let vars: Vec<_> = d3
+        .model_variables
+        .variables
+        .iter()
+        .map(|v| v.common())
+        .collect();
+    let independent: Vec<_> = d3
+        .model_variables
+        .variables
+        .iter()
+        .filter(|v| match v {
+            model_description::fmi3::Variable3::Float64(f) => {
+                f.causality == Some(fmu_export::Causality::Independent)
+            }
+            _ => false,
+        })
+        .map(|v| (v.common().name, v.common().value_reference))
+        .collect();
+    assert_eq!(independent, [("time", 2)]);
+    assert_eq!(vars[0].name, "x");
+    assert_eq!(vars.last().map(|v| v.name), Some("event_indicator_1"));
+
+    let mut i = instance(Interface::CoSimulation);
+    i.standard = fmu_export::state_machine::Standard::Fmi3;
+    let mut t = [0.0];
+    i.get_real(&[2], &mut t).unwrap();
+    assert_eq!(t[0], 0.5);
+    assert_eq!(
+        i.get_real(&[0], &mut t).unwrap_err(),
+        "unknown Float64 value reference 0"
+    );
+    // The event indicator (after the six rows: reference 7) reads as a variable: t - 1.
+    assert_eq!(vars.last().map(|v| v.value_reference), Some(7));
+    let mut z = [0.0];
+    i.get_real(&[7], &mut z).unwrap();
+    assert_eq!(z[0], -0.5);
+    assert!(i
+        .set_real(&[7], &[0.0])
+        .unwrap_err()
+        .contains("event indicator 1"));
+    assert!(i
+        .get_integer(&[0], &mut [0])
+        .unwrap_err()
+        .contains("unknown Int32 value reference 0"));
+}

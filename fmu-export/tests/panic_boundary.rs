@@ -6,6 +6,7 @@ use fmu_export::abi;
 use fmu_export::bytes::{Reader, Writer};
 use fmu_export::instance::Instance;
 use fmu_export::logging::{LogSink, Logger, Status};
+use fmu_export::state_machine::Standard;
 use fmu_export::{
     Causality, Experiment, FmuModel, ModelInfo, ModelResult, Value, Variability, Variable,
 };
@@ -128,8 +129,14 @@ fn a_panic_becomes_fatal_and_stays_inside() {
     // SAFETY: both components come from `new_instance` and are freed once, at the end.
     unsafe {
         for comp in [c, other] {
-            assert_eq!(abi::enter_initialization_mode::<Boom>(comp), Status::Ok);
-            assert_eq!(abi::exit_initialization_mode::<Boom>(comp), Status::Ok);
+            assert_eq!(
+                abi::enter_initialization_mode::<Boom>(Standard::Fmi2, comp),
+                Status::Ok
+            );
+            assert_eq!(
+                abi::exit_initialization_mode::<Boom>(Standard::Fmi2, comp),
+                Status::Ok
+            );
         }
         let armed = 1;
         assert_eq!(
@@ -146,7 +153,7 @@ fn a_panic_becomes_fatal_and_stays_inside() {
             "{message}"
         );
         assert_eq!(abi::do_step::<Boom>(c, 0.0, 0.1, 1), Status::Error);
-        assert_eq!(abi::reset::<Boom>(c), Status::Error);
+        assert_eq!(abi::reset::<Boom>(Standard::Fmi2, c), Status::Error);
         assert!(log
             .0
             .lock()

@@ -10,18 +10,23 @@ use sha2::{Digest, Sha256};
 pub fn derive_guid(md: &ModelDescription) -> Result<String, XmlError> {
     let mut blank = md.clone();
     blank.guid.clear();
-    let digest = Sha256::digest(to_xml(&blank)?.as_bytes());
+    Ok(guid_of(&to_xml(&blank)?))
+}
+
+/// The name-based GUID of `text` (see [`derive_guid`]).
+pub fn guid_of(text: &str) -> String {
+    let digest = Sha256::digest(text.as_bytes());
     let mut b = [0u8; 16];
     b.copy_from_slice(&digest[..16]);
     b[6] = (b[6] & 0x0f) | 0x80;
     b[8] = (b[8] & 0x3f) | 0x80;
     let hex: String = b.iter().map(|x| format!("{x:02x}")).collect();
-    Ok(format!(
+    format!(
         "{{{}-{}-{}-{}-{}}}",
         &hex[0..8],
         &hex[8..12],
         &hex[12..16],
         &hex[16..20],
         &hex[20..32]
-    ))
+    )
 }

@@ -45,6 +45,10 @@ fn sample() -> ModelDescription {
                     m: 1,
                     ..Default::default()
                 }),
+                display_units: vec![DisplayUnit {
+                    name: "mm".into(),
+                    factor: 1000.0,
+                }],
             }],
         }),
         log_categories: Some(LogCategories {

@@ -190,6 +190,28 @@ pub struct Unit {
     /// Exponents of the SI base units.
     #[serde(rename = "BaseUnit", default, skip_serializing_if = "Option::is_none")]
     pub base_unit: Option<BaseUnit>,
+    /// Units a tool may show values in (the same element in FMI 2.0 and FMI 3.0).
+    #[serde(rename = "DisplayUnit", default, skip_serializing_if = "Vec::is_empty")]
+    pub display_units: Vec<DisplayUnit>,
+}
+
+/// `DisplayUnit`: shown value = factor * value + offset.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+pub struct DisplayUnit {
+    /// Its name.
+    #[serde(rename = "@name")]
+    pub name: String,
+    /// The factor from the unit to this one.
+    #[serde(rename = "@factor", default = "one", skip_serializing_if = "is_one")]
+    pub factor: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn is_one(v: &f64) -> bool {
+    *v == 1.0
 }
 
 /// SI base-unit exponents of a unit (zero exponents are left out).

@@ -4,22 +4,7 @@
  * usage: c_host <binary.so or .dll> <guid> <resource-uri> <vr road.z> <vr hub.z> <vr body.z>
  * Prints "hub.z <value>" and "body.z <value>" at t = 1 s of a 10 mm road step, then one line per
  * failed check, and exits 0 only if every check passed. */
-#ifdef _WIN32
-#include <windows.h>
-/* The same host on Windows (built with mingw, run under Wine by the tests). */
-typedef HMODULE Library;
-static Library open_library(const char *path) { return LoadLibraryA(path); }
-static void *symbol(Library lib, const char *name) { return (void *)GetProcAddress(lib, name); }
-static void close_library(Library lib) { FreeLibrary(lib); }
-static const char *library_error(void) { return "LoadLibrary failed"; }
-#else
-#include <dlfcn.h>
-typedef void *Library;
-static Library open_library(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
-static void *symbol(Library lib, const char *name) { return dlsym(lib, name); }
-static void close_library(Library lib) { dlclose(lib); }
-static const char *library_error(void) { return dlerror(); }
-#endif
+#include "host.h"
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -30,16 +15,6 @@ static const char *library_error(void) { return dlerror(); }
 static int passed = 0, failed = 0;
 static int errors_logged = 0;
 static char last_message[4096];
-
-#define CHECK(cond, what)                                             \
-    do {                                                              \
-        if (cond) {                                                   \
-            passed++;                                                 \
-        } else {                                                      \
-            failed++;                                                 \
-            printf("FAILED: %s (line %d)\n", what, __LINE__);         \
-        }                                                             \
-    } while (0)
 
 static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status,
                    fmi2String category, fmi2String message, ...) {

@@ -94,11 +94,19 @@ def test_cargo_fmu_new_build_check_and_simulate_outside_the_repository(cargo_fmu
     assert code == 0, out
     fmu = crate / "target" / "fmu" / "MyModel.fmu"
     assert fmu.is_file(), out
-    code, out = cargo(cargo_fmu, crate, "fmu", "check", str(fmu))
-    assert code == 0 and out.startswith(f"ok: {fmu}: MyModel"), out
+    fmu3 = crate / "target" / "fmu" / "fmi3" / "MyModel.fmu"
+    code, out = cargo(cargo_fmu, crate, "fmu", "check", str(fmu), str(fmu3))
+    assert code == 0 and out.startswith(f"ok: {fmu}: FMI 2.0 MyModel"), out
+    assert f"ok: {fmu3}: FMI 3.0 MyModel" in out, out
     if windows:
-        assert out.rstrip().endswith("platforms: linux64, win64"), out
-    assert validate_fmu(str(fmu)) == []
+        assert "platforms: linux64, win64\n" in out, out
+        assert out.rstrip().endswith("platforms: x86_64-linux, x86_64-windows"), out
+    assert validate_fmu(str(fmu)) == [] and validate_fmu(str(fmu3)) == []
+    # The FMI 3.0 archive of the same build gives the same numbers, bit for bit.
+    for fmi_type in ["CoSimulation", "ModelExchange"]:
+        a = simulate_fmu(str(fmu), fmi_type=fmi_type, output_interval=1e-2)
+        b = simulate_fmu(str(fmu3), fmi_type=fmi_type, output_interval=1e-2)
+        assert all(np.array_equal(a[n], b[n]) for n in a.dtype.names)
     # The template: a first-order lag following u = 1 with tau = 1 s, y = 1 - exp(-t).
     for fmi_type, kwargs, bound in [("CoSimulation", {}, 1e-8), ("ModelExchange", {"relative_tolerance": 1e-10}, 1e-6)]:
         r = simulate_fmu(str(fmu), fmi_type=fmi_type, output_interval=1e-2, **kwargs)

@@ -72,7 +72,7 @@ def test_readme_input_derivatives_recipe_is_exact(zqc):
 
 
 def test_every_python_block_of_the_readme_and_the_guide_is_run_by_a_test():
-    assert len(re.findall(r"```python\n", README)) == 3, "a new recipe in the README needs a test here"
+    assert len(re.findall(r"```python\n", README)) == 4, "a new recipe in the README needs a test here"
     assert len(re.findall(r"```python\n", GUIDE)) == 1, "a new recipe in the guide needs a test here"
 
 
@@ -119,3 +119,13 @@ def test_the_readme_shows_the_derived_model_as_it_is_built_and_tested():
     error = README[README.index("error: unknown causality `paramter`"):]
     stderr = (ROOT / "fmu-export/tests/derive_errors/unknown_causality.stderr").read_text()
     assert error.startswith(stderr.rstrip("\n") + "\n```")
+
+
+def test_readme_fmi3_recipe(zqc):
+    lines, _, shown = run_recipe("<!-- recipe:fmi3 -->")
+    assert lines == shown
+    # The figure it prints is the exact step response at 1 s, computed here from the equations.
+    want = ref.step_response(ref.TABLE_1, False, [1.0])[0][0] * 1e3
+    for line in lines[1:]:
+        got = float(re.search(r"hub.z\(1 s\) = (\S+) mm", line).group(1))
+        assert abs(got - want) <= 5.001e-4, line

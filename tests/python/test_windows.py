@@ -111,3 +111,64 @@ def test_the_windows_c_host_drives_the_dll_under_wine(tmp_path):
     # The Linux tests' reference and tolerance (test_zener.py: exact solution, 1e-8 m).
     assert abs(float(values["hub.z"]) - want[0]) < 1e-8, (values, want)
     assert abs(float(values["body.z"]) - want[3]) < 1e-8, (values, want)
+
+
+def fmi3_functions():
+    """Every function of the FMI 3.0 API, from the standard's header."""
+    text = (HEADERS / "fmi3Functions.h").read_text()
+    return set(re.findall(r"#define (fmi3\w+)\s+fmi3FullName\(", text))
+
+
+def test_every_fmi3_archive_carries_the_same_dll_with_every_fmi3_function(tmp_path):
+    need("x86_64-w64-mingw32-objdump", "apt-get install gcc-mingw-w64-x86-64")
+    functions = fmi3_functions()
+    assert len(functions) == 75
+    for name in ALL:
+        with zipfile.ZipFile(FMU_DIR / "fmi3" / f"{name}.fmu") as z3, zipfile.ZipFile(FMU_DIR / f"{name}.fmu") as z2:
+            member = f"binaries/x86_64-windows/{name}.dll"
+            if member not in z3.namelist():
+                unavailable(f"fmi3/{name}.fmu has no {member}: build with the Windows target and mingw installed")
+            assert z3.read(member) == z2.read(f"binaries/win64/{name}.dll"), name
+            z3.extract(member, tmp_path / name)
+        dump = subprocess.run(["x86_64-w64-mingw32-objdump", "-p", str(tmp_path / name / member)],
+                              capture_output=True, text=True, check=True).stdout
+        exports = set(re.findall(r"\[\s*\d+\]\s+(fmi3\w+)", dump))
+        assert functions <= exports, f"{name}.dll lacks {sorted(functions - exports)}"
+        md = read_model_description(str(FMU_DIR / "fmi3" / f"{name}.fmu"))
+        assert md.description.endswith("(binaries: x86_64-linux, x86_64-windows)"), md.description
+
+
+def test_the_fmi3_windows_c_host_drives_the_dll_under_wine(tmp_path):
+    need(MINGW, "apt-get install gcc-mingw-w64-x86-64")
+    need("wine", "apt-get install wine64")
+    fmu = FMU_DIR / "fmi3" / "ZenerQuarterCar.fmu"
+    fmu_dir = tmp_path / "fmu"
+    with zipfile.ZipFile(fmu) as z:
+        member = "binaries/x86_64-windows/ZenerQuarterCar.dll"
+        if member not in z.namelist():
+            unavailable(f"{fmu} has no {member}")
+        z.extractall(fmu_dir)
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    flags = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-O1", "-I", str(HEADERS)]
+    subprocess.run([MINGW, *flags, str(ROOT / "tests/c/host3.c"), "-o", str(bin_dir / "c_host3.exe")], check=True)
+    subprocess.run([MINGW, "-shared", *flags, str(ROOT / "tests/c/bcryptprimitives.c"), "-o",
+                    str(bin_dir / "bcryptprimitives.dll"), "-ladvapi32"], check=True)
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    windows = lambda p: "Z:" + str(p).replace("/", "\\")
+    env = dict(os.environ, WINEPREFIX=str(ROOT / "target" / "wineprefix"), WINEDEBUG="-all")
+    names = ["road.z", "hub.z", "body.z", "hub.a", "c_s", "body_fixed"]
+    run = subprocess.run(
+        ["wine", str(bin_dir / "c_host3.exe"), windows(fmu_dir / member), md.guid,
+         windows(fmu_dir / "resources") + "\\", *[str(vr[n]) for n in names],
+         windows(FMU_DIR / "call-matrix-fmi3.md")],
+        capture_output=True, text=True, timeout=900, env=env, cwd=bin_dir)
+    out = run.stdout
+    assert run.returncode == 0, out + run.stderr
+    assert re.search(r"\d+ passed, 0 failed", out), out
+    assert "call matrix: 70 functions, 770 cells" in out, out
+    values = dict(re.findall(r"^(hub\.z|body\.z) (\S+)$", out, re.M))
+    want = ref.step_response(ref.TABLE_1, False, [1.0])[0]
+    assert abs(float(values["hub.z"]) - want[0]) < 1e-8, (values, want)
+    assert abs(float(values["body.z"]) - want[3]) < 1e-8, (values, want)

@@ -65,18 +65,19 @@ def amplitude(t, y, f):
 FREQUENCIES = np.geomspace(1.0, 50.0, 14)
 
 
-@pytest.mark.parametrize("body_fixed", [True, False])
-def test_frequency_response_matches_the_transfer_functions(zqc, body_fixed):
+def check_frequency_response(fmu, body_fixed, frequencies):
+    """The amplitudes of hub and body over a sine road at each frequency, against the transfer
+    functions of the linear model (reference.py), within 1 %."""
     dt = 2e-4
     settle, window = (1.5, 1.0) if body_fixed else (5.0, 2.0)
     stop = settle + window
     y0 = 0.005
-    for f in FREQUENCIES:
+    for f in frequencies:
         w = 2 * np.pi * f
         t = np.arange(0.0, stop + dt / 2, dt)
         road = np.zeros(len(t), dtype=[("time", np.float64), ("road.z", np.float64), ("road.v", np.float64)])
         road["time"], road["road.z"], road["road.v"] = t, y0 * np.sin(w * t), y0 * w * np.cos(w * t)
-        r = simulate_fmu(zqc, stop_time=stop, output_interval=dt, input=road,
+        r = simulate_fmu(fmu, stop_time=stop, output_interval=dt, input=road,
                          start_values={"body_fixed": body_fixed}, output=["hub.z", "body.z"])
         keep = r["time"] >= settle
         hub, body = ref.hub_body_transfer(P, body_fixed, w)
@@ -85,6 +86,11 @@ def test_frequency_response_matches_the_transfer_functions(zqc, body_fixed):
         if not body_fixed:
             got = amplitude(r["time"][keep], r["body.z"][keep], f) / y0
             assert got == pytest.approx(abs(body), rel=0.01), f"body at {f:.2f} Hz"
+
+
+@pytest.mark.parametrize("body_fixed", [True, False])
+def test_frequency_response_matches_the_transfer_functions(zqc, body_fixed):
+    check_frequency_response(zqc, body_fixed, FREQUENCIES)
 
 
 def read_values(fmu, start_values, names):

@@ -214,6 +214,59 @@ pub struct Fmu {
     _lib: libloading::Library,
 }
 
+/// valgrind memcheck as the C host tests run it: an error or a definite or indirect leak fails.
+pub const VALGRIND: [&str; 5] = [
+    "valgrind",
+    "--error-exitcode=99",
+    "--leak-check=full",
+    "--show-leak-kinds=definite,indirect",
+    "--errors-for-leak-kinds=definite,indirect",
+];
+
+/// Asserts that a C host run under [`VALGRIND`] found no memory error, lost nothing, and that the
+/// host's own checks all passed.
+pub fn assert_valgrind_clean(out: &std::process::Output) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "valgrind found errors (exit {:?}):\n{stderr}\n{stdout}",
+        out.status.code()
+    );
+    assert!(stderr.contains("ERROR SUMMARY: 0 errors"), "{stderr}");
+    assert!(
+        stderr.contains("definitely lost: 0 bytes") || stderr.contains("no leaks are possible"),
+        "{stderr}"
+    );
+    assert!(stdout.contains(", 0 failed"), "{stdout}");
+}
+
+/// The command that runs `exe`, under `runner` (a program and its options, such as [`VALGRIND`])
+/// unless it is empty.
+pub fn program(exe: &str, runner: &[&str]) -> std::process::Command {
+    match runner.split_first() {
+        Some((tool, args)) => {
+            let mut c = std::process::Command::new(tool);
+            c.args(args).arg(exe);
+            c
+        }
+        None => std::process::Command::new(exe),
+    }
+}
+
+/// The FMI 2.0 C host's command for `fmu` (tests/c/host.c), optionally under `runner` (valgrind
+/// and its options).
+pub fn c_host(fmu: &Fmu, runner: &[&str]) -> std::process::Command {
+    let mut cmd = program(env!("C_HOST"), runner);
+    cmd.arg(&fmu.binary)
+        .arg(&fmu.description.guid)
+        .arg(fmu.resource_uri())
+        .arg(fmu.vr("road.z").to_string())
+        .arg(fmu.vr("hub.z").to_string())
+        .arg(fmu.vr("body.z").to_string());
+    cmd
+}
+
 /// Where the packager writes the FMUs: `<workspace>/target/fmu`.
 pub fn fmu_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu")

@@ -622,7 +622,7 @@ fn misaligned_arrays_and_non_boolean_ints_are_refused() {
         refused(
             &inst,
             s,
-            &["Boolean value = 2 is neither fmi2True (1) nor fmi2False (0)"],
+            &["Boolean value = 2 is neither true (1) nor false (0)"],
         );
         assert_eq!(
             (fmu.api.fmi2SetBoolean)(inst.c, vr.as_ptr(), 1, [1].as_ptr()),

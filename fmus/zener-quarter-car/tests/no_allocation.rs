@@ -6,6 +6,7 @@ use allocation_counter::measure;
 use fmu_export::abi;
 use fmu_export::instance::Instance;
 use fmu_export::logging::{LogSink, Logger, Status};
+use fmu_export::state_machine::Standard;
 use zener_quarter_car::ZenerQuarterCar as M;
 
 struct Silent;
@@ -41,12 +42,18 @@ fn per_step_calls_do_not_allocate() {
     let mut values = vec![0.0; outputs.len()];
     // SAFETY: `c` is a live instance freed once at the end; every array has the length given.
     unsafe {
-        assert_eq!(abi::enter_initialization_mode::<M>(c), Status::Ok);
-        assert_eq!(abi::exit_initialization_mode::<M>(c), Status::Ok);
+        assert_eq!(
+            abi::enter_initialization_mode::<M>(Standard::Fmi2, c),
+            Status::Ok
+        );
+        assert_eq!(
+            abi::exit_initialization_mode::<M>(Standard::Fmi2, c),
+            Status::Ok
+        );
         let step = |k: usize| {
             let y = [0.01 * (k as f64 * 1e-3).sin()];
             assert_eq!(
-                abi::set_real::<M>(c, road.as_ptr(), 1, y.as_ptr()),
+                abi::set_real::<M>(Standard::Fmi2, c, road.as_ptr(), 1, y.as_ptr()),
                 Status::Ok
             );
             assert_eq!(abi::do_step::<M>(c, k as f64 * 1e-3, 1e-3, 1), Status::Ok);
@@ -55,7 +62,13 @@ fn per_step_calls_do_not_allocate() {
         let counted = measure(|| {
             for k in 1..10_000 {
                 step(k);
-                let s = abi::get_real::<M>(c, outputs.as_ptr(), outputs.len(), values.as_mut_ptr());
+                let s = abi::get_real::<M>(
+                    Standard::Fmi2,
+                    c,
+                    outputs.as_ptr(),
+                    outputs.len(),
+                    values.as_mut_ptr(),
+                );
                 assert_eq!(s, Status::Ok);
             }
         });

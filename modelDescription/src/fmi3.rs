@@ -1,0 +1,557 @@
+//! The FMI 3.0 modelDescription vocabulary, for the subset this exporter writes (Float64, Int32,
+//! Boolean and String scalars; Model Exchange and Co-Simulation). Field order follows the XSD
+//! sequence of fmi3ModelDescription.xsd, so the serialized XML is schema-ordered. The vocabulary
+//! shared with FMI 2.0 (causality, variability, initial, units, log categories, the default
+//! experiment, dependency kinds) is the FMI 2.0 module's.
+
+use crate::types::{
+    Category, Causality, DefaultExperiment, DependencyKind, Initial, NamingConvention, SpaceList,
+    Unit, Variability,
+};
+use crate::xml::XmlError;
+use serde::{Deserialize, Serialize};
+
+/// `fmiModelDescription` of FMI 3.0.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+#[serde(rename = "fmiModelDescription")]
+pub struct ModelDescription3 {
+    /// "3.0".
+    #[serde(rename = "@fmiVersion")]
+    pub fmi_version: String,
+    /// The model's name.
+    #[serde(rename = "@modelName")]
+    pub model_name: String,
+    /// The token the binary checks in fmi3Instantiate*.
+    #[serde(rename = "@instantiationToken")]
+    pub instantiation_token: String,
+    /// One line about the model.
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub description: Option<String>,
+    /// Who wrote the model.
+    #[serde(rename = "@author", default, skip_serializing_if = "Option::is_none")]
+    pub author: Option<String>,
+    /// The model's version.
+    #[serde(rename = "@version", default, skip_serializing_if = "Option::is_none")]
+    pub version: Option<String>,
+    /// The tool that wrote this file.
+    #[serde(
+        rename = "@generationTool",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub generation_tool: Option<String>,
+    /// `flat` or `structured`.
+    #[serde(
+        rename = "@variableNamingConvention",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub variable_naming_convention: Option<NamingConvention>,
+    /// Model Exchange capabilities.
+    #[serde(
+        rename = "ModelExchange",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub model_exchange: Option<ModelExchange3>,
+    /// Co-Simulation capabilities.
+    #[serde(
+        rename = "CoSimulation",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub co_simulation: Option<CoSimulation3>,
+    /// Units used by the variables.
+    #[serde(
+        rename = "UnitDefinitions",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub unit_definitions: Option<UnitDefinitions3>,
+    /// Log categories accepted by fmi3SetDebugLogging.
+    #[serde(
+        rename = "LogCategories",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub log_categories: Option<LogCategories3>,
+    /// Suggested experiment.
+    #[serde(
+        rename = "DefaultExperiment",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub default_experiment: Option<DefaultExperiment>,
+    /// The variables.
+    #[serde(rename = "ModelVariables")]
+    pub model_variables: ModelVariables3,
+    /// Outputs, derivatives, initial unknowns and event indicators, by value reference.
+    #[serde(rename = "ModelStructure")]
+    pub model_structure: ModelStructure3,
+}
+
+/// Declares an FMI 3.0 element struct with the attributes every variable (or every interface)
+/// has, then its own: written out rather than `#[serde(flatten)]`, which quick-xml cannot read
+/// back (flattened attributes arrive as strings).
+macro_rules! with_fields {
+    ($common:ident; $(#[$m:meta])* pub struct $name:ident { $($(#[$fm:meta])* pub $f:ident: $t:ty,)* }) => {
+        with_fields!(@$common $(#[$m])* pub struct $name { $($(#[$fm])* pub $f: $t,)* });
+    };
+    (@interface $(#[$m:meta])* pub struct $name:ident { $($(#[$fm:meta])* pub $f:ident: $t:ty,)* }) => {
+        $(#[$m])*
+        #[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+        pub struct $name {
+            /// Name of the binary.
+            #[serde(rename = "@modelIdentifier")]
+            pub model_identifier: String,
+            /// Whether the FMU can be instantiated once per process only.
+            #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess", default)]
+            pub can_be_instantiated_only_once_per_process: bool,
+            /// fmi3GetFMUState and fmi3SetFMUState.
+            #[serde(rename = "@canGetAndSetFMUState", default)]
+            pub can_get_and_set_fmu_state: bool,
+            /// FMU state serialization.
+            #[serde(rename = "@canSerializeFMUState", default)]
+            pub can_serialize_fmu_state: bool,
+            /// fmi3GetDirectionalDerivative.
+            #[serde(rename = "@providesDirectionalDerivatives", default)]
+            pub provides_directional_derivatives: bool,
+            /// fmi3GetAdjointDerivative.
+            #[serde(rename = "@providesAdjointDerivatives", default)]
+            pub provides_adjoint_derivatives: bool,
+            $($(#[$fm])* pub $f: $t,)*
+        }
+    };
+    (@variable $(#[$m:meta])* pub struct $name:ident { $($(#[$fm:meta])* pub $f:ident: $t:ty,)* }) => {
+        $(#[$m])*
+        #[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+        pub struct $name {
+            /// Unique name.
+            #[serde(rename = "@name")]
+            pub name: String,
+            /// Handle used in fmi3Get/Set calls, unique among all variables.
+            #[serde(rename = "@valueReference")]
+            pub value_reference: u32,
+            /// Meaning of the variable.
+            #[serde(rename = "@description", default, skip_serializing_if = "Option::is_none")]
+            pub description: Option<String>,
+            /// Causality (default local).
+            #[serde(rename = "@causality", default, skip_serializing_if = "Option::is_none")]
+            pub causality: Option<Causality>,
+            /// Variability (default continuous for Float64, discrete for the others).
+            #[serde(rename = "@variability", default, skip_serializing_if = "Option::is_none")]
+            pub variability: Option<Variability>,
+            /// Initial (default from causality and variability).
+            #[serde(rename = "@initial", default, skip_serializing_if = "Option::is_none")]
+            pub initial: Option<Initial>,
+            $($(#[$fm])* pub $f: $t,)*
+        }
+    };
+}
+
+with_fields!(interface;
+    /// `ModelExchange` of FMI 3.0.
+    pub struct ModelExchange3 {
+        /// Whether fmi3CompletedIntegratorStep must be called.
+        #[serde(rename = "@needsCompletedIntegratorStep", default)]
+        pub needs_completed_integrator_step: bool,
+    }
+);
+
+with_fields!(interface;
+    /// `CoSimulation` of FMI 3.0.
+    pub struct CoSimulation3 {
+        /// Steps of any size.
+        #[serde(rename = "@canHandleVariableCommunicationStepSize", default)]
+        pub can_handle_variable_communication_step_size: bool,
+        /// Highest order of fmi3GetOutputDerivatives.
+        #[serde(rename = "@maxOutputDerivativeOrder", default)]
+        pub max_output_derivative_order: u32,
+        /// Whether fmi3DoStep may return before the end of the step.
+        #[serde(rename = "@mightReturnEarlyFromDoStep", default)]
+        pub might_return_early_from_do_step: bool,
+        /// Whether the Co-Simulation has an event mode.
+        #[serde(rename = "@hasEventMode", default)]
+        pub has_event_mode: bool,
+    }
+);
+
+/// `UnitDefinitions` of FMI 3.0: the same units as FMI 2.0's.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct UnitDefinitions3 {
+    /// The units.
+    #[serde(rename = "Unit", default)]
+    pub units: Vec<Unit>,
+}
+
+/// `LogCategories` of FMI 3.0.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct LogCategories3 {
+    /// The categories.
+    #[serde(rename = "Category", default)]
+    pub categories: Vec<Category>,
+}
+
+/// `ModelVariables` of FMI 3.0: typed elements, in value-reference order here.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct ModelVariables3 {
+    /// Every variable.
+    #[serde(rename = "$value", default)]
+    pub variables: Vec<Variable3>,
+}
+
+with_fields!(variable;
+    /// `Float64`.
+    pub struct Float64 {
+        /// Unit, declared in UnitDefinitions.
+        #[serde(rename = "@unit", default, skip_serializing_if = "Option::is_none")]
+        pub unit: Option<String>,
+        /// Lower bound.
+        #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
+        pub min: Option<f64>,
+        /// Upper bound.
+        #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
+        pub max: Option<f64>,
+        /// Nominal value.
+        #[serde(rename = "@nominal", default, skip_serializing_if = "Option::is_none")]
+        pub nominal: Option<f64>,
+        /// Start value.
+        #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+        pub start: Option<f64>,
+        /// The value reference of the state this is the derivative of.
+        #[serde(rename = "@derivative", default, skip_serializing_if = "Option::is_none")]
+        pub derivative: Option<u32>,
+    }
+);
+
+with_fields!(variable;
+    /// `Int32`.
+    pub struct Int32 {
+        /// Lower bound.
+        #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
+        pub min: Option<i32>,
+        /// Upper bound.
+        #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
+        pub max: Option<i32>,
+        /// Start value.
+        #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+        pub start: Option<i32>,
+    }
+);
+
+with_fields!(variable;
+    /// `Boolean`.
+    pub struct Boolean3 {
+        /// Start value.
+        #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+        pub start: Option<bool>,
+    }
+);
+
+with_fields!(variable;
+    /// `String`: its start value is a child element.
+    pub struct String3 {
+        /// Start value.
+        #[serde(rename = "Start", default, skip_serializing_if = "Option::is_none")]
+        pub start: Option<StringStart>,
+    }
+);
+
+/// The attributes every variable has, whatever its type.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Common3<'a> {
+    /// Its name.
+    pub name: &'a str,
+    /// Its value reference.
+    pub value_reference: u32,
+    /// Its variability as written.
+    pub variability: Option<Variability>,
+}
+
+/// `<Start value="..."/>` of a String.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+pub struct StringStart {
+    /// The text.
+    #[serde(rename = "@value")]
+    pub value: String,
+}
+
+/// One FMI 3.0 variable element.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+pub enum Variable3 {
+    /// `Float64`.
+    Float64(Float64),
+    /// `Int32`.
+    Int32(Int32),
+    /// `Boolean`.
+    Boolean(Boolean3),
+    /// `String`.
+    String(String3),
+}
+
+impl Variable3 {
+    /// The attributes every variable has.
+    pub fn common(&self) -> Common3<'_> {
+        macro_rules! of {
+            ($v:expr) => {
+                Common3 {
+                    name: &$v.name,
+                    value_reference: $v.value_reference,
+                    variability: $v.variability,
+                }
+            };
+        }
+        match self {
+            Variable3::Float64(v) => of!(v),
+            Variable3::Int32(v) => of!(v),
+            Variable3::Boolean(v) => of!(v),
+            Variable3::String(v) => of!(v),
+        }
+    }
+}
+
+/// `fmi3Unknown`: an output, derivative, initial unknown or event indicator.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+pub struct Unknown3 {
+    /// The variable's value reference.
+    #[serde(rename = "@valueReference")]
+    pub value_reference: u32,
+    /// The value references it depends on (absent: on everything).
+    #[serde(
+        rename = "@dependencies",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub dependencies: Option<SpaceList<u32>>,
+    /// The kind of each dependency.
+    #[serde(
+        rename = "@dependenciesKind",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub dependencies_kind: Option<SpaceList<DependencyKind>>,
+}
+
+/// `ModelStructure` of FMI 3.0.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct ModelStructure3 {
+    /// Outputs.
+    #[serde(rename = "Output", default)]
+    pub outputs: Vec<Unknown3>,
+    /// Continuous state derivatives.
+    #[serde(rename = "ContinuousStateDerivative", default)]
+    pub derivatives: Vec<Unknown3>,
+    /// Initial unknowns.
+    #[serde(rename = "InitialUnknown", default)]
+    pub initial_unknowns: Vec<Unknown3>,
+    /// Event indicators.
+    #[serde(rename = "EventIndicator", default)]
+    pub event_indicators: Vec<Unknown3>,
+}
+
+/// Serializes to indented XML with the declaration.
+pub fn to_xml3(md: &ModelDescription3) -> Result<String, XmlError> {
+    crate::xml::write_xml(md)
+}
+
+/// Parses an FMI 3.0 modelDescription.xml.
+pub fn from_xml3(xml: &str) -> Result<ModelDescription3, XmlError> {
+    crate::xml::read_xml(xml)
+}
+
+/// The instantiation token of `md`: derived from its XML with an empty token, as the FMI 2.0 GUID
+/// is, so that the same table gives the same token and any change a new one.
+pub fn derive_token(md: &ModelDescription3) -> Result<String, XmlError> {
+    let mut blank = md.clone();
+    blank.instantiation_token.clear();
+    Ok(crate::guid::guid_of(&to_xml3(&blank)?))
+}
+
+/// Checks the FMI 3.0 rules this vocabulary can break: unique names and value references, the
+/// references ModelStructure and `derivative` name, and the variabilities FMI 3.0 allows per type.
+pub fn check3(md: &ModelDescription3) -> Vec<String> {
+    let mut problems = vec![];
+    let mut names = std::collections::BTreeSet::new();
+    let mut refs = std::collections::BTreeMap::new();
+    for v in &md.model_variables.variables {
+        let c = v.common();
+        if !names.insert(c.name) {
+            problems.push(format!("variable name '{}' is used twice", c.name));
+        }
+        if let Some(other) = refs.insert(c.value_reference, c.name) {
+            problems.push(format!(
+                "value reference {} is used by '{other}' and '{}'",
+                c.value_reference, c.name
+            ));
+        }
+        if !matches!(v, Variable3::Float64(_)) && c.variability == Some(Variability::Continuous) {
+            problems.push(format!(
+                "'{}': only Float64 variables can be continuous",
+                c.name
+            ));
+        }
+    }
+    let float = |vr: u32| {
+        md.model_variables
+            .variables
+            .iter()
+            .any(|v| matches!(v, Variable3::Float64(_)) && v.common().value_reference == vr)
+    };
+    for v in &md.model_variables.variables {
+        if let Variable3::Float64(f) = v {
+            if let Some(d) = f.derivative {
+                if !float(d) {
+                    problems.push(format!(
+                        "'{}': derivative = {d} names no Float64 variable",
+                        f.name
+                    ));
+                }
+            }
+        }
+    }
+    let s = &md.model_structure;
+    for (what, list) in [
+        ("Output", &s.outputs),
+        ("ContinuousStateDerivative", &s.derivatives),
+        ("InitialUnknown", &s.initial_unknowns),
+        ("EventIndicator", &s.event_indicators),
+    ] {
+        for u in list {
+            if !refs.contains_key(&u.value_reference) {
+                problems.push(format!(
+                    "{what} valueReference {} names no variable",
+                    u.value_reference
+                ));
+            }
+            for d in u.dependencies.iter().flat_map(|d| &d.0) {
+                if !refs.contains_key(d) {
+                    problems.push(format!(
+                        "{what} {}: dependency {d} names no variable",
+                        u.value_reference
+                    ));
+                }
+            }
+        }
+    }
+    problems
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    macro_rules! var {
+        ($ty:ident { $name:expr, $vr:expr, $($f:ident: $v:expr),* }) => {
+            $ty {
+                name: $name.into(),
+                value_reference: $vr,
+                description: Some("d".into()),
+                causality: Some(Causality::Output),
+                variability: None,
+                initial: None,
+                $($f: $v),*
+            }
+        };
+    }
+
+    fn sample() -> ModelDescription3 {
+        ModelDescription3 {
+            fmi_version: "3.0".into(),
+            model_name: "M".into(),
+            instantiation_token: "{x}".into(),
+            description: None,
+            author: None,
+            version: None,
+            generation_tool: None,
+            variable_naming_convention: Some(NamingConvention::Structured),
+            model_exchange: Some(ModelExchange3 {
+                model_identifier: "M".into(),
+                can_get_and_set_fmu_state: true,
+                ..Default::default()
+            }),
+            co_simulation: None,
+            unit_definitions: None,
+            log_categories: None,
+            default_experiment: None,
+            model_variables: ModelVariables3 {
+                variables: vec![
+                    Variable3::Float64(var!(Float64 { "time", 0,
+                        unit: Some("s".into()),
+                        min: None,
+                        max: None,
+                        nominal: None,
+                        start: Some(1.5),
+                        derivative: None
+                    })),
+                    Variable3::Int32(var!(Int32 { "n", 1,
+                        min: Some(0),
+                        max: None,
+                        start: Some(3)
+                    })),
+                    Variable3::String(var!(String3 { "s", 2,
+                        start: Some(StringStart {
+                            value: "a<b".into(),
+                        })
+                    })),
+                    Variable3::Boolean(var!(Boolean3 { "b", 3, start: Some(true) })),
+                ],
+            },
+            model_structure: ModelStructure3 {
+                outputs: vec![Unknown3 {
+                    value_reference: 1,
+                    dependencies: Some(SpaceList(vec![0])),
+                    dependencies_kind: Some(SpaceList(vec![DependencyKind::Dependent])),
+                }],
+                ..Default::default()
+            },
+        }
+    }
+
+    #[test]
+    fn writes_schema_shaped_xml_and_reads_it_back() {
+        let md = sample();
+        let xml = to_xml3(&md).unwrap();
+        assert!(
+            xml.contains(r#"<ModelExchange modelIdentifier="M""#),
+            "{xml}"
+        );
+        assert!(
+            xml.contains(r#"<Float64 name="time" valueReference="0""#),
+            "{xml}"
+        );
+        assert!(xml.contains(r#"<Start value="a&lt;b"/>"#), "{xml}");
+        assert!(
+            xml.contains(r#"<Output valueReference="1" dependencies="0""#),
+            "{xml}"
+        );
+        assert_eq!(from_xml3(&xml).unwrap(), md);
+        assert!(check3(&md).is_empty(), "{:?}", check3(&md));
+    }
+
+    #[test]
+    fn check3_names_each_broken_rule() {
+        let mut md = sample();
+        if let Variable3::Int32(i) = &mut md.model_variables.variables[1] {
+            i.value_reference = 0;
+            i.variability = Some(Variability::Continuous);
+        }
+        md.model_structure.outputs[0].value_reference = 9;
+        let problems = check3(&md).join("\n");
+        assert!(
+            problems.contains("value reference 0 is used by 'time' and 'n'"),
+            "{problems}"
+        );
+        assert!(
+            problems.contains("'n': only Float64 variables can be continuous"),
+            "{problems}"
+        );
+        assert!(
+            problems.contains("Output valueReference 9 names no variable"),
+            "{problems}"
+        );
+    }
+}
