@@ -521,6 +521,14 @@ impl<M: FmuModel> Instance<M> {
                 .any(|(r, before)| *r == row && *before == format!("{value:?}"))
     }
 
+    /// The name of the floating-point type in this instance's standard, for log lines.
+    pub(crate) fn real_name(&self) -> &'static str {
+        match self.standard {
+            Standard::Fmi2 => "Real",
+            Standard::Fmi3 => BaseType::Real.fmi3_name(),
+        }
+    }
+
     /// The name of the set function of `t` in this instance's standard, for log lines.
     fn set_function(&self, t: BaseType) -> &'static str {
         let f = match t {

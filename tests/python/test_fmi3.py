@@ -375,4 +375,12 @@ def test_host_mistakes_are_refused_with_a_reason():
     with pytest.raises(Exception):
         s.doStep(0.5, 1e-3)
     assert "does not match the FMU's time" in host.messages[-1][1]
+    # Messages name the FMI 3.0 function and type.
+    with pytest.raises(Exception):
+        s.getDirectionalDerivative([host.vr["k_s"]], [host.vr["road.z"]], [1.0])
+    assert host.messages[-1][1] == (f"fmi3GetDirectionalDerivative: 'k_s' (Float64 {host.vr['k_s']}, Parameter) "
+                                    "is not an output or a state derivative"), host.messages[-1]
+    with pytest.raises(Exception):
+        s.getOutputDerivatives([host.vr["hub.z"]], [2])
+    assert host.messages[-1][1].startswith(f"fmi3GetOutputDerivatives: order 2 for Float64 {host.vr['hub.z']}")
     s.freeInstance()

@@ -5,7 +5,7 @@
 use super::{CallResult, EventInfo, Instance};
 use crate::describe::is_continuous_input;
 use crate::model::{BaseType, FmuModel, Value, Variable};
-use crate::state_machine::State;
+use crate::state_machine::{Standard, State};
 use model_description::Causality;
 
 /// The one derivative order this exporter interpolates inputs with and differentiates outputs to.
@@ -164,8 +164,10 @@ impl<M: FmuModel> Instance<M> {
         let v = &Self::variables()[row];
         if !allowed(row, v) {
             return Err(format!(
-                "'{}' (Real {vr}, {:?}) is not {role}",
-                v.name, v.causality
+                "'{}' ({} {vr}, {:?}) is not {role}",
+                v.name,
+                self.real_name(),
+                v.causality
             ));
         }
         Ok(row)
@@ -197,7 +199,11 @@ impl<M: FmuModel> Instance<M> {
         for (&vr, &dv) in knowns.iter().zip(dv_known) {
             self.real_row(vr, "a continuous state or a continuous input", is_known)?;
             if !dv.is_finite() {
-                return Err(format!("dvKnown {dv} for Real {vr} must be finite"));
+                let (seed, real) = match self.standard {
+                    Standard::Fmi2 => ("dvKnown", "Real"),
+                    Standard::Fmi3 => ("seed", "Float64"),
+                };
+                return Err(format!("{seed} {dv} for {real} {vr} must be finite"));
             }
         }
         self.refresh()?;
@@ -217,7 +223,8 @@ impl<M: FmuModel> Instance<M> {
     fn check_order(&self, vr: u32, order: i32, what: &str) -> CallResult {
         if order != DERIVATIVE_ORDER {
             return Err(format!(
-                "order {order} for Real {vr}: this FMU {what} of order {DERIVATIVE_ORDER} only"
+                "order {order} for {} {vr}: this FMU {what} of order {DERIVATIVE_ORDER} only",
+                self.real_name()
             ));
         }
         Ok(())
@@ -240,7 +247,10 @@ impl<M: FmuModel> Instance<M> {
             self.real_row(vr, "a continuous input", |r, _| inputs.contains(&r))?;
             self.check_order(vr, order, "interpolates inputs with derivatives")?;
             if !value.is_finite() {
-                return Err(format!("derivative {value} for Real {vr} must be finite"));
+                return Err(format!(
+                    "derivative {value} for {} {vr} must be finite",
+                    self.real_name()
+                ));
             }
         }
         for (&vr, &value) in vrs.iter().zip(values) {
