@@ -33,46 +33,31 @@ fn check(path: &Path) -> Result<String, Vec<String>> {
         String::from_utf8(xml).map_err(|_| vec!["modelDescription.xml is not UTF-8".into()])?;
     // FMI 3.0 archives (cargo fmu build writes them to fmi3/) are told by their fmiVersion.
     let fmi3 = xml.contains("fmiVersion=\"3.0\"");
+    // The model identifier (Co-Simulation's, else Model Exchange's), name, GUID or token, number of
+    // variables, and broken rules, whichever the standard.
+    let id = |cs: Option<&String>, me: Option<&String>| cs.or(me).cloned();
     let parsed = if fmi3 {
         md::fmi3::from_xml3(&xml).map(|d| {
-            let id = d.co_simulation.as_ref().map(|c| c.model_identifier.clone());
+            let cs = d.co_simulation.as_ref().map(|c| &c.model_identifier);
+            let me = d.model_exchange.as_ref().map(|m| &m.model_identifier);
             let summary = (
                 d.model_name.clone(),
                 d.instantiation_token.clone(),
                 d.model_variables.variables.len(),
             );
-            let broken = md::fmi3::check3(&d);
-            (
-                id.or_else(|| {
-                    d.model_exchange
-                        .as_ref()
-                        .map(|m| m.model_identifier.clone())
-                }),
-                summary,
-                broken,
-            )
+            (id(cs, me), summary, md::fmi3::check3(&d))
         })
     } else {
         md::from_xml(&xml).map(|d| {
-            let id = d.co_simulation.as_ref().map(|c| c.model_identifier.clone());
+            let cs = d.co_simulation.as_ref().map(|c| &c.model_identifier);
+            let me = d.model_exchange.as_ref().map(|m| &m.model_identifier);
             let summary = (
                 d.model_name.clone(),
                 d.guid.clone(),
                 d.model_variables.variables.len(),
             );
-            let broken = md::validate(&d)
-                .err()
-                .map(|v| vec![v.to_string()])
-                .unwrap_or_default();
-            (
-                id.or_else(|| {
-                    d.model_exchange
-                        .as_ref()
-                        .map(|m| m.model_identifier.clone())
-                }),
-                summary,
-                broken,
-            )
+            let broken = md::validate(&d).err().map(|v| vec![v.to_string()]);
+            (id(cs, me), summary, broken.unwrap_or_default())
         })
     };
     let (identifier, (model_name, token, variables), broken) = match parsed {

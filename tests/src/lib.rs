@@ -241,6 +241,17 @@ pub fn assert_valgrind_clean(out: &std::process::Output) {
     assert!(stdout.contains(", 0 failed"), "{stdout}");
 }
 
+/// The number a C host printed on the line `name value` (`name` with its trailing space).
+pub fn printed_value(stdout: &str, name: &str) -> f64 {
+    stdout
+        .lines()
+        .find_map(|l| {
+            l.strip_prefix(name)
+                .map(|v| v.trim().parse().expect("a number"))
+        })
+        .unwrap_or_else(|| panic!("no {name} in {stdout}"))
+}
+
 /// The command that runs `exe`, under `runner` (a program and its options, such as [`VALGRIND`])
 /// unless it is empty.
 pub fn program(exe: &str, runner: &[&str]) -> std::process::Command {

@@ -23,15 +23,7 @@ fn c_host_passes_and_agrees_with_the_rust_host() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(stdout.contains(", 0 failed"), "{stdout}");
-    let value = |name: &str| -> f64 {
-        stdout
-            .lines()
-            .find_map(|l| {
-                l.strip_prefix(name)
-                    .map(|v| v.trim().parse().expect("a number"))
-            })
-            .unwrap_or_else(|| panic!("no {name} in {stdout}"))
-    };
+    let value = |name: &str| fmu_host_tests::printed_value(&stdout, name);
 
     let inst = fmu.instantiate("rust", false);
     inst.initialize();

@@ -2,7 +2,7 @@
 //! packaged FMI 3.0 ZenerQuarterCar.fmu through every misuse case and every cell of the FMI 3.0 call
 //! matrix, and agrees to the bit with the FMI 2.0 C host on the same scenario.
 
-use fmu_host_tests::fmu_dir;
+use fmu_host_tests::{fmu_dir, printed_value};
 use model_description::fmi3::{from_xml3, ModelDescription3};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -74,16 +74,6 @@ fn c_host3(fmu: &Fmu3, runner: &[&str]) -> Command {
     cmd
 }
 
-fn value(stdout: &str, name: &str) -> f64 {
-    stdout
-        .lines()
-        .find_map(|l| {
-            l.strip_prefix(name)
-                .map(|v| v.trim().parse().expect("a number"))
-        })
-        .unwrap_or_else(|| panic!("no {name} in {stdout}"))
-}
-
 #[test]
 fn the_documented_fmi3_matrix_is_the_generated_one() {
     let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/call-matrix-fmi3.md");
@@ -120,7 +110,7 @@ fn the_fmi3_c_host_passes_every_check_and_agrees_with_the_fmi2_c_host() {
     let stdout2 = String::from_utf8_lossy(&out2.stdout);
     assert!(out2.status.success(), "{stdout2}");
     for name in ["hub.z ", "body.z "] {
-        let (a, b) = (value(&stdout, name), value(&stdout2, name));
+        let (a, b) = (printed_value(&stdout, name), printed_value(&stdout2, name));
         assert_eq!(
             a.to_bits(),
             b.to_bits(),
