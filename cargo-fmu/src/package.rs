@@ -317,20 +317,18 @@ pub fn package(
     }
     let so = std::fs::read(&binary).map_err(|e| format!("{}: {e}", binary.display()))?;
     // (platform, file extension, bytes) of each binary the archive carries.
-    let mut binaries = vec![(PLATFORM, "so", so)];
+    // (FMI 2.0 platform, FMI 3.0 platform, file extension, bytes) of each binary the archives carry.
+    let mut binaries = vec![(PLATFORM, FMI3_PLATFORMS[0], "so", so)];
     if windows {
         let dll = target_dir
             .join(WINDOWS_TARGET)
             .join("release")
             .join(format!("{}.dll", c.lib_name));
         let bytes = std::fs::read(&dll).map_err(|e| format!("{}: {e}", dll.display()))?;
-        binaries.push((WINDOWS_PLATFORM, "dll", bytes));
+        binaries.push((WINDOWS_PLATFORM, FMI3_PLATFORMS[1], "dll", bytes));
     }
     let platforms: Vec<String> = binaries.iter().map(|b| b.0.to_string()).collect();
-    let platforms3: Vec<String> = FMI3_PLATFORMS[..binaries.len()]
-        .iter()
-        .map(|p| p.to_string())
-        .collect();
+    let platforms3: Vec<String> = binaries.iter().map(|b| b.1.to_string()).collect();
     let id = &c.model_identifier;
     let resources = match &c.resources {
         Some(dir) => folder_entries(dir, "resources")?,
@@ -344,7 +342,7 @@ pub fn package(
             binaries
                 .iter()
                 .zip(platforms)
-                .map(|((_, ext, bytes), platform)| {
+                .map(|((_, _, ext, bytes), platform)| {
                     (
                         format!("binaries/{platform}/{id}.{ext}"),
                         bytes.clone(),
@@ -362,8 +360,7 @@ pub fn package(
     };
     let mut description3 = described.description3.clone();
     let html3 = with_platforms_html(&described.html, &platforms3, id)?;
-    let text = description3.description.take().unwrap_or_default();
-    description3.description = Some(format!("{text} (binaries: {})", platforms3.join(", ")));
+    name_binaries(&mut description3.description, &platforms3);
     let xml3 = md::fmi3::to_xml3(&description3).map_err(|e| format!("FMI 3.0: {e}"))?;
     let (description, xml, html) = with_platforms(described, &platforms)?;
     std::fs::create_dir_all(out_dir.join("fmi3"))
@@ -390,10 +387,8 @@ fn with_platforms(
     described: SelfDescription,
     platforms: &[String],
 ) -> PackageResult<(md::ModelDescription, String, String)> {
-    let list = platforms.join(", ");
     let mut d = described.description;
-    let text = d.description.take().unwrap_or_default();
-    d.description = Some(format!("{text} (binaries: {list})"));
+    name_binaries(&mut d.description, platforms);
     let xml = md::to_xml(&d).map_err(|e| format!("modelDescription.xml: {e}"))?;
     let id = d
         .co_simulation
@@ -401,6 +396,12 @@ fn with_platforms(
         .map_or("", |cs| cs.model_identifier.as_str());
     let html = with_platforms_html(&described.html, platforms, id)?;
     Ok((d, xml, html))
+}
+
+/// Adds the platforms an archive carries to its model description's `description` attribute.
+fn name_binaries(description: &mut Option<String>, platforms: &[String]) {
+    let text = description.take().unwrap_or_default();
+    *description = Some(format!("{text} (binaries: {})", platforms.join(", ")));
 }
 
 /// The binary's documentation page, saying which platforms the archive carries.

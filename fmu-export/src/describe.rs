@@ -615,8 +615,8 @@ pub fn describe3<M: FmuModel>(
             )));
         }
     }
-    let (derivatives, states) = state_rows(&info.variables)?;
-    let time = |name: String, vr: u32, causality, description: &str| {
+    // A continuous Float64 of FMI 3.0's own: the added time, the event indicators.
+    let added = |name: String, vr: u32, causality, description: &str, unit: &str| {
         Variable3::Float64(Float64 {
             name,
             value_reference: vr,
@@ -624,7 +624,7 @@ pub fn describe3<M: FmuModel>(
             causality: Some(causality),
             variability: Some(md::Variability::Continuous),
             initial: None,
-            unit: Some("s".into()),
+            unit: Some(unit.into()),
             min: None,
             max: None,
             nominal: None,
@@ -634,22 +634,30 @@ pub fn describe3<M: FmuModel>(
     };
     let mut variables = vec![];
     if !own_time {
-        variables.push(time(
+        variables.push(added(
             "time".into(),
             Fmi3References::TIME,
             Causality::Independent,
             "Simulation time",
+            "s",
         ));
     }
-    for (row, v) in info.variables.iter().enumerate() {
-        let derivative = derivatives
-            .iter()
-            .position(|&d| d == row)
-            .map(|k| Fmi3References::row(states[k]));
+    // The `derivative` attribute names the state by its FMI 2.0 index, which is its FMI 3.0
+    // reference (Fmi3References).
+    for (row, (v, v2)) in info
+        .variables
+        .iter()
+        .zip(&fmi2.model_variables.variables)
+        .enumerate()
+    {
+        let derivative = match &v2.kind {
+            md::VariableKind::Real(r) => r.derivative,
+            _ => None,
+        };
         variables.push(variable3(v, Fmi3References::row(row), derivative));
     }
     for k in 0..refs.indicators {
-        let mut z = time(
+        variables.push(added(
             event_indicator_name(k),
             refs.indicator(k),
             Causality::Local,
@@ -657,11 +665,8 @@ pub fn describe3<M: FmuModel>(
                 "Event indicator {} of Model Exchange: an event where it changes sign",
                 k + 1
             ),
-        );
-        if let Variable3::Float64(f) = &mut z {
-            f.unit = Some("1".into());
-        }
-        variables.push(z);
+            "1",
+        ));
     }
     // FMI 2.0's indices are the FMI 3.0 references of the same rows (Fmi3References).
     let unknowns = |list: &Option<md::UnknownList>| -> Vec<Unknown3> {
@@ -686,8 +691,8 @@ pub fn describe3<M: FmuModel>(
         }
     }
     units.sort_by_key(|u| SI_UNITS.iter().position(|k| k.0 == u.name));
-    let interface = |id: &str| (id.to_string(), caps.directional_derivatives);
-    let (id, derivatives_provided) = interface(info.model_identifier);
+    let id = info.model_identifier.to_string();
+    let derivatives_provided = caps.directional_derivatives;
     let mut out = ModelDescription3 {
         fmi_version: "3.0".into(),
         model_name: fmi2.model_name.clone(),
