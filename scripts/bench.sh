@@ -7,7 +7,8 @@
 #
 #   bash scripts/bench.sh [BASELINE]
 #
-# BASELINE defaults to 22b4e74, the last commit before the speed work of issue 14. It is checked
+# BASELINE defaults to 22b4e74, the last commit before the speed work of issue 14; 55c5645 is the
+# last before tyre lift-off and the stops (issue 16). It is checked
 # out in target/bench/baseline (a git worktree with its own target folder, built on first use:
 # a few minutes). BENCH_ROUNDS (default 3) sets how many times each side runs, alternately.
 set -euo pipefail
@@ -55,6 +56,12 @@ for est in sorted(pathlib.Path(tree, "target/criterion").glob("*/new/estimates.j
 PY
         seconds=$("$tree/target/release/examples/ride" | sed -n 's/^23 settings in \([0-9.]*\) s.*/\1/p')
         echo "$side ride_sweep_23_settings $seconds" >> "$results"
+        # The linear tyre without stops: `--no-contacts` since issue 16; a tree from before knows
+        # no other model and no such option.
+        linear=$("$tree/target/release/examples/ride" --no-contacts 2> /dev/null ||
+            "$tree/target/release/examples/ride")
+        seconds=$(echo "$linear" | sed -n 's/^23 settings in \([0-9.]*\) s.*/\1/p')
+        echo "$side ride_sweep_23_settings_linear_tyre $seconds" >> "$results"
     done
 done
 
@@ -71,7 +78,11 @@ rows = [
     ("map_step_random_road_1ms_setting_0", "1 ms step with the damper map, class C road, setting 0", "ns", 150),
     ("map_step_random_road_1ms_setting_11", "the same, setting 11", "ns", 150),
     ("map_step_random_road_1ms_setting_22", "the same, setting 22", "ns", 150),
-    ("ride_sweep_23_settings", "the ride study's sweep, 23 settings x 60 s at 0.25 ms, 2 threads", "s", 4),
+    ("contact_step_random_road_1ms_map_setting_0", "1 ms step with the damper map, tyre lift-off and stops engaging often, setting 0", "ns", None),
+    ("contact_step_random_road_1ms_map_setting_11", "the same, setting 11", "ns", None),
+    ("contact_step_random_road_1ms_linear", "the same with the linear damper", "ns", None),
+    ("ride_sweep_23_settings", "the ride study's sweep, 23 settings x 60 s at 0.25 ms, 2 threads (since issue 16 with tyre lift-off and stops)", "s", None),
+    ("ride_sweep_23_settings_linear_tyre", "the same with the linear tyre and no stops (`--no-contacts`)", "s", 4),
     ("layer_1_exact_stepper", "profile 1: the exact stepper: product, input check, cache lookup (ExactStepper::step_zoh)", "ns", None),
     ("layer_2_quarter_car_step", "profile 2: + the finite-state check and the damper's branch (QuarterCar::step_zoh)", "ns", None),
     ("layer_3_model_do_step", "profile 3: + the binding's input handling (FmuModel::do_step)", "ns", None),

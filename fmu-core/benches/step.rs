@@ -1,10 +1,11 @@
-//! One exact step of the body-free model (5 states), through the cached discretization; and one 1 ms
-//! communication step with the nonlinear damper map on a random road.
+//! One exact step of the body-free model (5 states), through the cached discretization; one 1 ms
+//! communication step with the nonlinear damper map on a random road; and the same with tyre
+//! lift-off and travel stops, with the map and with the linear damper.
 #![allow(missing_docs)] // criterion_group! generates undocumented public functions.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use fmu_core::damper::{DamperMap, HEADER};
-use fmu_core::{Configuration, Input, Params, QuarterCar};
+use fmu_core::{Configuration, Contacts, Input, Params, QuarterCar, Stop};
 use std::hint::black_box;
 
 fn exact_step(c: &mut Criterion) {
@@ -93,5 +94,63 @@ fn mapped_step(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, exact_step, mapped_step);
+/// Lift-off and stops within reach of the random road at the softest setting: a light quarter car
+/// (a static tyre load of 1500 N) and stops 15 mm away, so that every law switches often.
+fn reachable_contacts() -> Contacts {
+    let stop = Stop {
+        clearance: 0.015,
+        stiffness: 3e5,
+    };
+    Contacts {
+        can_lift: true,
+        static_load: 1500.0,
+        bump: stop,
+        rebound: stop,
+    }
+}
+
+fn contact_step(c: &mut Criterion) {
+    let road = random_road(20_000);
+    for (name, map, setting) in [
+        ("map_setting_0", true, 0usize),
+        ("map_setting_11", true, 11),
+        ("linear", false, 0),
+    ] {
+        let mut car = QuarterCar::with_contacts(
+            Params::default(),
+            Configuration::BodyFree,
+            map.then(illustrative_map),
+            reachable_contacts(),
+        )
+        .expect("valid");
+        if map {
+            car.set_setting(setting).expect("a valid setting");
+        }
+        // What is measured switches every law: over the road, the wheel leaves it and the stops
+        // engage (counted on a copy, outside the timing).
+        let (mut probe, mut airborne, mut stops) = (car.clone(), 0usize, 0usize);
+        for &z in &road {
+            let u = Input::new(z, 0.0);
+            probe.step_zoh(1e-3, &u).expect("valid step");
+            airborne += usize::from(!probe.in_contact(&u));
+            stops += usize::from(probe.stop_side(&u) != fmu_core::StopSide::Free);
+        }
+        assert!(
+            airborne > road.len() / 100 && stops > road.len() / 100,
+            "{name}: airborne {airborne}, on a stop {stops} of {} steps",
+            road.len()
+        );
+        let mut k = 0;
+        c.bench_function(&format!("contact_step_random_road_1ms_{name}"), |b| {
+            b.iter(|| {
+                let u = Input::new(road[k % road.len()], 0.0);
+                car.step_zoh(black_box(1e-3), &u).expect("valid step");
+                k += 1;
+                black_box(car.state()[0])
+            })
+        });
+    }
+}
+
+criterion_group!(benches, exact_step, mapped_step, contact_step);
 criterion_main!(benches);

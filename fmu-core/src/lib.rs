@@ -6,7 +6,8 @@
 //! - [`params`]: the parameters (Table 1 defaults) and their validation;
 //! - [`model`]: the linear state-space model and its outputs;
 //! - [`stepper`]: exact zero- and first-order-hold time stepping;
-//! - [`damper`], [`piecewise`]: the adjustable nonlinear shock absorber and its stepping;
+//! - [`damper`], [`contact`], [`piecewise`]: the adjustable nonlinear shock absorber, tyre lift-off
+//!   and the travel stops, and their stepping;
 //! - [`frequency`]: transfer functions and the paper's closed forms (eqs 5-13, eq 11 corrected);
 //! - [`modal`]: eigenvalue modal analysis (eq 14) and the exact optimal damping;
 //! - [`analysis`]: the design summary;
@@ -38,6 +39,7 @@
 //! ```
 
 pub mod analysis;
+pub mod contact;
 pub mod damper;
 pub mod frequency;
 pub mod modal;
@@ -48,6 +50,7 @@ pub mod sim;
 pub mod stepper;
 
 pub use analysis::DesignAnalysis;
+pub use contact::{Contacts, Stop, StopSide};
 pub use model::{Input, Output, Outputs, State, StateSpace};
 pub use params::{Configuration, ParamError, Params, Rule};
 pub use sim::QuarterCar;

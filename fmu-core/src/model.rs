@@ -18,7 +18,7 @@ pub const N_STATES: usize = 5;
 /// Number of inputs (road displacement and velocity).
 pub const N_INPUTS: usize = 2;
 /// Number of outputs, in the order of [`Output`].
-pub const N_OUTPUTS: usize = 12;
+pub const N_OUTPUTS: usize = 13;
 
 /// State vector `[x1, x1', x2, xb, xb']`.
 pub type State = SVector<f64, N_STATES>;
@@ -75,8 +75,12 @@ pub enum Output {
     DamperForce,
     /// Force the top mount puts into the body, up positive, N.
     MountForce,
-    /// Tyre force k_t (y - x1) + c_t (y' - x1'), compression positive, N.
+    /// Tyre force k_t (y - x1) + c_t (y' - x1'), compression positive, N: the dynamic force from
+    /// static equilibrium (see [`crate::contact`] for the airborne wheel).
     TyreForce,
+    /// Force of the travel stops, compression positive, N (zero between them, so always in this
+    /// linear model; see [`crate::contact`]).
+    StopForce,
 }
 
 impl Output {
@@ -94,6 +98,7 @@ impl Output {
         Output::DamperForce,
         Output::MountForce,
         Output::TyreForce,
+        Output::StopForce,
     ];
 
     /// Position in [`Outputs`].

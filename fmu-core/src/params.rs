@@ -85,6 +85,8 @@ pub enum Rule {
     NodeDamping,
     /// The model's matrices (stiffnesses over masses and over the node damping) must be finite.
     FiniteModel,
+    /// A travel stop's clearance: `>= 0`, and infinite for a stop that never engages.
+    Clearance,
 }
 
 impl fmt::Display for Rule {
@@ -100,6 +102,7 @@ impl fmt::Display for Rule {
                 "the model's matrices must be finite: a mass or a damping this small, or a \
                  stiffness this large, overflows them"
             }
+            Rule::Clearance => "must be >= 0 (inf: the stop never engages)",
         })
     }
 }
@@ -135,6 +138,7 @@ pub fn check(name: &'static str, value: f64, rule: Rule) -> Result<(), ParamErro
         Rule::NonNegative => value.is_finite() && value >= 0.0,
         Rule::NodeDamping => value.is_finite() && value > 0.0,
         Rule::FiniteModel => value.is_finite(),
+        Rule::Clearance => value >= 0.0,
     };
     if ok {
         Ok(())

@@ -83,7 +83,7 @@ fn output_rates_match_finite_differences_of_the_motion() {
 fn jacobian_matches_finite_differences_of_the_derivative() {
     for car in cars() {
         let u = Input::new(0.01, 0.2);
-        let j = *car.jacobian();
+        let j = *car.jacobian(&u);
         let f0 = car.derivative(&u);
         for col in 0..5 {
             let mut c = car.clone();
@@ -109,7 +109,7 @@ fn switch_functions_change_sign_at_the_kinks() {
     let car = &cars()[1];
     let m = car.mapped().unwrap();
     let v = car.outputs(&Input::zeros())[Output::DamperVelocity.index()];
-    let s = m.switch_functions(car.state());
+    let s = m.switch_functions(car.state(), &Input::zeros());
     assert!(
         (s[1] - v).abs() < 1e-12
             && (s[0] - (v + 0.06)).abs() < 1e-12

@@ -3,7 +3,7 @@
 
 use fmu_core::damper::{Curve, DamperMap};
 use fmu_core::model::Output;
-use fmu_core::{Configuration, Input, Params, QuarterCar, State};
+use fmu_core::{Configuration, Contacts, Input, Params, QuarterCar, State, Stop, StopSide};
 
 fn curve() -> Curve {
     Curve {
@@ -184,7 +184,10 @@ fn a_setting_change_keeps_the_state_and_bad_settings_are_refused() {
     let before = *car.state();
     car.set_setting(0).unwrap();
     assert_eq!(*car.state(), before, "no jump in the states");
-    assert_eq!(car.mapped().unwrap().curve(), map.curve(0).unwrap());
+    assert_eq!(
+        car.mapped().unwrap().curve().unwrap(),
+        map.curve(0).unwrap()
+    );
     let e = car.set_setting(23).unwrap_err();
     assert_eq!(
         e.to_string(),
@@ -238,5 +241,87 @@ fn first_order_hold_with_the_map_matches_rk4_on_a_ramped_road() {
             "the test exercises the switches: {crossings}"
         );
         assert!(worst < 1e-9, "fixed={fixed}: hub.z differs by {worst:e} m");
+    }
+}
+
+/// x' with lift-off and stops, written from the equations: the stop force in parallel with the
+/// spring, the tyre's total load never below zero.
+fn derivative_with_contacts(p: &Params, c: &Curve, k: &Contacts, x: &State, u: &Input) -> State {
+    let (x1, v1, x2, xb, vb) = (x[0], x[1], x[2], x[3], x[4]);
+    let s = x1 - x2;
+    let stop = if s > k.bump.clearance {
+        k.bump.stiffness * (s - k.bump.clearance)
+    } else if s < -k.rebound.clearance {
+        k.rebound.stiffness * (s + k.rebound.clearance)
+    } else {
+        0.0
+    };
+    let rhs = p.k_tm * (x2 - xb) - p.k_s * s - stop + p.c_tm * (v1 - vb);
+    let v = node_velocity(c, p.c_tm, rhs);
+    let suspension = p.k_s * s + stop + c.force(v);
+    let load = (k.static_load + p.k_t * (u[0] - x1) + p.c_t * (u[1] - v1)).max(0.0);
+    let tyre = load - k.static_load;
+    State::new(
+        v1,
+        (tyre - suspension) / p.m_u,
+        v1 - v,
+        vb,
+        suspension / p.m_s,
+    )
+}
+
+#[test]
+fn lift_off_and_stops_match_rk4() {
+    let p = Params::default();
+    let c = curve();
+    let stop = Stop {
+        clearance: 0.012,
+        stiffness: 2e5,
+    };
+    let contacts = Contacts {
+        can_lift: true,
+        static_load: 1500.0,
+        bump: stop,
+        rebound: stop,
+    };
+    for map in [true, false] {
+        let damper = if map { c } else { Curve::linear(p.c_s) };
+        let mut car = QuarterCar::with_contacts(
+            p,
+            Configuration::BodyFree,
+            map.then(|| DamperMap::uniform(c)),
+            contacts,
+        )
+        .unwrap();
+        let mut reference = State::zeros();
+        let h = 1e-3;
+        let (mut worst, mut lifts, mut stops) = (0.0f64, 0, 0);
+        let (mut airborne, mut side) = (false, StopSide::Free);
+        for k in 0..400 {
+            let u = road(k as f64 * h) * 1.5;
+            car.step_zoh(h, &u).unwrap();
+            let f = |x: &State| derivative_with_contacts(&p, &damper, &contacts, x, &u);
+            let n = 2000;
+            let dt = h / n as f64;
+            for _ in 0..n {
+                let k1 = f(&reference);
+                let k2 = f(&(reference + k1 * (dt / 2.0)));
+                let k3 = f(&(reference + k2 * (dt / 2.0)));
+                let k4 = f(&(reference + k3 * dt));
+                reference += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
+            }
+            worst = worst.max((car.state()[0] - reference[0]).abs());
+            lifts += usize::from(car.in_contact(&u) == airborne);
+            airborne = !car.in_contact(&u);
+            stops += usize::from(car.stop_side(&u) != side);
+            side = car.stop_side(&u);
+            let load = car.tyre_load(&u);
+            assert!(load >= 0.0, "the tyre never pulls: {load}");
+        }
+        assert!(
+            lifts > 4 && stops > 4,
+            "the wheel leaves the road and meets the stops: {lifts}, {stops}"
+        );
+        assert!(worst < 1e-9, "map={map}: hub.z differs by {worst:e} m");
     }
 }

@@ -87,7 +87,7 @@ int main(int argc, char **argv) {
     CHECK(fmi2DoStep(me, 0.0, 1e-3, fmi2True) == fmi2Error && strstr(last_message, "Co-Simulation function") != NULL,
           "fmi2DoStep is refused on a Model Exchange instance, saying why");
     CHECK(fmi2EnterContinuousTimeMode(me) == fmi2OK, "enter continuous-time mode");
-    fmi2Real x[5] = {0.01, 0.0, 0.0, 0.0, 0.0}, dx[5], z[3], nominal[5];
+    fmi2Real x[5] = {0.01, 0.0, 0.0, 0.0, 0.0}, dx[5], z[6], nominal[5];
     CHECK(fmi2SetTime(me, 0.0) == fmi2OK && fmi2SetContinuousStates(me, x, 5) == fmi2OK, "set the states");
     CHECK(fmi2GetDerivatives(me, dx, 5) == fmi2OK, "get the derivatives");
     /* Table 1 (m_u 37 kg, k_s 30 kN/m, c_s 3 kN.s/m, k_t 425 kN/m), hub displaced 1 cm, all else at
@@ -97,7 +97,8 @@ int main(int argc, char **argv) {
           "der(hub.v) = -k_t x1 / m_u and der(mount.z) = k_s x1 / c_s");
     CHECK(fmi2SetContinuousStates(me, x, 4) == fmi2Error && strstr(last_message, "this FMU has 5") != NULL,
           "a wrong state count is refused");
-    CHECK(fmi2GetEventIndicators(me, z, 3) == fmi2OK, "get the event indicators");
+    CHECK(fmi2GetEventIndicators(me, z, 6) == fmi2OK && z[3] == 1.0 && z[4] == 1.0 && z[5] == 1.0,
+          "get the event indicators (a tyre that cannot lift and no stops: constant 1s)");
     CHECK(fmi2GetNominalsOfContinuousStates(me, nominal, 5) == fmi2OK && nominal[0] == 0.01, "nominals");
     CHECK(fmi2SetInteger(me, NULL, 0, NULL) == fmi2OK,
           "in continuous-time mode an Integer set that changes nothing is accepted");

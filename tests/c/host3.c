@@ -94,7 +94,7 @@ static fmi3Instance in_state(const char *iface, const char *state) {
 
 /* One call of `function` with valid arguments; -1 if the function is unknown. */
 static int call(fmi3Instance c, int me, const char *f) {
-    fmi3Float64 real = 0.0, one = 1.0, five[5] = {0};
+    fmi3Float64 real = 0.0, one = 1.0, five[5] = {0}, six[6] = {0};
     fmi3Boolean b[5];
     fmi3Int32 order = 1;
     size_t n = 0;
@@ -196,7 +196,7 @@ static int call(fmi3Instance c, int me, const char *f) {
     if (IS(fmi3SetTime)) return fmi3SetTime(c, 0.0);
     if (IS(fmi3SetContinuousStates)) return fmi3SetContinuousStates(c, five, 5);
     if (IS(fmi3GetContinuousStateDerivatives)) return fmi3GetContinuousStateDerivatives(c, five, 5);
-    if (IS(fmi3GetEventIndicators)) return fmi3GetEventIndicators(c, five, 3);
+    if (IS(fmi3GetEventIndicators)) return fmi3GetEventIndicators(c, six, 6);
     if (IS(fmi3GetContinuousStates)) return fmi3GetContinuousStates(c, five, 5);
     if (IS(fmi3GetNominalsOfContinuousStates)) return fmi3GetNominalsOfContinuousStates(c, five, 5);
     if (IS(fmi3GetNumberOfEventIndicators)) return fmi3GetNumberOfEventIndicators(c, &n);
@@ -469,7 +469,7 @@ int main(int argc, char **argv) {
     fmi3Instance me = model_exchange("me");
     size_t nx = 0, nz = 0;
     CHECK(me != NULL && fmi3GetNumberOfContinuousStates(me, &nx) == fmi3OK && nx == 5, "five states");
-    CHECK(fmi3GetNumberOfEventIndicators(me, &nz) == fmi3OK && nz == 3, "three event indicators");
+    CHECK(fmi3GetNumberOfEventIndicators(me, &nz) == fmi3OK && nz == 6, "six event indicators");
     CHECK(fmi3DoStep(me, 0.0, h, fmi3False, &event, &terminate, &early, &last) == fmi3Error &&
               strstr(last_message, "Co-Simulation function") != NULL,
           "fmi3DoStep is refused on a Model Exchange instance, saying why");

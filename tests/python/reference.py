@@ -223,3 +223,91 @@ def iso8608_road(klass, speed, duration, dt, seed):
     phase = rng.uniform(0, 2 * np.pi, len(n))
     t = np.arange(round(duration / dt)) * dt
     return (amplitude * np.cos(2 * np.pi * np.outer(t * speed, n) + phase)).sum(axis=1)
+
+
+# Tyre lift-off and travel stops. The tyre's total load is static_load + k_t (y - x1) + c_t (y' - x1');
+# a tyre that can lift never pulls (the load stays >= 0). A stop acts in parallel with the spring on
+# s = x1 - x2: k_bump (s - bump) beyond the bump clearance, k_rebound (s + rebound) beyond the rebound
+# clearance. Positions from static equilibrium, so in the hub's equation the airborne tyre leaves
+# -static_load (gravity and the static spring force).
+NO_CONTACTS = dict(can_lift=False, static_load=337.0 * 9.81, bump=(np.inf, 0.0), rebound=(np.inf, 0.0))
+
+
+def linear_curve(c):
+    """The damper map curve of a linear shock absorber c."""
+    return dict(c_comp_low=c, v_comp_knee=1.0, c_comp_high=c, c_reb_low=c, v_reb_knee=1.0, c_reb_high=c)
+
+
+def stop_force(k, s):
+    (bump, k_bump), (rebound, k_rebound) = k["bump"], k["rebound"]
+    if s > bump:
+        return k_bump * (s - bump)
+    if s < -rebound:
+        return k_rebound * (s + rebound)
+    return 0.0
+
+
+def contact_quantities(p, body_fixed, c, k, x, y):
+    """(x', damper velocity, compression, tyre load before the lift-off limit) at state x, road y."""
+    x1, v1, x2, xb, vb = x
+    s = x1 - x2
+    stop = stop_force(k, s)
+    rhs = p["k_tm"] * (x2 - xb) - p["k_s"] * s - stop + p["c_tm"] * (v1 - vb)
+    v = node_velocity(c, p["c_tm"], rhs)
+    suspension = p["k_s"] * s + stop + damper_force(c, v)
+    load = k["static_load"] + p["k_t"] * (y - x1) - p["c_t"] * v1
+    tyre = (max(load, 0.0) if k["can_lift"] else load) - k["static_load"]
+    d = [v1, (tyre - suspension) / p["m_u"], v1 - v, 0.0, 0.0]
+    if not body_fixed:
+        d[3], d[4] = vb, suspension / p["m_s"]
+    return d, v, s, load
+
+
+def contact_response(p, body_fixed, c, k, road, times, x0=None, rtol=1e-11):
+    """States at `times` with the road held at road[i][1] from road[i][0] on (road[0][0] = times[0]),
+    by scipy's Radau from the equations, stopping at every switch (the tyre's load crossing zero, a
+    stop's clearance, the damper's zero and knees) and every road change, and starting again there:
+    each piece is smooth. Returns the states and the list of switch times with their kind."""
+    from scipy.integrate import solve_ivp
+    x = np.zeros(5) if x0 is None else np.array(x0, dtype=float)
+    out = np.full((len(times), 5), np.nan)
+    switches = []
+    breaks = [t for t, _ in road[1:]] + [times[-1]]
+    t0 = times[0]
+    for (start, y), end in zip(road, breaks):
+        def f(t, x, y=y):
+            return contact_quantities(p, body_fixed, c, k, x, y)[0]
+        events = []
+        def event(kind, g):
+            e = lambda t, x, y=y: g(*contact_quantities(p, body_fixed, c, k, x, y)[1:])
+            e.terminal, e.kind = True, kind
+            return e
+        if k["can_lift"]:
+            events.append(event("contact", lambda v, s, load: load))
+        if np.isfinite(k["bump"][0]):
+            events.append(event("bump", lambda v, s, load: k["bump"][0] - s))
+        if np.isfinite(k["rebound"][0]):
+            events.append(event("rebound", lambda v, s, load: s + k["rebound"][0]))
+        if len({c["c_comp_low"], c["c_comp_high"], c["c_reb_low"], c["c_reb_high"]}) > 1:
+            for knee in (-c["v_reb_knee"], 0.0, c["v_comp_knee"]):
+                events.append(event("damper", lambda v, s, load, knee=knee: v - knee))
+        just = []   # the events that stopped the last run: not looked for again just after it
+        while t0 < end:
+            # A switch just found is a root at t0 itself: over the next microsecond (no law switches
+            # back that fast) it is left out, so that it is not found again at once.
+            t1 = min(end, t0 + 1e-6) if just else end
+            watched = [e for i, e in enumerate(events) if i not in just]
+            r = solve_ivp(f, (t0, t1), x, method="Radau", rtol=rtol, atol=1e-14, dense_output=True,
+                          events=watched or None)
+            assert r.success, r.message
+            t1 = r.t[-1]
+            inside = (times >= t0) & (times <= t1)
+            if inside.any():
+                out[inside] = r.sol(times[inside]).T
+            just = []
+            for e, te in zip(watched, r.t_events or []):
+                switches.extend((float(t), e.kind) for t in te)
+                if len(te) and r.status == 1 and te[-1] == t1:
+                    just.append(events.index(e))
+            x, t0 = r.y[:, -1], t1
+    return out, switches

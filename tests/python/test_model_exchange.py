@@ -30,7 +30,7 @@ def run(fmu, fmi_type, start_values, outputs=("hub.z", "damper.velocity")):
 
 
 def test_both_interfaces_are_declared(zqc, oscillator):
-    for path, states, indicators in [(zqc, ["hub.z", "hub.v", "mount.z", "body.z", "body.v"], 3),
+    for path, states, indicators in [(zqc, ["hub.z", "hub.v", "mount.z", "body.z", "body.v"], 6),
                                      (oscillator, ["x", "v"], 0)]:
         md = read_model_description(path)
         assert md.modelExchange.modelIdentifier == md.coSimulation.modelIdentifier

@@ -72,7 +72,7 @@ def test_readme_input_derivatives_recipe_is_exact(zqc):
 
 
 def test_every_python_block_of_the_readme_and_the_guide_is_run_by_a_test():
-    assert len(re.findall(r"```python\n", README)) == 4, "a new recipe in the README needs a test here"
+    assert len(re.findall(r"```python\n", README)) == 5, "a new recipe in the README needs a test here"
     assert len(re.findall(r"```python\n", GUIDE)) == 1, "a new recipe in the guide needs a test here"
 
 
@@ -129,3 +129,25 @@ def test_readme_fmi3_recipe(zqc):
     for line in lines[1:]:
         got = float(re.search(r"hub.z\(1 s\) = (\S+) mm", line).group(1))
         assert abs(got - want) <= 5.001e-4, line
+
+
+def test_readme_lift_off_recipe(zqc):
+    """The drop of the lift-off section prints what the page shows, and its figures are the test's
+    own event-located scipy solution of the same drop."""
+    lines, ns, shown = run_recipe("<!-- recipe:lift-off -->")
+    assert lines == shown
+    m = re.match(r"airborne until (\d+) ms, on the rebound stop from (\d+) to (\d+) ms", lines[0])
+    assert m, lines[0]
+    times = np.arange(601) * 1e-3
+    contacts = dict(can_lift=True, static_load=337.0 * 9.81, bump=(1.0, 0.0), rebound=(0.02, 2e5))
+    x, switches = ref.contact_response(ref.TABLE_1, False, ref.linear_curve(3000.0), contacts,
+                                       [(0.0, 0.0)], times, x0=[0.05, 0.0, 0.05, 0.05, 0.0])
+    landed = max(t for t, kind in switches if kind == "contact")
+    assert abs(int(m.group(1)) - landed * 1e3) < 1.0, (m.group(1), landed)
+    for line in lines[1:]:
+        t, hub, body, load = map(float, re.match(
+            r"t = (\S+) s +hub.z = +(\S+) mm +body.z = +(\S+) mm +tyre.load = +(\S+) N", line).groups())
+        k = round(t * 1e3)
+        assert abs(hub - x[k, 0] * 1e3) <= 5.001e-3 and abs(body - x[k, 3] * 1e3) <= 5.001e-3, line
+        want = max(0.0, 337.0 * 9.81 - 425e3 * x[k, 0])
+        assert abs(load - want) <= 0.05 + 1e-6 * want, line

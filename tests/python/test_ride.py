@@ -14,6 +14,8 @@ from fmpy.container_fmu.config import Component, Configuration, Connection
 from fmpy.model_description import CoSimulation, DefaultExperiment, ModelDescription, ModelVariable
 from fmpy.validation import validate_fmu
 
+from host import LoggingHost
+
 CORNERS = ["fl", "fr", "rl", "rr"]
 
 
@@ -69,10 +71,31 @@ def run_master(ride_binary, tmp_path, setting, duration, step):
     return {n: data[:, i] for i, n in enumerate(names)}
 
 
+# The ride master's travel stops (examples/ride/src/master.rs: BUMP_STOP and REBOUND_STOP, m,
+# STOP_STIFFNESS, N/m).
+BUMP_STOP, REBOUND_STOP, STOP_STIFFNESS = 0.07, 0.08, 3e5
+# The master's gravity for the unsprung weight (master::GRAVITY), m/s2.
+GRAVITY = 9.80665
+
+
+def static_tyre_loads(corner, body):
+    """Each corner's static tyre load as the master sets it: the body's static corner load plus the
+    unsprung weight."""
+    host = LoggingHost(body, "loads")
+    s = host.slave
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    loads = dict(zip(CORNERS, s.getReal([host.vr[f"{c}.static_load"] for c in CORNERS])))
+    s.freeInstance()
+    m_u = float({v.name: v for v in read_model_description(corner).modelVariables}["m_u"].start)
+    return {c: loads[c] + m_u * GRAVITY for c in CORNERS}
+
+
 def container(corner, body, tmp_path, step, setting, forces_first=False):
     """The full vehicle as fmpy's container: body-to-corner connections first, so that each corner's
     mount.force is read after its body inputs are set, as the Rust master does (`forces_first`
-    reverses the order)."""
+    reverses the order); the corners with tyre lift-off and stops, as the master gives them."""
     corner_md, body_md = read_model_description(corner), read_model_description(body)
     cv = {v.name: v for v in corner_md.modelVariables}
     bv = {v.name: v for v in body_md.modelVariables}
@@ -110,6 +133,17 @@ def container(corner, body, tmp_path, step, setting, forces_first=False):
                       name="damper.use_map", start="true"), [(comp, cv["damper.use_map"]) for comp in corners])
     add(ModelVariable(type="Integer", variability="discrete", causality="input",
                       name="damper.setting", start=str(setting)), [(comp, cv["damper.setting"]) for comp in corners])
+    add(ModelVariable(type="Boolean", variability="fixed", causality="parameter", initial="exact",
+                      name="tyre.can_lift", start="true"), [(comp, cv["tyre.can_lift"]) for comp in corners])
+    for name, value in [("stop.bump.clearance", BUMP_STOP), ("stop.rebound.clearance", REBOUND_STOP),
+                        ("stop.bump.k", STOP_STIFFNESS), ("stop.rebound.k", STOP_STIFFNESS)]:
+        add(ModelVariable(type="Real", variability="fixed", causality="parameter", initial="exact",
+                          name=name, start=repr(value), unit=cv[name].unit), [(comp, cv[name]) for comp in corners])
+    loads = static_tyre_loads(corner, body)
+    for c, comp in zip(CORNERS, corners):
+        add(ModelVariable(type="Real", variability="fixed", causality="parameter", initial="exact",
+                          name=f"{c}.tyre.static_load", start=repr(loads[c]), unit="N"),
+            [(comp, cv["tyre.static_load"])])
     for name in ["heave.z", "pitch.angle", "roll.angle", "seat.a"]:
         add(ModelVariable(type="Real", variability="continuous", causality="output", initial="calculated",
                           name=name, unit=bv[name].unit), [(car, bv[name])])
@@ -137,6 +171,8 @@ def test_the_container_and_the_rust_master_agree(corner, body, ride_binary, tmp_
     on, the container is a different (lagging) scheme, and the comparison sees it."""
     step, duration, setting = 1e-3, 3.0, 11
     master = run_master(ride_binary, tmp_path, setting, duration, step)
+    loads = static_tyre_loads(corner, body)
+    assert any((loads[c] + master[f"{c}.tyre.force"] == 0).any() for c in CORNERS), "a wheel leaves the road"
     names = [f"{c}.road.{q}" for c in CORNERS for q in ["z", "v"]]
     signals = np.zeros(len(master["time"]), dtype=[("time", float)] + [(n, float) for n in names])
     signals["time"] = master["time"]

@@ -71,6 +71,7 @@ fn call(inst: &Instance<'_>, fmu_type: c_int, function: &str) -> c_int {
     let (mut int, mut real) = (0 as c_int, 0.0f64);
     let mut text = std::ptr::null();
     let mut five = [0.0f64; 5];
+    let mut six = [0.0f64; 6];
     let road = [fmu.vr("road.z")];
     let hub = [fmu.vr("hub.z")];
     // SAFETY: every pointer is valid (or NULL with a zero count) for the call.
@@ -170,7 +171,7 @@ fn call(inst: &Instance<'_>, fmu_type: c_int, function: &str) -> c_int {
             "fmi2SetTime" => (api.fmi2SetTime)(c, 0.0),
             "fmi2SetContinuousStates" => (api.fmi2SetContinuousStates)(c, five.as_ptr(), 5),
             "fmi2GetDerivatives" => (api.fmi2GetDerivatives)(c, five.as_mut_ptr(), 5),
-            "fmi2GetEventIndicators" => (api.fmi2GetEventIndicators)(c, five.as_mut_ptr(), 3),
+            "fmi2GetEventIndicators" => (api.fmi2GetEventIndicators)(c, six.as_mut_ptr(), 6),
             "fmi2GetContinuousStates" => (api.fmi2GetContinuousStates)(c, five.as_mut_ptr(), 5),
             "fmi2GetNominalsOfContinuousStates" => {
                 (api.fmi2GetNominalsOfContinuousStates)(c, five.as_mut_ptr(), 5)

@@ -229,7 +229,7 @@ fn the_model_exchange_state_machine_is_enforced() {
     assert_eq!(inst.call(api.fmi2EnterEventMode), OK);
     assert_eq!(inst.terminate(), OK);
     assert_eq!(
-        inst.me_array(api.fmi2GetEventIndicators, 3).0,
+        inst.me_array(api.fmi2GetEventIndicators, 6).0,
         OK,
         "for debugging"
     );
@@ -344,7 +344,7 @@ fn with_the_map_the_jacobian_is_that_of_the_present_branch() {
     let x = [0.0, 0.0, 0.002, 0.0, 0.0];
     let inst = me_at(fmu, &[("damper.use_map", true)], &x, [0.0, 0.0]);
     let v = inst.real("damper.velocity");
-    let z = inst.me_array(fmu.api.fmi2GetEventIndicators, 3).1;
+    let z = inst.me_array(fmu.api.fmi2GetEventIndicators, 6).1;
     assert!(
         z.iter().all(|&zi| zi.abs() > 1e-3),
         "away from every kink: {z:?}"

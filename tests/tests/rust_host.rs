@@ -188,7 +188,8 @@ fn unknown_and_wrongly_typed_value_references() {
     unsafe {
         let s = (fmu.api.fmi2GetReal)(inst.c, [9999].as_ptr(), 1, v.as_mut_ptr());
         refused(&inst, s, &["unknown Real value reference 9999"]);
-        // ZenerQuarterCar has two Booleans (body_fixed, damper.use_map) and one Integer.
+        // ZenerQuarterCar has six Booleans (body_fixed, damper.use_map, tyre.can_lift and the three
+        // contact outputs) and one Integer.
         let s = (fmu.api.fmi2GetInteger)(inst.c, [1].as_ptr(), 1, i.as_mut_ptr());
         let why = [
             "value reference 1 is not a Integer variable",
@@ -196,8 +197,8 @@ fn unknown_and_wrongly_typed_value_references() {
             "Boolean 1 is 'damper.use_map'",
         ];
         refused(&inst, s, &why);
-        let s = (fmu.api.fmi2GetBoolean)(inst.c, [3].as_ptr(), 1, i.as_mut_ptr());
-        refused(&inst, s, &["is not a Boolean variable", "Real 3 is 'k_t'"]);
+        let s = (fmu.api.fmi2GetBoolean)(inst.c, [6].as_ptr(), 1, i.as_mut_ptr());
+        refused(&inst, s, &["is not a Boolean variable", "Real 6 is 'c_tm'"]);
     }
 }
 

@@ -5,7 +5,9 @@
 //! `target/ride/ride.csv` and `target/ride/ride.png`. Options (defaults in brackets):
 //! `--class A..D [C]`, `--speed m/s [20]`, `--duration s [60]`, `--settle s [2]`, `--step s [0.00025]`,
 //! `--seed N [2026]`, `--threads N [all cores]`, `--fmus DIR [target/fmu]`, `--out DIR [target/ride]`;
-//! `--setting N --series FILE` runs one setting and writes its time series (CSV) instead.
+//! `--setting N --series FILE` runs one setting and writes its time series (CSV) instead;
+//! `--no-contacts` gives the corners the paper's linear tyre (which also pulls) and no travel stops,
+//! instead of tyre lift-off and stops.
 
 use fmu_core::modal::exact_optimum;
 use fmu_core::{Configuration, Params};
@@ -17,8 +19,10 @@ use ride::study::{self, Metrics, SettingResult, Sweep};
 use std::error::Error;
 use std::path::{Path, PathBuf};
 
-// The default step: the coupling error falls with the step (first order), and at 0.25 ms every
-// metric of every setting is within 1 % of its limit (README, "The ride study").
+// The default step: the coupling error falls with the step (first order), and at 0.25 ms the
+// metrics of the settings whose wheels stay on the road are within 0.1 % of their limit; where
+// they leave it a quarter of the time, the landings make them scatter by about 2 % between steps
+// (README, "The ride study").
 
 /// Grid of the road profile, m.
 const ROAD_DX: f64 = 0.005;
@@ -34,6 +38,7 @@ struct Options {
     fmus: PathBuf,
     out: PathBuf,
     single: Option<(i32, PathBuf)>,
+    contacts: bool,
 }
 
 fn parse() -> Result<Options, String> {
@@ -50,6 +55,7 @@ fn parse() -> Result<Options, String> {
         fmus: workspace.join("target/fmu"),
         out: workspace.join("target/ride"),
         single: None,
+        contacts: true,
     };
     let mut setting = None;
     let mut series = None;
@@ -86,6 +92,7 @@ fn parse() -> Result<Options, String> {
                 )
             }
             "--series" => series = Some(PathBuf::from(value()?)),
+            "--no-contacts" => o.contacts = false,
             other => {
                 return Err(format!(
                     "unknown option {other} (see the top of examples/ride/examples/ride.rs)"
@@ -124,6 +131,7 @@ fn run() -> Result<(), Box<dyn Error>> {
             setting: *setting,
             step: o.step,
             duration: o.duration,
+            contacts: o.contacts,
         };
         let series = master::run(&probe, &road, spec, |_| {})?;
         std::fs::write(file, series.to_csv())?;
@@ -138,6 +146,7 @@ fn run() -> Result<(), Box<dyn Error>> {
         duration: o.duration,
         settle: o.settle,
         threads: o.threads,
+        contacts: o.contacts,
     };
     let steps = (o.duration / o.step).round() as u64 * sweep.settings.len() as u64;
     let bar = ProgressBar::new(steps);
@@ -159,21 +168,51 @@ fn run() -> Result<(), Box<dyn Error>> {
     plot(&png, &results, &front, &o)?;
 
     println!(
-        "Ride study: ISO 8608 class {:?} road at {} m/s, {} s per setting ({} s settling), step {} s, seed {}",
-        o.class, o.speed, o.duration, o.settle, o.step, o.seed
+        "Ride study: ISO 8608 class {:?} road at {} m/s, {} s per setting ({} s settling), step {} s, seed {}, {}",
+        o.class,
+        o.speed,
+        o.duration,
+        o.settle,
+        o.step,
+        o.seed,
+        if o.contacts {
+            format!(
+                "tyre lift-off, stops {} mm (bump) and {} mm (rebound)",
+                1e3 * master::BUMP_STOP,
+                1e3 * master::REBOUND_STOP
+            )
+        } else {
+            "linear tyre, no stops".to_string()
+        }
     );
     println!(
-        "{:>7} {:>9} {:>10} {:>10} {:>10} {:>10} {:>10}  pareto",
-        "setting", "c_low", "Wk rms", "tyre load", "travel", "travel", "front/rear"
+        "{:>7} {:>9} {:>10} {:>10} {:>10} {:>10} {:>11} {:>23} {:>23}  pareto",
+        "setting",
+        "c_low",
+        "Wk rms",
+        "tyre load",
+        "travel",
+        "travel",
+        "front/rear",
+        "airborne %",
+        "on a stop %"
     );
     println!(
-        "{:>7} {:>9} {:>10} {:>10} {:>10} {:>10} {:>10}",
-        "", "N.s/m", "m/s2", "rms/static", "rms mm", "peak mm", "tyre load"
+        "{:>7} {:>9} {:>10} {:>10} {:>10} {:>10} {:>11} {:>23} {:>23}",
+        "",
+        "N.s/m",
+        "m/s2",
+        "rms/static",
+        "rms mm",
+        "peak mm",
+        "tyre load",
+        "fl/fr/rl/rr",
+        "fl/fr/rl/rr"
     );
     for r in &results {
         let m = &r.metrics;
         println!(
-            "{:>7} {:>9.0} {:>10.4} {:>10.4} {:>10.2} {:>10.2} {:>5.3}/{:.3}  {}",
+            "{:>7} {:>9.0} {:>10.4} {:>10.4} {:>10.2} {:>10.2} {:>5.3}/{:.3} {:>23} {:>23}  {}",
             r.setting,
             r.c_low,
             m.comfort,
@@ -182,6 +221,8 @@ fn run() -> Result<(), Box<dyn Error>> {
             1e3 * m.travel_peak_max(),
             (m.tyre_load[0] + m.tyre_load[1]) / 2.0,
             (m.tyre_load[2] + m.tyre_load[3]) / 2.0,
+            percentages(&m.airborne),
+            percentages(&m.on_stop),
             if front.contains(&r.setting) { "*" } else { "" }
         );
     }
@@ -199,12 +240,20 @@ fn run() -> Result<(), Box<dyn Error>> {
 
 fn describe(m: &Metrics) -> String {
     format!(
-        "Wk-weighted seat acceleration {:.4} m/s2 rms, dynamic tyre load {:.4} of static (worst corner), travel {:.2} mm rms, {:.2} mm peak",
+        "Wk-weighted seat acceleration {:.4} m/s2 rms, dynamic tyre load {:.4} of static (worst corner), travel {:.2} mm rms, {:.2} mm peak, airborne {} %, on a stop {} % (fl/fr/rl/rr)",
         m.comfort,
         m.road_holding(),
         1e3 * m.travel_rms_max(),
-        1e3 * m.travel_peak_max()
+        1e3 * m.travel_peak_max(),
+        percentages(&m.airborne),
+        percentages(&m.on_stop)
     )
+}
+
+/// Four fractions as percentages, fl/fr/rl/rr.
+fn percentages(f: &[f64; 4]) -> String {
+    let p: Vec<String> = f.iter().map(|v| format!("{:.2}", 100.0 * v)).collect();
+    p.join("/")
 }
 
 /// fmu-core's optimal c_s (the hub mode's best damping ratio) for the corner on the rig and with
@@ -273,12 +322,12 @@ fn compare_with_optimum(
 
 fn table_csv(results: &[SettingResult], front: &[i32]) -> String {
     let mut out = String::from(
-        "setting,c_low_N.s/m,comfort_wk_rms_m/s2,road_holding_worst,tyre_load_fl,tyre_load_fr,tyre_load_rl,tyre_load_rr,travel_rms_max_m,travel_peak_max_m,pareto\n",
+        "setting,c_low_N.s/m,comfort_wk_rms_m/s2,road_holding_worst,tyre_load_fl,tyre_load_fr,tyre_load_rl,tyre_load_rr,travel_rms_max_m,travel_peak_max_m,airborne_fl,airborne_fr,airborne_rl,airborne_rr,on_stop_fl,on_stop_fr,on_stop_rl,on_stop_rr,pareto\n",
     );
     for r in results {
         let m = &r.metrics;
         out.push_str(&format!(
-            "{},{:.1},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6e},{:.6e},{}\n",
+            "{},{:.1},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6e},{:.6e},{},{},{}\n",
             r.setting,
             r.c_low,
             m.comfort,
@@ -289,10 +338,18 @@ fn table_csv(results: &[SettingResult], front: &[i32]) -> String {
             m.tyre_load[3],
             m.travel_rms_max(),
             m.travel_peak_max(),
+            fractions(&m.airborne),
+            fractions(&m.on_stop),
             front.contains(&r.setting)
         ));
     }
     out
+}
+
+/// Four fractions as CSV fields.
+fn fractions(f: &[f64; 4]) -> String {
+    let p: Vec<String> = f.iter().map(|v| format!("{v:.6}")).collect();
+    p.join(",")
 }
 
 /// Comfort against road holding, one labelled point per setting, the Pareto front joined.
@@ -312,8 +369,14 @@ fn plot(
     let mut chart = ChartBuilder::on(&root)
         .caption(
             format!(
-                "Damper settings 0-22: ISO 8608 class {:?} road, {} m/s",
-                o.class, o.speed
+                "Damper settings 0-22: ISO 8608 class {:?} road, {} m/s, {}",
+                o.class,
+                o.speed,
+                if o.contacts {
+                    "tyre lift-off and travel stops"
+                } else {
+                    "linear tyre, no stops"
+                }
             ),
             ("sans-serif", 24),
         )

@@ -97,6 +97,8 @@ pub struct Series {
     pub rows: Vec<[f64; COLUMNS.len()]>,
     /// The static tyre load of each corner (body share plus unsprung weight), N.
     pub static_tyre_loads: [f64; 4],
+    /// The bump and rebound stops' clearances, m, when the corners have them.
+    pub stops: Option<(f64, f64)>,
 }
 
 impl Series {
@@ -131,7 +133,22 @@ pub struct RunSpec {
     pub step: f64,
     /// Simulated time, s.
     pub duration: f64,
+    /// Tyre lift-off and the travel stops of [`BUMP_STOP`], [`REBOUND_STOP`] and [`STOP_STIFFNESS`] (false: the paper's
+    /// linear tyre, which also pulls, and no stops).
+    pub contacts: bool,
 }
+
+/// The corners' bump stop clearance, m: engaged by the softest settings' largest strokes on the
+/// study's road (their peak travel is 70 to 95 mm), not by the hard ones'.
+pub const BUMP_STOP: f64 = 0.07;
+/// The corners' rebound stop clearance, m.
+pub const REBOUND_STOP: f64 = 0.08;
+/// The stops' stiffness, N/m: ten times the corner's k_s, a rubber bump stop's order.
+pub const STOP_STIFFNESS: f64 = 3e5;
+/// Quantities recorded per corner (the columns after the body's): whether a wheel is airborne and
+/// a stop engaged follows from them (an airborne tyre's dynamic force is exactly minus its static
+/// load; a stop engages beyond its clearance), so they need no columns of their own.
+pub const RECORDED: usize = 4;
 
 fn check(status: i32, what: &str, instance: &Instance<'_>) -> Result<(), String> {
     if status == OK {
@@ -173,7 +190,22 @@ pub fn run(
     check(body.setup(0.0, Some(stop)), "body setup", &body)?;
     check(body.enter_init(), "body init", &body)?;
     check(body.exit_init(), "body init", &body)?;
-    for c in &corners {
+    let refs =
+        |fmu: &Fmu, names: &[String]| -> Vec<Vr> { names.iter().map(|n| fmu.vr(n)).collect() };
+    let names = |suffixes: &[&str]| -> Vec<String> {
+        CORNERS
+            .iter()
+            .flat_map(|c| suffixes.iter().map(move |s| format!("{c}.{s}")))
+            .collect()
+    };
+    // The static tyre load of each corner: its share of the body weight plus the unsprung weight.
+    let mut static_loads = [0.0; 4];
+    body.get_real_refs(
+        &refs(&fmus.body, &names(&["static_load"])),
+        &mut static_loads,
+    );
+    let mut static_tyre_loads = [0.0; 4];
+    for (i, c) in corners.iter().enumerate() {
         check(c.setup(0.0, Some(stop)), "corner setup", c)?;
         check(c.enter_init(), "corner init", c)?;
         check(
@@ -186,16 +218,27 @@ pub fn run(
             "damper.setting",
             c,
         )?;
+        static_tyre_loads[i] = static_loads[i] + c.real("m_u") * GRAVITY;
+        if spec.contacts {
+            check(
+                c.set_boolean(&[("tyre.can_lift", true)]),
+                "tyre.can_lift",
+                c,
+            )?;
+            check(
+                c.set_real(&[
+                    ("tyre.static_load", static_tyre_loads[i]),
+                    ("stop.bump.clearance", BUMP_STOP),
+                    ("stop.rebound.clearance", REBOUND_STOP),
+                    ("stop.bump.k", STOP_STIFFNESS),
+                    ("stop.rebound.k", STOP_STIFFNESS),
+                ]),
+                "contacts",
+                c,
+            )?;
+        }
         check(c.exit_init(), "corner init", c)?;
     }
-    let refs =
-        |fmu: &Fmu, names: &[String]| -> Vec<Vr> { names.iter().map(|n| fmu.vr(n)).collect() };
-    let names = |suffixes: &[&str]| -> Vec<String> {
-        CORNERS
-            .iter()
-            .flat_map(|c| suffixes.iter().map(move |s| format!("{c}.{s}")))
-            .collect()
-    };
     let body_motion = refs(&fmus.body, &names(&["z", "v"]));
     let body_forces = refs(&fmus.body, &names(&["force"]));
     let body_record = refs(
@@ -210,18 +253,11 @@ pub fn run(
         &["hub.z", "tyre.force", "spring.compression", "mount.force"].map(String::from),
     );
 
-    let mut static_loads = [0.0; 4];
-    body.get_real_refs(
-        &refs(&fmus.body, &names(&["static_load"])),
-        &mut static_loads,
-    );
-    let m_u = corners[0].real("m_u");
-    let static_tyre_loads = static_loads.map(|l| l + m_u * GRAVITY);
-
     let steps = (spec.duration / spec.step).round() as u64;
     let mut series = Series {
         rows: Vec::with_capacity(steps as usize + 1),
         static_tyre_loads,
+        stops: spec.contacts.then_some((BUMP_STOP, REBOUND_STOP)),
     };
     let mut motion = [0.0; 8];
     let mut forces = [0.0; 4];
@@ -268,9 +304,9 @@ pub fn run(
             &body,
         )?;
         for (i, c) in corners.iter().enumerate() {
-            let at = 13 + 4 * i;
+            let at = 13 + RECORDED * i;
             check(
-                c.get_real_refs(&corner_record, &mut row[at..at + 4]),
+                c.get_real_refs(&corner_record, &mut row[at..at + RECORDED]),
                 "corner",
                 c,
             )?;

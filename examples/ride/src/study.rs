@@ -20,6 +20,10 @@ pub struct Metrics {
     pub travel_rms: [f64; 4],
     /// Peak suspension travel, per corner, m.
     pub travel_peak: [f64; 4],
+    /// Fraction of the time the wheel is off the road, per corner (its total tyre load is zero).
+    pub airborne: [f64; 4],
+    /// Fraction of the time the suspension is on its bump or rebound stop, per corner.
+    pub on_stop: [f64; 4],
 }
 
 impl Metrics {
@@ -38,6 +42,21 @@ impl Metrics {
             travel_peak: per_corner(&|i| {
                 peak(&series.column(&format!("{}.spring.compression", CORNERS[i]), settle))
             }),
+            // Airborne, the corner's dynamic tyre force is exactly minus its static load.
+            airborne: per_corner(&|i| {
+                let load = series.static_tyre_loads[i];
+                fraction(
+                    &series.column(&format!("{}.tyre.force", CORNERS[i]), settle),
+                    |f| load + f == 0.0,
+                )
+            }),
+            on_stop: per_corner(&|i| match series.stops {
+                Some((bump, rebound)) => fraction(
+                    &series.column(&format!("{}.spring.compression", CORNERS[i]), settle),
+                    |s| s > bump || s < -rebound,
+                ),
+                None => 0.0,
+            }),
         }
     }
 
@@ -55,6 +74,12 @@ impl Metrics {
     pub fn travel_peak_max(&self) -> f64 {
         worst(&self.travel_peak)
     }
+}
+
+/// The fraction of `values` for which `test` holds (0 for none).
+fn fraction(values: &[f64], test: impl Fn(f64) -> bool) -> f64 {
+    let n = values.iter().filter(|&&v| test(v)).count();
+    n as f64 / values.len().max(1) as f64
 }
 
 /// The largest of four non-negative per-corner values.
@@ -103,6 +128,8 @@ pub struct Sweep {
     pub settle: f64,
     /// Worker threads.
     pub threads: usize,
+    /// Tyre lift-off and travel stops ([`RunSpec::contacts`]).
+    pub contacts: bool,
 }
 
 /// Runs every setting of `sweep` on `road`, each worker with its own FMUs loaded from `fmu_dir`;
@@ -131,6 +158,7 @@ pub fn run(
                             setting,
                             step: sweep.step,
                             duration: sweep.duration,
+                            contacts: sweep.contacts,
                         };
                         let series = master::run(&fmus, road, spec, progress)?;
                         let c_low = map

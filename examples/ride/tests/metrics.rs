@@ -206,6 +206,8 @@ fn the_pareto_front_keeps_exactly_the_undominated_settings() {
             tyre_load: [holding, 0.0, 0.0, 0.0],
             travel_rms: [0.0; 4],
             travel_peak: [0.0; 4],
+            airborne: [0.0; 4],
+            on_stop: [0.0; 4],
         },
     };
     let results = [

@@ -3,11 +3,16 @@
 //! vehicle models whose body comes from another tool). Everything FMI is in fmu-export; everything
 //! physical in fmu-core; this crate only says which variable is which.
 
+use fmu_core::contact::{static_tyre_load, STANDARD_GRAVITY};
 use fmu_core::damper::{Curve, DamperMap, SETTINGS};
 use fmu_core::modal::{exact_optimum, Optimum};
 use fmu_core::model::state as x;
 use fmu_core::params::{check, Rule};
-use fmu_core::{Configuration, DesignAnalysis, Input, Output, Params, QuarterCar, State};
+use fmu_core::piecewise::SWITCHES;
+use fmu_core::{
+    Configuration, Contacts, DesignAnalysis, Input, Output, Params, QuarterCar, State, Stop,
+    StopSide,
+};
 use fmu_export::bytes::{Reader, Writer};
 use fmu_export::{
     Capabilities, Causality, DependencyKind, Experiment, FmuModel, Lower, ModelError, ModelInfo,
@@ -20,6 +25,26 @@ use std::path::{Path, PathBuf};
 const DEFAULT_MAP: &str = "damper_map.csv";
 /// The default setting: the middle of 0..=22.
 const DEFAULT_SETTING: i32 = 11;
+/// The stops' default clearance, m: a travel no suspension has, so that they never engage and the
+/// paper's results stay as they are. (The exporter takes finite values only, so no infinity.)
+const DEFAULT_CLEARANCE: f64 = 1.0;
+/// The stops' default stiffness, N/m: none. A stop acts once it is given a stiffness (a rubber
+/// bump stop's is of the order of ten times k_s) and a clearance within the travel; with neither,
+/// the paper's linear model keeps its exact stepper and its speed.
+const DEFAULT_STOP_STIFFNESS: f64 = 0.0;
+/// The rig's default preload, N: Table 1's body weight m_s g, so that the tyre's static load on the
+/// rig is the car's.
+const DEFAULT_RIG_PRELOAD: f64 = 300.0 * STANDARD_GRAVITY;
+
+/// The corner's default static tyre load, N: Table 1's quarter car, (37 + 300) kg times 9.81 m/s2
+/// (written out: the product in floating point is 3305.9700000000003).
+const DEFAULT_CORNER_LOAD: f64 = 3305.97;
+
+/// The default stop.
+const DEFAULT_STOP: Stop = Stop {
+    clearance: DEFAULT_CLEARANCE,
+    stiffness: DEFAULT_STOP_STIFFNESS,
+};
 
 /// What the car was built for: when one of these changes (only before initialization ends, as they
 /// are fixed), the car is built again, keeping its (initial) state.
@@ -29,6 +54,8 @@ struct Structure {
     map: Option<String>,
     /// With the map, the parameters its pieces were built with (`c_s` does not enter).
     map_params: Option<Params>,
+    /// Lift-off and the stops, with the static tyre load in force.
+    contacts: Contacts,
 }
 
 /// Which FMU of the physics a model is: its variable table and facts, and where its body is.
@@ -82,6 +109,16 @@ pub struct Zener<K: Kind> {
     map: Option<(String, DamperMap)>,
     /// What `car` was built for.
     built_for: Option<Structure>,
+    /// Lift-off and the stops as set; for the corner, with its static tyre load (the quarter
+    /// car's follows from its masses, `g` and `rig.preload`).
+    contacts: Contacts,
+    /// Gravity, m/s2 (the quarter car's static tyre load).
+    g: f64,
+    /// The rig's preload with body_fixed, N.
+    rig_preload: f64,
+    /// Whether the tyre is on the road and which stop is engaged, as of the last step or event:
+    /// discrete outputs change only there.
+    latched: (bool, StopSide),
     kind: PhantomData<K>,
 }
 
@@ -105,17 +142,21 @@ impl<K: Kind> Zener<K> {
         self.car.output(o, &self.road)
     }
 
-    /// Sets one parameter after checking its own rule; rules between parameters wait for `update`.
-    fn set_param(
-        &mut self,
-        name: &'static str,
-        value: f64,
-        rule: Rule,
-        field: fn(&mut Params) -> &mut f64,
-    ) -> ModelResult {
-        check(name, value, rule).map_err(ModelError::from_display)?;
-        *field(&mut self.params) = value;
-        Ok(())
+    /// The contacts in force: as set, with the quarter car's static tyre load.
+    fn contacts_for(&self, params: &Params) -> Contacts {
+        let mut c = self.contacts;
+        if !K::CORNER {
+            c.static_load = static_tyre_load(params, self.config(), self.g, self.rig_preload);
+        }
+        c
+    }
+
+    /// Takes the discrete outputs from the present state.
+    fn latch(&mut self) {
+        self.latched = (
+            self.car.in_contact(&self.road),
+            self.car.stop_side(&self.road),
+        );
     }
 
     fn set_road(&mut self, index: usize, value: f64) -> ModelResult {
@@ -183,22 +224,42 @@ impl<K: Kind> Zener<K> {
     }
 }
 
-/// A fixed or tunable parameter row of type Real.
-macro_rules! parameter {
-    ($name:literal, $field:ident, $rule:expr, $unit:literal, $variability:expr, $description:literal) => {
+/// A Real parameter stored at `$field` (a path from the model), checked against its own rule on
+/// set; rules between parameters wait for `update`.
+macro_rules! real_parameter {
+    ($name:literal, $($field:ident).+, $rule:expr, $unit:literal, $variability:expr, $start:expr, $description:literal) => {
         Variable::real_parameter(
             $name,
             $description,
             $variability,
             $unit,
-            Params::default().$field,
+            $start,
             if $rule == Rule::Positive {
                 Lower::Above(0.0)
             } else {
                 Lower::AtLeast(0.0)
             },
-            |m: &Zener<K>| m.params.$field,
-            |m: &mut Zener<K>, v| m.set_param(stringify!($field), v, $rule, |p| &mut p.$field),
+            |m: &Zener<K>| m.$($field).+,
+            |m: &mut Zener<K>, v| {
+                check($name, v, $rule).map_err(ModelError::from_display)?;
+                m.$($field).+ = v;
+                Ok(())
+            },
+        )
+    };
+}
+
+/// A fixed or tunable parameter of `Params`, named by its paper symbol, starting at Table 1's value.
+macro_rules! parameter {
+    ($name:literal, $field:ident, $rule:expr, $unit:literal, $variability:expr, $description:literal) => {
+        real_parameter!(
+            $name,
+            params.$field,
+            $rule,
+            $unit,
+            $variability,
+            Params::default().$field,
+            $description
         )
     };
 }
@@ -212,10 +273,13 @@ use DependencyKind::{Constant, Dependent, Discrete, Fixed as FixedFactor};
 /// quarter car's, then (after `;`) the corner's, which has no sprung mass.
 macro_rules! parameters {
     (quarter_car $(, $extra:expr)*) => {
-        parameters!(@ $($extra,)* ("m_s", Dependent), ("body_fixed", Dependent))
+        parameters!(
+            @ $($extra,)* ("m_s", Dependent), ("body_fixed", Dependent), ("g", Dependent),
+            ("rig.preload", Dependent)
+        )
     };
     (corner $(, $extra:expr)*) => {
-        parameters!(@ $($extra),*)
+        parameters!(@ $($extra,)* ("tyre.static_load", Dependent))
     };
     (@ $($extra:expr),*) => {
         &[
@@ -223,13 +287,17 @@ macro_rules! parameters {
             ("m_u", Dependent), ("k_s", Dependent), ("k_t", Dependent), ("k_tm", Dependent),
             ("c_t", Dependent), ("c_tm", Dependent), ("c_s", Dependent),
             ("damper.use_map", Dependent), ("damper.map", Dependent),
+            ("tyre.can_lift", Dependent), ("stop.bump.clearance", Dependent),
+            ("stop.bump.k", Dependent), ("stop.rebound.clearance", Dependent),
+            ("stop.rebound.k", Dependent),
         ]
     };
 }
 
-/// Through the force in the suspension, which follows the damper: every state (and, for the
-/// corner, the body inputs) with a factor that changes only at events (tuned c_s, damper setting,
-/// branch of the map).
+/// Through the force in the suspension, which follows the damper and the stops: every state (and,
+/// for the corner, the body inputs) with a factor that changes only at events (tuned c_s, damper
+/// setting, branch of the map, a stop engaging), and the road where the tyre's contact changes the
+/// node's load.
 macro_rules! through_suspension {
     ($kind:ident $(, $extra:expr)*) => {
         parameters!(
@@ -252,26 +320,42 @@ struct Dependencies {
     body_velocity: &'static [(&'static str, DependencyKind)],
     /// Design results: parameters and the damper setting.
     analysis: &'static [(&'static str, DependencyKind)],
+    /// The stops' force: the compression.
+    stop: &'static [(&'static str, DependencyKind)],
+    /// The discrete outputs (contact, stops engaged): every state and input, at events.
+    latched: &'static [(&'static str, DependencyKind)],
 }
 
 macro_rules! dependencies {
     ($kind:ident) => {
         Dependencies {
+            // The tyre's factors change where it leaves the road and lands.
             hub_acceleration: through_suspension!(
                 $kind,
-                ("road.z", FixedFactor),
-                ("road.v", FixedFactor)
+                ("road.z", Discrete),
+                ("road.v", Discrete)
             ),
             suspension: through_suspension!($kind),
             tyre: parameters!(
                 $kind,
-                ("hub.z", FixedFactor),
-                ("hub.v", FixedFactor),
-                ("road.z", FixedFactor),
-                ("road.v", FixedFactor)
+                ("hub.z", Discrete),
+                ("hub.v", Discrete),
+                ("road.z", Discrete),
+                ("road.v", Discrete)
             ),
             body_velocity: parameters!($kind, ("body.v", FixedFactor)),
             analysis: parameters!($kind, ("damper.setting", Dependent)),
+            stop: parameters!($kind, ("hub.z", Discrete), ("mount.z", Discrete)),
+            latched: parameters!(
+                $kind,
+                ("hub.z", Dependent),
+                ("hub.v", Dependent),
+                ("mount.z", Dependent),
+                ("body.z", Dependent),
+                ("body.v", Dependent),
+                ("road.z", Dependent),
+                ("road.v", Dependent)
+            ),
         }
     };
 }
@@ -365,7 +449,7 @@ macro_rules! analysis {
 
 /// A fixed Boolean parameter stored in `$field`, false by default.
 macro_rules! flag {
-    ($name:literal, $field:ident, $description:literal) => {
+    ($name:literal, $($field:ident).+, $description:literal) => {
         Variable {
             name: $name,
             description: $description,
@@ -374,9 +458,9 @@ macro_rules! flag {
             initial: None,
             value: Value::Boolean {
                 start: Some(false),
-                get: |m: &Zener<K>| m.$field,
+                get: |m: &Zener<K>| m.$($field).+,
                 set: Some(|m: &mut Zener<K>, v| {
-                    m.$field = v;
+                    m.$($field).+ = v;
                     Ok(())
                 }),
             },
@@ -386,9 +470,33 @@ macro_rules! flag {
     };
 }
 
-/// The rows the corner does not have: its body is an input, with no mass of its own.
-const NOT_IN_CORNER: [&str; 9] = [
+/// A discrete Boolean output, read from the latched contact state.
+macro_rules! latched {
+    ($name:literal, $get:expr, $depends:expr, $description:literal) => {
+        Variable {
+            name: $name,
+            description: $description,
+            causality: Causality::Output,
+            variability: Variability::Discrete,
+            initial: None,
+            value: Value::Boolean {
+                start: None,
+                get: $get,
+                set: None,
+            },
+            depends_on: $depends,
+            derivative_of: None,
+        }
+    };
+}
+
+/// The rows the corner does not have: its body is an input, with no mass of its own, and its
+/// static tyre load is a parameter, not computed from the quarter car's masses.
+const NOT_IN_CORNER: [&str; 12] = [
     "m_s",
+    "g",
+    "rig.preload",
+    "tyre.static_load",
     "body_fixed",
     "body.z",
     "body.v",
@@ -417,6 +525,7 @@ fn variables<K: Kind>() -> Vec<Variable<Zener<K>>> {
     rows.splice(
         after_road..after_road,
         [
+            real_parameter!("tyre.static_load", contacts.static_load, Rule::Positive, "N", Variability::Fixed, DEFAULT_CORNER_LOAD, "The tyre's load at static equilibrium: the corner's share of the body weight plus the unsprung weight m_u g (with tyre.can_lift, the total tyre load is this plus tyre.force, and never below 0)"),
             Variable::real_input("body.z", "Displacement of the top mount's attachment point on the body, up positive, from static equilibrium; it moves at body.v over each step", "m", 0.0, |m: &Zener<K>| m.car.state()[x::BODY_Z], |m: &mut Zener<K>, v| m.set_state(x::BODY_Z, v)),
             Variable::real_input("body.v", "Velocity of the attachment point, held over each step: the rate of body.z (and, when c_tm > 0, of the top mount's damping)", "m/s", 0.0, |m: &Zener<K>| m.car.state()[x::BODY_V], |m: &mut Zener<K>, v| m.set_state(x::BODY_V, v)),
         ],
@@ -508,6 +617,21 @@ fn quarter_car_rows<K: Kind>() -> Vec<Variable<Zener<K>>> {
         analysis!("analysis.f_crossover", f_crossover, "Hz", Fixed, deps.analysis, "Body-fixed cross-over frequency: all transmissibility curves pass through it"),
         analysis!("analysis.T_crossover", t_crossover, "1", Fixed, deps.analysis, "Body-fixed transmissibility |X1/Y| at the cross-over"),
         analysis!("analysis.T_static", t_static, "1", Fixed, deps.analysis, "Body-fixed transmissibility as the frequency goes to 0"),
+        // Rows added with lift-off and the stops come last, so that every earlier value reference
+        // stays what it was.
+        flag!("tyre.can_lift", contacts.can_lift, "true: the tyre leaves the road where its total load would fall below 0 (then only gravity and the suspension act on the wheel); false: the paper's linear tyre, which also pulls"),
+        real_parameter!("g", g, Rule::Positive, "m/s2", Fixed, STANDARD_GRAVITY, "Gravitational acceleration (the static tyre load)"),
+        real_parameter!("rig.preload", rig_preload, Rule::NonNegative, "N", Fixed, DEFAULT_RIG_PRELOAD, "The load the rig puts on the suspension with body_fixed (default the body weight m_s g of Table 1): the static tyre load is then m_u g + rig.preload"),
+        computed!("tyre.static_load", "The tyre's load at static equilibrium: (m_u + m_s) g, or m_u g + rig.preload with body_fixed", Causality::CalculatedParameter, Fixed, "N", |m: &Zener<K>| m.car.contacts().static_load, &[("m_u", Dependent), ("m_s", Dependent), ("g", Dependent), ("rig.preload", Dependent), ("body_fixed", Dependent)], None),
+        real_parameter!("stop.bump.clearance", contacts.bump.clearance, Rule::NonNegative, "m", Fixed, DEFAULT_CLEARANCE, "Compression from static equilibrium (spring.compression) at which the bump stop engages; the default never engages"),
+        real_parameter!("stop.bump.k", contacts.bump.stiffness, Rule::NonNegative, "N/m", Fixed, DEFAULT_STOP_STIFFNESS, "Bump stop stiffness, linear once engaged, in parallel with the spring; 0: no bump stop"),
+        real_parameter!("stop.rebound.clearance", contacts.rebound.clearance, Rule::NonNegative, "m", Fixed, DEFAULT_CLEARANCE, "Extension from static equilibrium (-spring.compression) at which the rebound stop engages; the default never engages"),
+        real_parameter!("stop.rebound.k", contacts.rebound.stiffness, Rule::NonNegative, "N/m", Fixed, DEFAULT_STOP_STIFFNESS, "Rebound stop stiffness, linear once engaged, in parallel with the spring; 0: no rebound stop"),
+        computed!("tyre.load", "Total tyre load, tyre.static_load + tyre.force, compression positive: 0 while the wheel is airborne (negative where a tyre that cannot lift pulls)", Causality::Output, Variability::Continuous, "N", |m: &Zener<K>| m.car.tyre_load(&m.road), deps.tyre, None),
+        output!("stop.force", StopForce, "N", deps.stop, "Force of the travel stops, compression positive: bump stop positive, rebound stop negative, 0 between them"),
+        latched!("tyre.contact", |m: &Zener<K>| m.latched.0, deps.latched, "Whether the tyre is on the road (always, unless tyre.can_lift); changes at events"),
+        latched!("stop.bump.engaged", |m: &Zener<K>| m.latched.1 == StopSide::Bump, deps.latched, "Whether the suspension is on its bump stop; changes at events"),
+        latched!("stop.rebound.engaged", |m: &Zener<K>| m.latched.1 == StopSide::Rebound, deps.latched, "Whether the suspension is on its rebound stop; changes at events"),
     ]
 }
 
@@ -547,6 +671,7 @@ const OUTPUT_NAMES: [&str; fmu_core::model::N_OUTPUTS] = [
     "damper.force",
     "mount.force",
     "tyre.force",
+    "stop.force",
 ];
 
 /// The roles of every row of `K`'s table, by name.
@@ -555,7 +680,13 @@ fn find_roles<K: Kind>() -> Vec<Roles> {
         .variables
         .iter()
         .map(|v| {
-            let output = OUTPUT_NAMES.iter().position(|&n| n == v.name);
+            // The total tyre load is the dynamic force plus a constant: the same row.
+            let name = if v.name == "tyre.load" {
+                "tyre.force"
+            } else {
+                v.name
+            };
+            let output = OUTPUT_NAMES.iter().position(|&n| n == name);
             let derivative = v
                 .derivative_of
                 .and_then(|s| STATE_NAMES.iter().position(|&n| n == s));
@@ -593,9 +724,10 @@ macro_rules! kind {
                         tolerance: None,
                     },
                     variables: variables(),
-                    documentation_html: include_str!($docs),
+                    // Lift-off and the stops are the same in both FMUs: one section, after each page.
+                    documentation_html: concat!(include_str!($docs), include_str!("contacts.html")),
                     capabilities: Capabilities {
-                        event_indicators: 3,
+                        event_indicators: SWITCHES,
                         directional_derivatives: true,
                         // The corner's body inputs live in the body states, which the exact
                         // step moves at body.v: fmu-core's steppers have no room for their rates.
@@ -654,6 +786,15 @@ impl<K: Kind> FmuModel for Zener<K> {
             resources: resources.map(Path::to_path_buf),
             map: None,
             built_for: None,
+            contacts: Contacts {
+                can_lift: false,
+                static_load: DEFAULT_CORNER_LOAD,
+                bump: DEFAULT_STOP,
+                rebound: DEFAULT_STOP,
+            },
+            g: STANDARD_GRAVITY,
+            rig_preload: DEFAULT_RIG_PRELOAD,
+            latched: (true, StopSide::Free),
             kind: PhantomData,
         })
     }
@@ -667,10 +808,13 @@ impl<K: Kind> FmuModel for Zener<K> {
         };
         let effective = self.effective_params();
         effective.validate().map_err(ModelError::from_display)?;
+        let contacts = self.contacts_for(&effective);
+        contacts.validate().map_err(ModelError::from_display)?;
         let structure = Structure {
             config,
             map: self.use_map.then(|| self.map_name.clone()),
             map_params: self.use_map.then(|| effective.with_c_s(0.0)),
+            contacts,
         };
         let state = *self.car.state();
         if self.built_for.as_ref() != Some(&structure) {
@@ -683,11 +827,8 @@ impl<K: Kind> FmuModel for Zener<K> {
                 )));
             }
             // Only before initialization ends (these are fixed); the initial state is kept.
-            self.car = match map {
-                Some(m) => QuarterCar::with_map(effective, config, m),
-                None => QuarterCar::new(effective, config),
-            }
-            .map_err(ModelError::from_display)?;
+            self.car = QuarterCar::with_contacts(effective, config, map, contacts)
+                .map_err(ModelError::from_display)?;
             self.car.set_state(state);
             self.built_for = Some(structure);
         } else if !self.use_map && effective != *self.car.params() {
@@ -701,6 +842,7 @@ impl<K: Kind> FmuModel for Zener<K> {
                 .set_setting(self.setting as usize)
                 .map_err(ModelError::from_display)?;
         }
+        self.latch();
         if self
             .analysis
             .is_some_and(|(key, _)| key == (effective, config))
@@ -728,18 +870,25 @@ impl<K: Kind> FmuModel for Zener<K> {
         } else {
             self.car.step(step, &self.road, &slope)
         }
-        .map_err(ModelError::from_display)
+        .map_err(ModelError::from_display)?;
+        self.latched = self.car.last_step_ended();
+        Ok(())
     }
 
     fn event_indicator(&self, i: usize) -> f64 {
-        // Without the map the shock absorber is linear: no kink, so no sign change.
-        self.car
-            .mapped()
-            .map_or(1.0, |m| m.switch_functions(self.car.state())[i])
+        // A law that cannot change (a linear damper, a tyre that cannot lift) gives a constant 1.
+        self.car.switch_functions(&self.road)[i]
+    }
+
+    fn event_update(&mut self, _time: f64) -> ModelResult<bool> {
+        // Every force is continuous across every switch: no state jumps, only the discrete
+        // outputs follow.
+        self.latch();
+        Ok(false)
     }
 
     fn partial_derivative(&self, unknown: usize, known: usize) -> f64 {
-        let j = self.car.jacobian();
+        let j = self.car.jacobian(&self.road);
         match (K::roles()[unknown].0, K::roles()[known].1) {
             (Some(Unknown::Output(o)), Some(Known::State(k))) => j.c[(o, k)],
             (Some(Unknown::Output(o)), Some(Known::Input(k))) => j.d[(o, k)],
@@ -768,6 +917,14 @@ impl<K: Kind> FmuModel for Zener<K> {
         out.i32(self.setting);
         out.bool(self.use_map);
         out.str(&self.map_name);
+        out.bool(self.contacts.can_lift);
+        for stop in [self.contacts.bump, self.contacts.rebound] {
+            out.f64(stop.clearance);
+            out.f64(stop.stiffness);
+        }
+        out.f64(self.contacts.static_load);
+        out.f64(self.g);
+        out.f64(self.rig_preload);
         // The map itself travels with the state, so a restored run does not depend on the file.
         match &self.map {
             Some((name, map)) if self.use_map => {
@@ -822,6 +979,14 @@ impl<K: Kind> FmuModel for Zener<K> {
         }
         m.use_map = r.bool()?;
         m.map_name = r.str()?.to_string();
+        m.contacts.can_lift = r.bool()?;
+        for stop in [&mut m.contacts.bump, &mut m.contacts.rebound] {
+            stop.clearance = finite(r.f64()?, "stop clearance")?;
+            stop.stiffness = finite(r.f64()?, "stop stiffness")?;
+        }
+        m.contacts.static_load = finite(r.f64()?, "static tyre load")?;
+        m.g = finite(r.f64()?, "g")?;
+        m.rig_preload = finite(r.f64()?, "rig preload")?;
         if r.bool()? {
             let name = r.str()?.to_string();
             let mut curves = [Curve::linear(1.0); SETTINGS];
@@ -843,6 +1008,7 @@ impl<K: Kind> FmuModel for Zener<K> {
         }
         m.update()?;
         m.car.set_state(x);
+        m.latch();
         Ok(m)
     }
 }

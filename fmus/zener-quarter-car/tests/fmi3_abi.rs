@@ -98,6 +98,7 @@ fn fmi3_per_step_calls_do_not_allocate() {
         .model_variables
         .variables
         .iter()
+        .filter(|v| matches!(v, model_description::fmi3::Variable3::Float64(_)))
         .map(|v| v.common())
         .filter(|v| {
             d.model_structure
@@ -107,7 +108,7 @@ fn fmi3_per_step_calls_do_not_allocate() {
         })
         .map(|v| v.value_reference)
         .collect();
-    assert_eq!(outputs.len(), 12);
+    assert_eq!(outputs.len(), 14);
     let mut values = vec![0.0; outputs.len()];
     let (mut event, mut terminate, mut early, mut last) = (1u8, 1u8, 1u8, 0.0);
     // SAFETY: `c` is a live instance freed once at the end; every array has the length given.
