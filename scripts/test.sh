@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Runs every test on a fresh machine with the Rust toolchain and Python 3: the pinned Python venv,
-# valgrind (from Debian, if missing), the FMUs, the Rust tests (unit, C-ABI hosts in Rust and C, the
+# valgrind (from Debian, if missing), the FMUs, the Rust tests (unit, fmu-host on our FMUs, C-ABI hosts in Rust and C, the
 # call matrix, the FMI 2.0 and FMI 3.0 C hosts under valgrind, many instances and threads, ten million steps, property
 # tests of serialized states, the doc test), every test binary run again (scripts/repeat.sh), the
 # reproducibility of the archives, the paper's example, the ride
-# study, the fmpy tests, and a bounded fuzzing run (FUZZ_SECONDS, default 60; 0 skips it).
+# study, the fmpy tests (fmu-host on FMUs from pythonfmu and fmpy among them), and a bounded fuzzing run (FUZZ_SECONDS, default 60; 0 skips it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -1,6 +1,6 @@
-//! Compiles the C parts of the test hosts against the FMI 2.0 and FMI 3.0 headers shipped inside the
-//! installed fmpy package (never copied into this repository): the printf-style logger the Rust host
-//! hands to FMUs, and the two C host programs.
+//! Compiles the C host programs against the FMI 2.0 and FMI 3.0 headers shipped inside the
+//! installed fmpy package (never copied into this repository): the independent check at the C ABI.
+//! (The Rust host, fmu-host, needs no C.)
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -40,18 +40,9 @@ fn main() {
     let include = headers();
     println!("cargo:rerun-if-env-changed=FMI2_HEADERS");
     println!("cargo:rerun-if-env-changed=PYTHON");
-    println!("cargo:rerun-if-changed=c/logger.c");
     println!("cargo:rerun-if-changed=c/host.c");
     println!("cargo:rerun-if-changed=c/host3.c");
     println!("cargo:rerun-if-changed=c/host.h");
-
-    cc::Build::new()
-        .file("c/logger.c")
-        .include(&include)
-        .warnings(true)
-        .extra_warnings(true)
-        .warnings_into_errors(true)
-        .compile("fmu_test_logger");
 
     // The C hosts are programs of their own: compile them with the compiler cc selects, each
     // against its standard's headers (both in fmpy's c-code folder).

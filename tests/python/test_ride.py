@@ -92,10 +92,11 @@ def static_tyre_loads(corner, body):
     return {c: loads[c] + m_u * GRAVITY for c in CORNERS}
 
 
-def container(corner, body, tmp_path, step, setting, forces_first=False):
+def container(corner, body, tmp_path, step, setting, forces_first=False, fmi_version="2.0"):
     """The full vehicle as fmpy's container: body-to-corner connections first, so that each corner's
     mount.force is read after its body inputs are set, as the Rust master does (`forces_first`
-    reverses the order); the corners with tyre lift-off and stops, as the master gives them."""
+    reverses the order); the corners with tyre lift-off and stops, as the master gives them.
+    `fmi_version` "3.0" makes it an FMI 3.0 FMU (the same binary of fmpy's serves both)."""
     corner_md, body_md = read_model_description(corner), read_model_description(body)
     cv = {v.name: v for v in corner_md.modelVariables}
     bv = {v.name: v for v in body_md.modelVariables}
@@ -111,6 +112,8 @@ def container(corner, body, tmp_path, step, setting, forces_first=False):
     def connect(a, va, b, vb):
         return Connection(a, [float64(va)], b, [float64(vb)])
 
+    # The container's own variables are typed in its standard's names.
+    real, integer = ("Float64", "Int32") if fmi_version == "3.0" else ("Real", "Integer")
     motion, forces = [], []
     for c, comp in zip(CORNERS, corners):
         motion.append(connect(car, bv[f"{c}.z"], comp, cv["body.z"]))
@@ -118,7 +121,7 @@ def container(corner, body, tmp_path, step, setting, forces_first=False):
         forces.append(connect(comp, cv["mount.force"], car, bv[f"{c}.force"]))
     connections = forces + motion if forces_first else motion + forces
     mappings = {}
-    variables = [ModelVariable(type="Real", variability="continuous", causality="independent", name="time")]
+    variables = [ModelVariable(type=real, variability="continuous", causality="independent", name="time")]
 
     def add(var, targets):
         variables.append(var)
@@ -126,41 +129,42 @@ def container(corner, body, tmp_path, step, setting, forces_first=False):
 
     for c, comp in zip(CORNERS, corners):
         for q in ["z", "v"]:
-            add(ModelVariable(type="Real", variability="continuous", causality="input",
+            add(ModelVariable(type=real, variability="continuous", causality="input",
                               name=f"{c}.road.{q}", start="0.0", unit=cv[f"road.{q}"].unit),
                 [(comp, cv[f"road.{q}"])])
     add(ModelVariable(type="Boolean", variability="fixed", causality="parameter", initial="exact",
                       name="damper.use_map", start="true"), [(comp, cv["damper.use_map"]) for comp in corners])
-    add(ModelVariable(type="Integer", variability="discrete", causality="input",
+    add(ModelVariable(type=integer, variability="discrete", causality="input",
                       name="damper.setting", start=str(setting)), [(comp, cv["damper.setting"]) for comp in corners])
     add(ModelVariable(type="Boolean", variability="fixed", causality="parameter", initial="exact",
                       name="tyre.can_lift", start="true"), [(comp, cv["tyre.can_lift"]) for comp in corners])
     for name, value in [("stop.bump.clearance", BUMP_STOP), ("stop.rebound.clearance", REBOUND_STOP),
                         ("stop.bump.k", STOP_STIFFNESS), ("stop.rebound.k", STOP_STIFFNESS)]:
-        add(ModelVariable(type="Real", variability="fixed", causality="parameter", initial="exact",
+        add(ModelVariable(type=real, variability="fixed", causality="parameter", initial="exact",
                           name=name, start=repr(value), unit=cv[name].unit), [(comp, cv[name]) for comp in corners])
     loads = static_tyre_loads(corner, body)
     for c, comp in zip(CORNERS, corners):
-        add(ModelVariable(type="Real", variability="fixed", causality="parameter", initial="exact",
+        add(ModelVariable(type=real, variability="fixed", causality="parameter", initial="exact",
                           name=f"{c}.tyre.static_load", start=repr(loads[c]), unit="N"),
             [(comp, cv["tyre.static_load"])])
     for name in ["heave.z", "pitch.angle", "roll.angle", "seat.a"]:
-        add(ModelVariable(type="Real", variability="continuous", causality="output", initial="calculated",
+        add(ModelVariable(type=real, variability="continuous", causality="output", initial="calculated",
                           name=name, unit=bv[name].unit), [(car, bv[name])])
     for c, comp in zip(CORNERS, corners):
         for q in ["hub.z", "tyre.force"]:
-            add(ModelVariable(type="Real", variability="continuous", causality="output", initial="calculated",
+            add(ModelVariable(type=real, variability="continuous", causality="output", initial="calculated",
                               name=f"{c}.{q}", unit=cv[q].unit), [(comp, cv[q])])
     units = {u.name: u for u in corner_md.unitDefinitions + body_md.unitDefinitions}
-    md = ModelDescription(fmiVersion="2.0", modelName="FullVehicle", instantiationToken="{full-vehicle}",
+    md = ModelDescription(fmiVersion=fmi_version, modelName="FullVehicle", instantiationToken="{full-vehicle}",
                           unitDefinitions=list(units.values()),
                           defaultExperiment=DefaultExperiment(stopTime="1", stepSize=str(step)),
                           coSimulation=CoSimulation(fixedInternalStepSize=step), modelVariables=variables)
     config = Configuration(parallelDoStep=False, modelDescription=md, components=corners + [car],
                            connections=connections, variableMappings=mappings)
-    unzip = tmp_path / f"container{int(forces_first)}"
+    tag = f"{int(forces_first)}-{fmi_version}"
+    unzip = tmp_path / f"container{tag}"
     unzip.mkdir()
-    path = tmp_path / f"FullVehicle{int(forces_first)}.fmu"
+    path = tmp_path / f"FullVehicle{tag}.fmu"
     create_container_fmu(config, unzip, path)
     return str(path)
 

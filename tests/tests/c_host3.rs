@@ -2,59 +2,18 @@
 //! packaged FMI 3.0 ZenerQuarterCar.fmu through every misuse case and every cell of the FMI 3.0 call
 //! matrix, and agrees to the bit with the FMI 2.0 C host on the same scenario.
 
+use fmu_host::fmi3::Fmu as Fmu3;
+use fmu_host::Interface;
 use fmu_host_tests::{fmu_dir, printed_value};
-use model_description::fmi3::{from_xml3, ModelDescription3};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The FMI 3.0 archive unpacked, with its description.
-struct Fmu3 {
-    dir: tempfile::TempDir,
-    description: ModelDescription3,
-}
-
-impl Fmu3 {
-    fn packaged(name: &str) -> Fmu3 {
-        let path = fmu_dir().join("fmi3").join(format!("{name}.fmu"));
-        let file = std::fs::File::open(&path).unwrap_or_else(|e| {
-            panic!(
-                "{}: {e} (build the FMUs first: cargo run --release -p cargo-fmu -- build)",
-                path.display()
-            )
-        });
-        let dir = tempfile::tempdir().expect("a temporary folder");
-        zip::ZipArchive::new(file)
-            .and_then(|mut z| z.extract(dir.path()))
-            .expect("the archive unpacks");
-        let xml = std::fs::read_to_string(dir.path().join("modelDescription.xml"))
-            .expect("modelDescription.xml");
-        let description = from_xml3(&xml).expect("an FMI 3.0 description");
-        Fmu3 { dir, description }
-    }
-
-    fn vr(&self, name: &str) -> String {
-        self.description
-            .model_variables
-            .variables
-            .iter()
-            .map(|v| v.common())
-            .find(|c| c.name == name)
-            .unwrap_or_else(|| panic!("no variable {name}"))
-            .value_reference
-            .to_string()
-    }
-
-    fn binary(&self, platform: &str, ext: &str) -> PathBuf {
-        let id = &self
-            .description
-            .co_simulation
-            .as_ref()
-            .expect("CS")
-            .model_identifier;
-        self.dir
-            .path()
-            .join(format!("binaries/{platform}/{id}.{ext}"))
-    }
+/// The packaged FMI 3.0 FMU, unpacked and loaded by fmu-host.
+fn packaged(name: &str) -> Fmu3 {
+    let path = fmu_dir().join("fmi3").join(format!("{name}.fmu"));
+    Fmu3::load(&path).unwrap_or_else(|e| {
+        panic!("{e} (build the FMUs first: cargo run --release -p cargo-fmu -- build)")
+    })
 }
 
 /// The matrix the packager wrote, which docs/call-matrix-fmi3.md must equal.
@@ -64,11 +23,14 @@ fn matrix() -> PathBuf {
 
 fn c_host3(fmu: &Fmu3, runner: &[&str]) -> Command {
     let mut cmd = fmu_host_tests::program(env!("C_HOST3"), runner);
-    cmd.arg(fmu.binary("x86_64-linux", "so"))
-        .arg(&fmu.description.instantiation_token)
-        .arg(format!("{}/resources/", fmu.dir.path().display()));
+    cmd.arg(
+        fmu.binary_path(Interface::CoSimulation)
+            .expect("a CS binary"),
+    )
+    .arg(&fmu.description().instantiation_token)
+    .arg(fmu.resource_path());
     for name in ["road.z", "hub.z", "body.z", "hub.a", "c_s", "body_fixed"] {
-        cmd.arg(fmu.vr(name));
+        cmd.arg(fmu.value_reference(name).expect(name).to_string());
     }
     cmd.arg(matrix());
     cmd
@@ -89,7 +51,7 @@ fn the_documented_fmi3_matrix_is_the_generated_one() {
 
 #[test]
 fn the_fmi3_c_host_passes_every_check_and_agrees_with_the_fmi2_c_host() {
-    let fmu = Fmu3::packaged("ZenerQuarterCar");
+    let fmu = packaged("ZenerQuarterCar");
     let out = c_host3(&fmu, &[])
         .output()
         .expect("the FMI 3.0 C host runs");
@@ -121,7 +83,7 @@ fn the_fmi3_c_host_passes_every_check_and_agrees_with_the_fmi2_c_host() {
 
 #[test]
 fn the_fmi3_c_host_under_valgrind_has_no_memory_error_and_no_leak() {
-    let fmu = Fmu3::packaged("ZenerQuarterCar");
+    let fmu = packaged("ZenerQuarterCar");
     let out = c_host3(&fmu, &fmu_host_tests::VALGRIND)
         .output()
         .expect("valgrind runs (CI installs it: apt-get install valgrind)");

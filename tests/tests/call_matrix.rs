@@ -106,7 +106,7 @@ fn call(inst: &Instance<'_>, fmu_type: c_int, function: &str) -> c_int {
                 assert_eq!((api.fmi2SerializedFMUstateSize)(c, s, &mut size), OK);
                 let mut bytes = vec![0i8; size];
                 assert_eq!(
-                    (api.fmi2SerializeFMUstate)(c, s, bytes.as_mut_ptr(), size),
+                    (api.fmi2SerializeFMUstate)(c, s, bytes.as_mut_ptr().cast(), size),
                     OK
                 );
                 inst.clear_log();
@@ -117,7 +117,7 @@ fn call(inst: &Instance<'_>, fmu_type: c_int, function: &str) -> c_int {
                         (api.fmi2SerializedFMUstateSize)(c, s, &mut size)
                     }
                     "fmi2SerializeFMUstate" => {
-                        (api.fmi2SerializeFMUstate)(c, s, bytes.as_mut_ptr(), size)
+                        (api.fmi2SerializeFMUstate)(c, s, bytes.as_mut_ptr().cast(), size)
                     }
                     _ => {
                         // A state saved by a healthy instance of the same interface (the state of

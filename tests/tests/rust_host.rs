@@ -2,7 +2,7 @@
 //! host: the lifecycle, and every host mistake of issue 3 answered by fmi2Error and a log line with
 //! the process alive.
 
-use fmu_host_tests::{Fmu, Instance, ERROR, OK};
+use fmu_host_tests::{c_logger, CallbackFunctions, Fmu, Instance, LogStore, Status, ERROR, OK};
 use std::ffi::{c_int, CStr};
 use std::sync::OnceLock;
 
@@ -20,7 +20,7 @@ fn oscillator() -> &'static Fmu {
 fn refused(inst: &Instance<'_>, status: c_int, fragments: &[&str]) {
     assert_eq!(status, ERROR, "expected fmi2Error; log: {:?}", inst.log());
     let line = inst.log().last().cloned().expect("a log line");
-    assert_eq!(line.status, ERROR);
+    assert_eq!(line.status, Status::Error);
     assert_eq!(line.category, "logStatusError");
     for f in fragments {
         assert!(line.message.contains(f), "'{f}' not in '{}'", line.message);
@@ -73,17 +73,36 @@ fn instantiate_refuses_a_wrong_guid_or_type_or_callbacks() {
         log[0].message.contains("does not match this FMU's GUID"),
         "{log:?}"
     );
-    let log = fmu
-        .try_instantiate("t", &fmu.description.guid, 7, false)
-        .err()
-        .unwrap();
+    let guid = std::ffi::CString::new(fmu.description.guid.clone()).unwrap();
+    let uri = std::ffi::CString::new(fmu.resource_uri()).unwrap();
+    let store = LogStore::new(None);
+    let callbacks = CallbackFunctions {
+        logger: c_logger(),
+        allocate_memory: std::ptr::null(),
+        free_memory: std::ptr::null(),
+        step_finished: std::ptr::null(),
+        component_environment: store.environment(),
+    };
+    // SAFETY: valid strings and callbacks whose log outlives the (refused) instance.
+    let c = unsafe {
+        (fmu.api.fmi2Instantiate)(
+            c"t".as_ptr(),
+            7,
+            guid.as_ptr(),
+            uri.as_ptr(),
+            &callbacks,
+            0,
+            0,
+        )
+    };
+    assert!(c.is_null());
+    let log = store.all();
     assert!(
         log[0]
             .message
             .contains("fmuType 7 is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"),
         "{log:?}"
     );
-    let guid = std::ffi::CString::new(fmu.description.guid.clone()).unwrap();
     // SAFETY: NULL callbacks are an allowed mistake to make; the FMU must refuse them.
     let c = unsafe {
         (fmu.api.fmi2Instantiate)(

@@ -264,7 +264,8 @@ fn compare_with_optimum(
     front: &[i32],
 ) -> Result<(), Box<dyn Error>> {
     let body = master::default_body(fmus)?;
-    let share = |corner: &str| body.real(&format!("{corner}.static_load")) / master::GRAVITY;
+    let loads = body.get_real(&["fl.static_load", "rl.static_load"])?;
+    let (front_share, rear_share) = (loads[0] / master::GRAVITY, loads[1] / master::GRAVITY);
     let cases = [
         (
             "body fixed (the corner on the paper's rig)",
@@ -274,7 +275,7 @@ fn compare_with_optimum(
         (
             "front quarter car",
             Params {
-                m_s: share("fl"),
+                m_s: front_share,
                 ..Params::default()
             },
             Configuration::BodyFree,
@@ -282,7 +283,7 @@ fn compare_with_optimum(
         (
             "rear quarter car",
             Params {
-                m_s: share("rl"),
+                m_s: rear_share,
                 ..Params::default()
             },
             Configuration::BodyFree,

@@ -16,7 +16,7 @@
 //! every component.
 
 use crate::road::Road;
-use fmu_host_tests::{Fmu, Instance, Vr, OK};
+use fmu_host::{Fmu, Instance, Interface};
 use std::path::Path;
 
 /// The corners, in the body's order.
@@ -37,7 +37,7 @@ impl Fmus {
     /// Loads `VehicleBody.fmu` and `ZenerCorner.fmu` from `dir`.
     pub fn load(dir: &Path) -> Result<Fmus, String> {
         let load = |name: &str| {
-            Fmu::load(&dir.join(format!("{name}.fmu"))).map_err(|e| {
+            Fmu::load(dir.join(format!("{name}.fmu"))).map_err(|e| {
                 format!("{e} (build the FMUs: cargo run --release -p cargo-fmu -- build)")
             })
         };
@@ -49,7 +49,7 @@ impl Fmus {
 
     /// The shipped damper map inside ZenerCorner.fmu's resources.
     pub fn damper_map(&self) -> Result<fmu_core::damper::DamperMap, String> {
-        let path = self.corner.dir.path().join("resources/damper_map.csv");
+        let path = self.corner.dir().join("resources/damper_map.csv");
         let text =
             std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         fmu_core::damper::DamperMap::parse(&text, &path.display().to_string())
@@ -150,28 +150,28 @@ pub const STOP_STIFFNESS: f64 = 3e5;
 /// load; a stop engages beyond its clearance), so they need no columns of their own.
 pub const RECORDED: usize = 4;
 
-fn check(status: i32, what: &str, instance: &Instance<'_>) -> Result<(), String> {
-    if status == OK {
-        Ok(())
-    } else {
-        Err(format!("{what}: status {status}: {:?}", instance.log()))
-    }
+/// `result` with the failing call's context (the FMU's log lines are in the error).
+fn check<T>(result: Result<T, fmu_host::Error>, what: &str) -> Result<T, String> {
+    result.map_err(|e| format!("{what}: {e}"))
+}
+
+fn instantiate<'a>(fmu: &'a Fmu, name: &str) -> Result<Instance<'a>, String> {
+    check(fmu.instantiate(name, Interface::CoSimulation), name)
 }
 
 /// A body instance with its default parameters, initialized (its parameters and static loads can
 /// be read).
 pub fn default_body(fmus: &Fmus) -> Result<Instance<'_>, String> {
-    let body = fmus.body.instantiate("defaults", false);
-    check(body.setup(0.0, None), "body setup", &body)?;
-    check(body.enter_init(), "body init", &body)?;
-    check(body.exit_init(), "body init", &body)?;
+    let body = instantiate(&fmus.body, "defaults")?;
+    check(body.initialize(0.0, None), "body init")?;
     Ok(body)
 }
 
 /// The body's wheelbase (its default geometry).
 pub fn wheelbase(fmus: &Fmus) -> Result<f64, String> {
     let body = default_body(fmus)?;
-    Ok(body.real("cg_to_front") + body.real("cg_to_rear"))
+    let lengths = check(body.get_real(&["cg_to_front", "cg_to_rear"]), "wheelbase")?;
+    Ok(lengths[0] + lengths[1])
 }
 
 /// Runs the vehicle over `road`; `progress` is called every 1000 steps with the steps done since.
@@ -181,17 +181,19 @@ pub fn run(
     spec: RunSpec,
     mut progress: impl FnMut(u64),
 ) -> Result<Series, String> {
-    let body = fmus.body.instantiate("body", false);
-    let corners: Vec<Instance<'_>> = CORNERS
+    let body = instantiate(&fmus.body, "body")?;
+    let corners = CORNERS
         .iter()
-        .map(|c| fmus.corner.instantiate(c, false))
-        .collect();
+        .map(|c| instantiate(&fmus.corner, c))
+        .collect::<Result<Vec<_>, _>>()?;
     let stop = spec.duration;
-    check(body.setup(0.0, Some(stop)), "body setup", &body)?;
-    check(body.enter_init(), "body init", &body)?;
-    check(body.exit_init(), "body init", &body)?;
-    let refs =
-        |fmu: &Fmu, names: &[String]| -> Vec<Vr> { names.iter().map(|n| fmu.vr(n)).collect() };
+    check(body.initialize(0.0, Some(stop)), "body init")?;
+    let refs = |fmu: &Fmu, names: &[String]| -> Result<Vec<u32>, String> {
+        names
+            .iter()
+            .map(|n| check(fmu.value_reference(n), "value reference"))
+            .collect()
+    };
     let names = |suffixes: &[&str]| -> Vec<String> {
         CORNERS
             .iter()
@@ -200,31 +202,25 @@ pub fn run(
     };
     // The static tyre load of each corner: its share of the body weight plus the unsprung weight.
     let mut static_loads = [0.0; 4];
-    body.get_real_refs(
-        &refs(&fmus.body, &names(&["static_load"])),
-        &mut static_loads,
-    );
+    check(
+        body.get_real_refs(
+            &refs(&fmus.body, &names(&["static_load"]))?,
+            &mut static_loads,
+        ),
+        "static loads",
+    )?;
     let mut static_tyre_loads = [0.0; 4];
     for (i, c) in corners.iter().enumerate() {
-        check(c.setup(0.0, Some(stop)), "corner setup", c)?;
-        check(c.enter_init(), "corner init", c)?;
-        check(
-            c.set_boolean(&[("damper.use_map", true)]),
-            "damper.use_map",
-            c,
-        )?;
+        check(c.setup_experiment(None, 0.0, Some(stop)), "corner setup")?;
+        check(c.enter_initialization_mode(), "corner init")?;
+        check(c.set_boolean(&[("damper.use_map", true)]), "damper.use_map")?;
         check(
             c.set_integer(&[("damper.setting", spec.setting)]),
             "damper.setting",
-            c,
         )?;
-        static_tyre_loads[i] = static_loads[i] + c.real("m_u") * GRAVITY;
+        static_tyre_loads[i] = static_loads[i] + check(c.real("m_u"), "m_u")? * GRAVITY;
         if spec.contacts {
-            check(
-                c.set_boolean(&[("tyre.can_lift", true)]),
-                "tyre.can_lift",
-                c,
-            )?;
+            check(c.set_boolean(&[("tyre.can_lift", true)]), "tyre.can_lift")?;
             check(
                 c.set_real(&[
                     ("tyre.static_load", static_tyre_loads[i]),
@@ -234,24 +230,23 @@ pub fn run(
                     ("stop.rebound.k", STOP_STIFFNESS),
                 ]),
                 "contacts",
-                c,
             )?;
         }
-        check(c.exit_init(), "corner init", c)?;
+        check(c.exit_initialization_mode(), "corner init")?;
     }
-    let body_motion = refs(&fmus.body, &names(&["z", "v"]));
-    let body_forces = refs(&fmus.body, &names(&["force"]));
+    let body_motion = refs(&fmus.body, &names(&["z", "v"]))?;
+    let body_forces = refs(&fmus.body, &names(&["force"]))?;
     let body_record = refs(
         &fmus.body,
         &["heave.z", "pitch.angle", "roll.angle", "seat.a"].map(String::from),
-    );
-    let corner_road = refs(&fmus.corner, &["road.z", "road.v"].map(String::from));
-    let corner_body = refs(&fmus.corner, &["body.z", "body.v"].map(String::from));
-    let corner_force = refs(&fmus.corner, &["mount.force".to_string()]);
+    )?;
+    let corner_road = refs(&fmus.corner, &["road.z", "road.v"].map(String::from))?;
+    let corner_body = refs(&fmus.corner, &["body.z", "body.v"].map(String::from))?;
+    let corner_force = refs(&fmus.corner, &["mount.force".to_string()])?;
     let corner_record = refs(
         &fmus.corner,
         &["hub.z", "tyre.force", "spring.compression", "mount.force"].map(String::from),
-    );
+    )?;
 
     let steps = (spec.duration / spec.step).round() as u64;
     let mut series = Series {
@@ -267,25 +262,16 @@ pub fn run(
         row[0] = t;
         // 1. The road.
         for (i, (z, v)) in road.inputs(t).into_iter().enumerate() {
-            check(
-                corners[i].set_real_refs(&corner_road, &[z, v]),
-                "road",
-                &corners[i],
-            )?;
+            check(corners[i].set_real_refs(&corner_road, &[z, v]), "road")?;
             row[1 + 2 * i] = z;
             row[2 + 2 * i] = v;
         }
         // 2. Body motion to the corners.
-        check(
-            body.get_real_refs(&body_motion, &mut motion),
-            "body motion",
-            &body,
-        )?;
+        check(body.get_real_refs(&body_motion, &mut motion), "body motion")?;
         for (i, c) in corners.iter().enumerate() {
             check(
                 c.set_real_refs(&corner_body, &motion[2 * i..2 * i + 2]),
                 "body.z",
-                c,
             )?;
         }
         // 3. Corner forces to the body.
@@ -293,22 +279,16 @@ pub fn run(
             check(
                 c.get_real_refs(&corner_force, &mut forces[i..i + 1]),
                 "mount.force",
-                c,
             )?;
         }
-        check(body.set_real_refs(&body_forces, &forces), "forces", &body)?;
+        check(body.set_real_refs(&body_forces, &forces), "forces")?;
         // 4. The sample at t.
-        check(
-            body.get_real_refs(&body_record, &mut row[9..13]),
-            "body",
-            &body,
-        )?;
+        check(body.get_real_refs(&body_record, &mut row[9..13]), "body")?;
         for (i, c) in corners.iter().enumerate() {
             let at = 13 + RECORDED * i;
             check(
                 c.get_real_refs(&corner_record, &mut row[at..at + RECORDED]),
                 "corner",
-                c,
             )?;
         }
         series.rows.push(row);
@@ -316,9 +296,9 @@ pub fn run(
             break;
         }
         // 5. Step everything from t.
-        check(body.do_step(t, spec.step), "body step", &body)?;
+        check(body.do_step(t, spec.step), "body step")?;
         for c in &corners {
-            check(c.do_step(t, spec.step), "corner step", c)?;
+            check(c.do_step(t, spec.step), "corner step")?;
         }
         if (k + 1) % 1000 == 0 {
             progress(1000);
@@ -326,8 +306,8 @@ pub fn run(
     }
     progress(steps % 1000);
     for c in &corners {
-        check(c.terminate(), "corner terminate", c)?;
+        check(c.terminate(), "corner terminate")?;
     }
-    check(body.terminate(), "body terminate", &body)?;
+    check(body.terminate(), "body terminate")?;
     Ok(series)
 }

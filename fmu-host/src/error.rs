@@ -1,0 +1,212 @@
+//! Everything that can go wrong between a host and an FMU, each case naming the value and the rule.
+
+use crate::log::{LogLine, Status};
+use std::fmt;
+use std::path::PathBuf;
+
+/// An FMU that could not be loaded, a call the host refused before making it, or a call the FMU
+/// answered with a status other than OK.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Error {
+    /// The archive could not be read or unpacked.
+    Archive {
+        /// The `.fmu` file.
+        path: PathBuf,
+        /// What failed.
+        reason: String,
+    },
+    /// modelDescription.xml is missing or not a valid description of the FMI version it declares.
+    Description {
+        /// The file.
+        path: PathBuf,
+        /// What failed.
+        reason: String,
+    },
+    /// The FMU does not offer the interface asked for.
+    NoInterface {
+        /// The model's name.
+        model: String,
+        /// "Co-Simulation" or "Model Exchange".
+        interface: &'static str,
+    },
+    /// No binary for this platform, or the binary would not load.
+    Binary {
+        /// The binary looked for.
+        path: PathBuf,
+        /// What failed.
+        reason: String,
+    },
+    /// The binary lacks a function the standard requires for the interface it declares.
+    MissingFunction {
+        /// The binary.
+        path: PathBuf,
+        /// The function.
+        function: &'static str,
+    },
+    /// No variable of that name in the model description.
+    UnknownVariable {
+        /// The name asked for.
+        name: String,
+        /// The model's name.
+        model: String,
+    },
+    /// A value reference that no variable of the type asked for has.
+    UnknownReference {
+        /// The value reference.
+        value_reference: u32,
+        /// The type asked for ("Real", "Float64", ...).
+        expected: &'static str,
+        /// The model's name.
+        model: String,
+    },
+    /// A variable used as a type it does not have.
+    WrongType {
+        /// The variable.
+        name: String,
+        /// The type asked for.
+        expected: &'static str,
+        /// The variable's type.
+        actual: &'static str,
+    },
+    /// Slices of different lengths where one value per reference is needed.
+    LengthMismatch {
+        /// The call.
+        call: &'static str,
+        /// How many references.
+        references: usize,
+        /// How many values.
+        values: usize,
+    },
+    /// A string with an interior NUL byte, which C cannot receive.
+    NulInString {
+        /// What the string was for.
+        what: &'static str,
+        /// The string.
+        value: String,
+    },
+    /// An FMU state used with an instance other than the one that made it.
+    ForeignState {
+        /// The call.
+        call: &'static str,
+    },
+    /// The instantiation function returned NULL.
+    Instantiation {
+        /// The instance name.
+        name: String,
+        /// What the FMU logged while refusing.
+        log: Vec<LogLine>,
+    },
+    /// A call that returned a status other than OK.
+    Status {
+        /// The FMI function.
+        call: &'static str,
+        /// Its status.
+        status: Status,
+        /// What the FMU logged during the call (the newest lines, see [`crate::KEPT_LINES`]).
+        log: Vec<LogLine>,
+    },
+}
+
+impl Error {
+    /// The FMU's status, for [`Error::Status`].
+    pub fn status(&self) -> Option<Status> {
+        match self {
+            Error::Status { status, .. } => Some(*status),
+            _ => None,
+        }
+    }
+
+    /// What the FMU logged about the failure (empty for errors found by the host).
+    pub fn log(&self) -> &[LogLine] {
+        match self {
+            Error::Status { log, .. } | Error::Instantiation { log, .. } => log,
+            _ => &[],
+        }
+    }
+}
+
+/// "an Integer", "a Real".
+fn article(word: &str) -> &'static str {
+    if word.starts_with(['A', 'E', 'I', 'O', 'U']) {
+        "an"
+    } else {
+        "a"
+    }
+}
+
+fn lines(f: &mut fmt::Formatter<'_>, log: &[LogLine]) -> fmt::Result {
+    if log.is_empty() {
+        return f.write_str(" (the FMU logged nothing)");
+    }
+    for line in log {
+        write!(f, "\n  {line}")?;
+    }
+    Ok(())
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::Archive { path, reason } => {
+                write!(f, "{}: not a readable FMU archive: {reason}", path.display())
+            }
+            Error::Description { path, reason } => write!(f, "{}: {reason}", path.display()),
+            Error::NoInterface { model, interface } => {
+                write!(f, "{model} has no {interface} interface in its model description")
+            }
+            Error::Binary { path, reason } => write!(f, "{}: {reason}", path.display()),
+            Error::MissingFunction { path, function } => write!(
+                f,
+                "{}: the binary does not export {function}, which its interface requires",
+                path.display()
+            ),
+            Error::UnknownVariable { name, model } => {
+                write!(f, "{model} has no variable named {name:?}")
+            }
+            Error::UnknownReference {
+                value_reference,
+                expected,
+                model,
+            } => write!(
+                f,
+                "{model} has no {expected} variable with value reference {value_reference}"
+            ),
+            Error::WrongType {
+                name,
+                expected,
+                actual,
+            } => write!(
+                f,
+                "{name} is {} {actual} variable, not {} {expected} one",
+                article(actual),
+                article(expected)
+            ),
+            Error::LengthMismatch {
+                call,
+                references,
+                values,
+            } => write!(
+                f,
+                "{call}: {references} value references but {values} values (one value per reference)"
+            ),
+            Error::NulInString { what, value } => {
+                write!(f, "{what} {value:?} contains a NUL byte, which C strings cannot")
+            }
+            Error::ForeignState { call } => write!(
+                f,
+                "{call}: the FMU state belongs to another instance (serialize it and deserialize it into this one)"
+            ),
+            Error::Instantiation { name, log } => {
+                write!(f, "instantiating {name:?} failed (NULL instance)")?;
+                lines(f, log)
+            }
+            Error::Status { call, status, log } => {
+                write!(f, "{call} returned {status}")?;
+                lines(f, log)
+            }
+        }
+    }
+}
+
+impl std::error::Error for Error {}

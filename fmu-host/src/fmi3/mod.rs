@@ -1,0 +1,758 @@
+//! FMI 3.0: [`Fmu`] loads an archive, [`Instance`] drives one instance of it (Co-Simulation or
+//! Model Exchange), [`State`] is a saved FMU state. Variables of the types Float64, Int32,
+//! Boolean and String (what the model-description crate reads).
+
+pub mod abi;
+
+use crate::archive::{self, Unpacked};
+use crate::fmi2::abi::text;
+pub use crate::instance::State;
+use crate::instance::{Core, Plain, RealArray, StateFunctions};
+use crate::loaded::{Binary, Loaded};
+use crate::log::{LogLine, LogStore};
+use crate::variables::{lengths, split, Variables};
+use crate::{c_string, Error, Interface, Options};
+use abi::*;
+use model_description::fmi3::{ModelDescription3, Variable3};
+use std::ffi::c_char;
+use std::path::Path;
+
+fn type_index(v: &Variable3) -> usize {
+    match v {
+        Variable3::Float64(_) => 0,
+        Variable3::Int32(_) => 1,
+        Variable3::Boolean(_) => 2,
+        Variable3::String(_) => 3,
+    }
+}
+
+const TYPE_NAMES: [&str; 4] = ["Float64", "Int32", "Boolean", "String"];
+
+/// An FMI 3.0 FMU, unpacked and loaded. The folder it was unpacked to is removed on drop.
+pub struct Fmu {
+    description: ModelDescription3,
+    loaded: Loaded<Api>,
+}
+
+impl Fmu {
+    /// Unpacks the `.fmu` at `path`, reads its model description and loads the binary of each
+    /// interface it declares for this platform.
+    pub fn load(path: impl AsRef<Path>) -> Result<Fmu, Error> {
+        let unpacked = Unpacked::open(path.as_ref())?;
+        let (xml_path, xml) = unpacked.description()?;
+        let version = archive::fmi_version(&xml);
+        if !version.starts_with("3.") {
+            return Err(Error::Description {
+                path: xml_path,
+                reason: format!("fmiVersion is {version:?}, not 3.0: load it with fmu_host::Fmu"),
+            });
+        }
+        let description =
+            model_description::fmi3::from_xml3(&xml).map_err(|e| Error::Description {
+                path: xml_path.clone(),
+                reason: format!("not a valid FMI 3.0 model description: {e}"),
+            })?;
+        let variables = Variables::new(
+            &description.model_name,
+            &TYPE_NAMES,
+            description.model_variables.variables.iter().map(|v| {
+                let c = v.common();
+                (c.name, c.value_reference, type_index(v))
+            }),
+        );
+        let loaded = Loaded::new(
+            unpacked,
+            description
+                .co_simulation
+                .as_ref()
+                .map(|c| c.model_identifier.as_str()),
+            description
+                .model_exchange
+                .as_ref()
+                .map(|m| m.model_identifier.as_str()),
+            true,
+            Api::load,
+            variables,
+            &xml_path,
+        )?;
+        Ok(Fmu {
+            description,
+            loaded,
+        })
+    }
+
+    /// The parsed modelDescription.xml.
+    pub fn description(&self) -> &ModelDescription3 {
+        &self.description
+    }
+
+    /// The folder the archive was unpacked to (removed when the Fmu is dropped).
+    pub fn dir(&self) -> &Path {
+        self.loaded.unpacked.path()
+    }
+
+    /// The unpacked resources folder with a trailing separator, as instances get it.
+    pub fn resource_path(&self) -> String {
+        let mut path = self.dir().join("resources").display().to_string();
+        path.push(std::path::MAIN_SEPARATOR);
+        path
+    }
+
+    fn binary(&self, interface: Interface) -> Result<&Binary<Api>, Error> {
+        self.loaded.binary(interface)
+    }
+
+    /// The path of the binary an interface uses.
+    pub fn binary_path(&self, interface: Interface) -> Result<&Path, Error> {
+        Ok(&self.binary(interface)?.path)
+    }
+
+    /// The raw function table of an interface's binary (see [`crate::Fmu::api`]).
+    pub fn api(&self, interface: Interface) -> Result<&Api, Error> {
+        Ok(&self.binary(interface)?.api)
+    }
+
+    /// The value reference of the variable called `name`.
+    pub fn value_reference(&self, name: &str) -> Result<u32, Error> {
+        self.loaded.variables.reference(name)
+    }
+
+    /// Instantiates with the default [`Options`].
+    pub fn instantiate(&self, name: &str, interface: Interface) -> Result<Instance<'_>, Error> {
+        self.instantiate_with(name, interface, Options::default())
+    }
+
+    /// Instantiates with `options` (Co-Simulation without event mode or early return).
+    pub fn instantiate_with(
+        &self,
+        name: &str,
+        interface: Interface,
+        options: Options,
+    ) -> Result<Instance<'_>, Error> {
+        let binary = self.binary(interface)?;
+        let api = &binary.api;
+        let log = LogStore::new(options.on_message);
+        let c_name = c_string("the instance name", name)?;
+        let token = options
+            .token
+            .as_deref()
+            .unwrap_or(&self.description.instantiation_token);
+        let token = c_string("the instantiation token", token)?;
+        let resources = options.resources.unwrap_or_else(|| self.resource_path());
+        let resources = c_string("the resource path", &resources)?;
+        let callback: fmi3LogMessageCallback = log_message;
+        // SAFETY: every string is NUL-terminated and outlives the call; the log that the
+        // environment points to is boxed and lives as long as the instance.
+        let instance = unsafe {
+            match interface {
+                Interface::CoSimulation => (api.fmi3InstantiateCoSimulation)(
+                    c_name.as_ptr(),
+                    token.as_ptr(),
+                    resources.as_ptr(),
+                    options.visible,
+                    options.logging_on,
+                    false,
+                    false,
+                    std::ptr::null(),
+                    0,
+                    log.environment(),
+                    Some(callback),
+                    std::ptr::null(),
+                ),
+                Interface::ModelExchange => (api.fmi3InstantiateModelExchange)(
+                    c_name.as_ptr(),
+                    token.as_ptr(),
+                    resources.as_ptr(),
+                    options.visible,
+                    options.logging_on,
+                    log.environment(),
+                    Some(callback),
+                ),
+            }
+        };
+        if instance.is_null() {
+            return Err(Error::Instantiation {
+                name: name.to_string(),
+                log: log.all(),
+            });
+        }
+        let states = StateFunctions {
+            get: api.fmi3GetFMUState,
+            set: api.fmi3SetFMUState,
+            free: api.fmi3FreeFMUState,
+            size: api.fmi3SerializedFMUStateSize,
+            serialize: api.fmi3SerializeFMUState,
+            deserialize: api.fmi3DeserializeFMUState,
+            names: [
+                "fmi3GetFMUState",
+                "fmi3SetFMUState",
+                "fmi3SerializedFMUStateSize",
+                "fmi3SerializeFMUState",
+                "fmi3DeserializeFMUState",
+            ],
+        };
+        Ok(Instance {
+            fmu: self,
+            api,
+            interface,
+            core: Core::new(instance, log, true, states, api.fmi3FreeInstance),
+        })
+    }
+}
+
+/// What fmi3DoStep tells the host besides its status.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepOutcome {
+    /// eventHandlingNeeded.
+    pub event_handling_needed: bool,
+    /// terminateSimulation: the FMU asks to stop.
+    pub terminate_simulation: bool,
+    /// earlyReturn.
+    pub early_return: bool,
+    /// lastSuccessfulTime: where the step ended.
+    pub last_successful_time: f64,
+}
+
+/// What fmi3UpdateDiscreteStates tells the host.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DiscreteStatesUpdate {
+    /// discreteStatesNeedUpdate: iterate again.
+    pub discrete_states_need_update: bool,
+    /// terminateSimulation.
+    pub terminate_simulation: bool,
+    /// nominalsOfContinuousStatesChanged.
+    pub nominals_changed: bool,
+    /// valuesOfContinuousStatesChanged.
+    pub values_changed: bool,
+    /// The time of the next time event, if there is one.
+    pub next_event_time: Option<f64>,
+}
+
+/// One live FMI 3.0 instance, freed (fmi3FreeInstance) on drop.
+pub struct Instance<'a> {
+    fmu: &'a Fmu,
+    api: &'a Api,
+    interface: Interface,
+    core: Core<'a>,
+}
+
+impl<'a> Instance<'a> {
+    /// The FMU this is an instance of.
+    pub fn fmu(&self) -> &'a Fmu {
+        self.fmu
+    }
+
+    /// The interface it was instantiated for.
+    pub fn interface(&self) -> Interface {
+        self.interface
+    }
+
+    /// The raw function table and instance pointer (see [`crate::Instance::raw`]).
+    pub fn raw(&self) -> (&'a Api, fmi3Instance) {
+        (self.api, self.core.component)
+    }
+
+    /// Every message kept so far (the newest [`crate::KEPT_LINES`]).
+    pub fn log(&self) -> Vec<LogLine> {
+        self.core.log()
+    }
+
+    /// Forgets the kept messages.
+    pub fn clear_log(&self) {
+        self.core.clear_log()
+    }
+
+    fn check(&self, call: &'static str, f: impl FnOnce() -> fmi3Status) -> Result<(), Error> {
+        self.core.check(call, f)
+    }
+
+    fn plain(&self, call: &'static str, f: Plain) -> Result<(), Error> {
+        self.core.plain(call, f)
+    }
+
+    /// fmi3SetDebugLogging: `categories` empty means all.
+    pub fn set_debug_logging(&self, on: bool, categories: &[&str]) -> Result<(), Error> {
+        let owned = categories
+            .iter()
+            .map(|c| c_string("the log category", c))
+            .collect::<Result<Vec<_>, _>>()?;
+        let pointers: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
+        // SAFETY: a live instance; the strings outlive the call.
+        self.check("fmi3SetDebugLogging", || unsafe {
+            (self.api.fmi3SetDebugLogging)(
+                self.core.component,
+                on,
+                pointers.len(),
+                pointers.as_ptr(),
+            )
+        })
+    }
+
+    /// fmi3EnterInitializationMode.
+    pub fn enter_initialization_mode(
+        &self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Result<(), Error> {
+        // SAFETY: a live instance.
+        self.check("fmi3EnterInitializationMode", || unsafe {
+            (self.api.fmi3EnterInitializationMode)(
+                self.core.component,
+                tolerance.is_some(),
+                tolerance.unwrap_or(0.0),
+                start,
+                stop.is_some(),
+                stop.unwrap_or(0.0),
+            )
+        })
+    }
+
+    /// fmi3ExitInitializationMode.
+    pub fn exit_initialization_mode(&self) -> Result<(), Error> {
+        self.plain(
+            "fmi3ExitInitializationMode",
+            self.api.fmi3ExitInitializationMode,
+        )
+    }
+
+    /// Enter and exit initialization (no tolerance): ready to step (Co-Simulation) or to handle
+    /// the initial event (Model Exchange), with the start values.
+    pub fn initialize(&self, start: f64, stop: Option<f64>) -> Result<(), Error> {
+        self.enter_initialization_mode(None, start, stop)?;
+        self.exit_initialization_mode()
+    }
+
+    /// fmi3EnterEventMode.
+    pub fn enter_event_mode(&self) -> Result<(), Error> {
+        self.plain("fmi3EnterEventMode", self.api.fmi3EnterEventMode)
+    }
+
+    /// fmi3EnterStepMode (Co-Simulation, after an event).
+    pub fn enter_step_mode(&self) -> Result<(), Error> {
+        self.plain("fmi3EnterStepMode", self.api.fmi3EnterStepMode)
+    }
+
+    /// fmi3Terminate.
+    pub fn terminate(&self) -> Result<(), Error> {
+        self.plain("fmi3Terminate", self.api.fmi3Terminate)
+    }
+
+    /// fmi3Reset.
+    pub fn reset(&self) -> Result<(), Error> {
+        self.plain("fmi3Reset", self.api.fmi3Reset)
+    }
+
+    /// fmi3DoStep from `t` over `h` (noSetFMUStatePriorToCurrentPoint true).
+    pub fn do_step(&self, t: f64, h: f64) -> Result<StepOutcome, Error> {
+        let (mut event, mut terminate, mut early, mut last) = (false, false, false, f64::NAN);
+        // SAFETY: a live instance and writable results.
+        self.check("fmi3DoStep", || unsafe {
+            (self.api.fmi3DoStep)(
+                self.core.component,
+                t,
+                h,
+                true,
+                &mut event,
+                &mut terminate,
+                &mut early,
+                &mut last,
+            )
+        })?;
+        Ok(StepOutcome {
+            event_handling_needed: event,
+            terminate_simulation: terminate,
+            early_return: early,
+            last_successful_time: last,
+        })
+    }
+
+    /// fmi3UpdateDiscreteStates, one event iteration.
+    pub fn update_discrete_states(&self) -> Result<DiscreteStatesUpdate, Error> {
+        let mut flags = [false; 5];
+        let mut next = 0.0;
+        let [a, b, c, d, e] = &mut flags;
+        // SAFETY: a live instance and writable results.
+        self.check("fmi3UpdateDiscreteStates", || unsafe {
+            (self.api.fmi3UpdateDiscreteStates)(self.core.component, a, b, c, d, e, &mut next)
+        })?;
+        Ok(DiscreteStatesUpdate {
+            discrete_states_need_update: flags[0],
+            terminate_simulation: flags[1],
+            nominals_changed: flags[2],
+            values_changed: flags[3],
+            next_event_time: flags[4].then_some(next),
+        })
+    }
+
+    /// fmi3SetFloat64 by value reference, each checked to be a Float64's.
+    pub fn set_float64_refs(&self, refs: &[u32], values: &[f64]) -> Result<(), Error> {
+        lengths("fmi3SetFloat64", refs.len(), values.len())?;
+        self.fmu.loaded.variables.check(refs, 0)?;
+        // SAFETY: a live instance; both arrays hold `refs.len()` elements.
+        self.check("fmi3SetFloat64", || unsafe {
+            (self.api.fmi3SetFloat64)(
+                self.core.component,
+                refs.as_ptr(),
+                refs.len(),
+                values.as_ptr(),
+                values.len(),
+            )
+        })
+    }
+
+    /// fmi3GetFloat64 by value reference into `out`, each checked to be a Float64's.
+    pub fn get_float64_refs(&self, refs: &[u32], out: &mut [f64]) -> Result<(), Error> {
+        lengths("fmi3GetFloat64", refs.len(), out.len())?;
+        self.fmu.loaded.variables.check(refs, 0)?;
+        // SAFETY: a live instance; both arrays hold `refs.len()` elements.
+        self.check("fmi3GetFloat64", || unsafe {
+            (self.api.fmi3GetFloat64)(
+                self.core.component,
+                refs.as_ptr(),
+                refs.len(),
+                out.as_mut_ptr(),
+                out.len(),
+            )
+        })
+    }
+
+    /// fmi3SetInt32 by value reference, each checked to be an Int32's.
+    pub fn set_int32_refs(&self, refs: &[u32], values: &[i32]) -> Result<(), Error> {
+        lengths("fmi3SetInt32", refs.len(), values.len())?;
+        self.fmu.loaded.variables.check(refs, 1)?;
+        // SAFETY: a live instance; both arrays hold `refs.len()` elements.
+        self.check("fmi3SetInt32", || unsafe {
+            (self.api.fmi3SetInt32)(
+                self.core.component,
+                refs.as_ptr(),
+                refs.len(),
+                values.as_ptr(),
+                values.len(),
+            )
+        })
+    }
+
+    /// fmi3GetInt32 by value reference into `out`, each checked to be an Int32's.
+    pub fn get_int32_refs(&self, refs: &[u32], out: &mut [i32]) -> Result<(), Error> {
+        lengths("fmi3GetInt32", refs.len(), out.len())?;
+        self.fmu.loaded.variables.check(refs, 1)?;
+        // SAFETY: a live instance; both arrays hold `refs.len()` elements.
+        self.check("fmi3GetInt32", || unsafe {
+            (self.api.fmi3GetInt32)(
+                self.core.component,
+                refs.as_ptr(),
+                refs.len(),
+                out.as_mut_ptr(),
+                out.len(),
+            )
+        })
+    }
+
+    /// fmi3SetBoolean by value reference, each checked to be a Boolean's.
+    pub fn set_boolean_refs(&self, refs: &[u32], values: &[bool]) -> Result<(), Error> {
+        lengths("fmi3SetBoolean", refs.len(), values.len())?;
+        self.fmu.loaded.variables.check(refs, 2)?;
+        // SAFETY: a live instance; both arrays hold `refs.len()` elements (Rust's bool is C's).
+        self.check("fmi3SetBoolean", || unsafe {
+            (self.api.fmi3SetBoolean)(
+                self.core.component,
+                refs.as_ptr(),
+                refs.len(),
+                values.as_ptr(),
+                values.len(),
+            )
+        })
+    }
+
+    /// fmi3GetBoolean by value reference, each checked to be a Boolean's.
+    pub fn get_boolean_refs(&self, refs: &[u32]) -> Result<Vec<bool>, Error> {
+        self.fmu.loaded.variables.check(refs, 2)?;
+        // Read as bytes: a C bool other than 0 or 1 would be undefined behaviour as a Rust bool.
+        let mut out = vec![0u8; refs.len()];
+        // SAFETY: a live instance; both arrays hold `refs.len()` elements of C's bool's size.
+        self.check("fmi3GetBoolean", || unsafe {
+            (self.api.fmi3GetBoolean)(
+                self.core.component,
+                refs.as_ptr(),
+                refs.len(),
+                out.as_mut_ptr().cast(),
+                out.len(),
+            )
+        })?;
+        Ok(out.into_iter().map(|b| b != 0).collect())
+    }
+
+    /// fmi3SetString by value reference, each checked to be a String's.
+    pub fn set_string_refs(&self, refs: &[u32], values: &[&str]) -> Result<(), Error> {
+        lengths("fmi3SetString", refs.len(), values.len())?;
+        self.fmu.loaded.variables.check(refs, 3)?;
+        let owned = values
+            .iter()
+            .map(|v| c_string("the String value", v))
+            .collect::<Result<Vec<_>, _>>()?;
+        let pointers: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
+        // SAFETY: a live instance; both arrays hold `refs.len()` elements; the FMU copies the strings.
+        self.check("fmi3SetString", || unsafe {
+            (self.api.fmi3SetString)(
+                self.core.component,
+                refs.as_ptr(),
+                refs.len(),
+                pointers.as_ptr(),
+                pointers.len(),
+            )
+        })
+    }
+
+    /// fmi3GetString by value reference, each checked to be a String's.
+    pub fn get_string_refs(&self, refs: &[u32]) -> Result<Vec<String>, Error> {
+        self.fmu.loaded.variables.check(refs, 3)?;
+        let mut out: Vec<*const c_char> = vec![std::ptr::null(); refs.len()];
+        // SAFETY: a live instance; both arrays hold `refs.len()` elements.
+        self.check("fmi3GetString", || unsafe {
+            (self.api.fmi3GetString)(
+                self.core.component,
+                refs.as_ptr(),
+                refs.len(),
+                out.as_mut_ptr(),
+                out.len(),
+            )
+        })?;
+        // SAFETY: the FMU's strings stay valid until its next call on this instance; copied now.
+        Ok(out
+            .into_iter()
+            .map(|p| unsafe { text(p) }.unwrap_or_default())
+            .collect())
+    }
+
+    /// fmi3SetFloat64 of named Float64 variables.
+    pub fn set_float64(&self, values: &[(&str, f64)]) -> Result<(), Error> {
+        let (refs, values) = split(&self.fmu.loaded.variables, values, 0)?;
+        self.set_float64_refs(&refs, &values)
+    }
+
+    /// fmi3GetFloat64 of named Float64 variables.
+    pub fn get_float64(&self, names: &[&str]) -> Result<Vec<f64>, Error> {
+        let refs = self.fmu.loaded.variables.all_typed(names, 0)?;
+        let mut out = vec![f64::NAN; refs.len()];
+        self.get_float64_refs(&refs, &mut out)?;
+        Ok(out)
+    }
+
+    /// One Float64 by name.
+    pub fn float64(&self, name: &str) -> Result<f64, Error> {
+        Ok(self.get_float64(&[name])?[0])
+    }
+
+    /// fmi3SetInt32 of named Int32 variables.
+    pub fn set_int32(&self, values: &[(&str, i32)]) -> Result<(), Error> {
+        let (refs, values) = split(&self.fmu.loaded.variables, values, 1)?;
+        self.set_int32_refs(&refs, &values)
+    }
+
+    /// One Int32 by name.
+    pub fn int32(&self, name: &str) -> Result<i32, Error> {
+        let mut out = [0];
+        self.get_int32_refs(&[self.fmu.loaded.variables.typed(name, 1)?], &mut out)?;
+        Ok(out[0])
+    }
+
+    /// fmi3SetBoolean of named Boolean variables.
+    pub fn set_boolean(&self, values: &[(&str, bool)]) -> Result<(), Error> {
+        let (refs, values) = split(&self.fmu.loaded.variables, values, 2)?;
+        self.set_boolean_refs(&refs, &values)
+    }
+
+    /// One Boolean by name.
+    pub fn boolean(&self, name: &str) -> Result<bool, Error> {
+        Ok(self.get_boolean_refs(&[self.fmu.loaded.variables.typed(name, 2)?])?[0])
+    }
+
+    /// fmi3SetString of named String variables.
+    pub fn set_string(&self, values: &[(&str, &str)]) -> Result<(), Error> {
+        let (refs, values) = split(&self.fmu.loaded.variables, values, 3)?;
+        self.set_string_refs(&refs, &values)
+    }
+
+    /// One String by name.
+    pub fn string(&self, name: &str) -> Result<String, Error> {
+        Ok(self
+            .get_string_refs(&[self.fmu.loaded.variables.typed(name, 3)?])?
+            .remove(0))
+    }
+
+    /// fmi3GetFMUState: a copy of the instance's state.
+    pub fn get_state(&self) -> Result<State<'_, 'a>, Error> {
+        self.core.get_state()
+    }
+
+    /// fmi3SetFMUState: back to a state of this instance.
+    pub fn set_state(&self, state: &State<'_, '_>) -> Result<(), Error> {
+        self.core.set_state(state)
+    }
+
+    /// fmi3SerializedFMUStateSize and fmi3SerializeFMUState: the state's bytes.
+    pub fn serialize(&self, state: &State<'_, '_>) -> Result<Vec<u8>, Error> {
+        self.core.serialize(state)
+    }
+
+    /// fmi3DeserializeFMUState: a state of this instance from bytes that an instance of the same
+    /// FMU serialized.
+    pub fn deserialize(&self, bytes: &[u8]) -> Result<State<'_, 'a>, Error> {
+        self.core.deserialize(bytes)
+    }
+
+    /// fmi3GetDirectionalDerivative: the derivatives of `unknowns` along `seed` over `knowns`
+    /// (scalar Float64s).
+    pub fn directional_derivative(
+        &self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+    ) -> Result<Vec<f64>, Error> {
+        lengths("fmi3GetDirectionalDerivative", knowns.len(), seed.len())?;
+        self.fmu.loaded.variables.check(unknowns, 0)?;
+        self.fmu.loaded.variables.check(knowns, 0)?;
+        let mut out = vec![f64::NAN; unknowns.len()];
+        // SAFETY: a live instance; each array holds the length passed with it.
+        self.check("fmi3GetDirectionalDerivative", || unsafe {
+            (self.api.fmi3GetDirectionalDerivative)(
+                self.core.component,
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                seed.as_ptr(),
+                seed.len(),
+                out.as_mut_ptr(),
+                out.len(),
+            )
+        })?;
+        Ok(out)
+    }
+
+    /// Model Exchange: fmi3EnterContinuousTimeMode.
+    pub fn enter_continuous_time_mode(&self) -> Result<(), Error> {
+        self.plain(
+            "fmi3EnterContinuousTimeMode",
+            self.api.fmi3EnterContinuousTimeMode,
+        )
+    }
+
+    /// Model Exchange: fmi3CompletedIntegratorStep; gives (enter event mode, terminate).
+    pub fn completed_integrator_step(&self, no_set_prior: bool) -> Result<(bool, bool), Error> {
+        let (mut event, mut terminate) = (false, false);
+        // SAFETY: a live instance and writable flags.
+        self.check("fmi3CompletedIntegratorStep", || unsafe {
+            (self.api.fmi3CompletedIntegratorStep)(
+                self.core.component,
+                no_set_prior,
+                &mut event,
+                &mut terminate,
+            )
+        })?;
+        Ok((event, terminate))
+    }
+
+    /// Model Exchange: fmi3SetTime.
+    pub fn set_time(&self, t: f64) -> Result<(), Error> {
+        // SAFETY: a live instance.
+        self.check("fmi3SetTime", || unsafe {
+            (self.api.fmi3SetTime)(self.core.component, t)
+        })
+    }
+
+    /// Model Exchange: fmi3SetContinuousStates.
+    pub fn set_continuous_states(&self, x: &[f64]) -> Result<(), Error> {
+        self.core.set_array(
+            "fmi3SetContinuousStates",
+            self.api.fmi3SetContinuousStates,
+            x,
+        )
+    }
+
+    fn array(&self, call: &'static str, f: RealArray, out: &mut [f64]) -> Result<(), Error> {
+        self.core.array(call, f, out)
+    }
+
+    /// Model Exchange: fmi3GetContinuousStates into `out`.
+    pub fn get_continuous_states(&self, out: &mut [f64]) -> Result<(), Error> {
+        self.array(
+            "fmi3GetContinuousStates",
+            self.api.fmi3GetContinuousStates,
+            out,
+        )
+    }
+
+    /// Model Exchange: fmi3GetContinuousStateDerivatives into `out`.
+    pub fn get_derivatives(&self, out: &mut [f64]) -> Result<(), Error> {
+        self.array(
+            "fmi3GetContinuousStateDerivatives",
+            self.api.fmi3GetContinuousStateDerivatives,
+            out,
+        )
+    }
+
+    /// Model Exchange: fmi3GetEventIndicators into `out`.
+    pub fn get_event_indicators(&self, out: &mut [f64]) -> Result<(), Error> {
+        self.array(
+            "fmi3GetEventIndicators",
+            self.api.fmi3GetEventIndicators,
+            out,
+        )
+    }
+
+    /// Model Exchange: fmi3GetNominalsOfContinuousStates into `out`.
+    pub fn get_nominals_of_continuous_states(&self, out: &mut [f64]) -> Result<(), Error> {
+        self.array(
+            "fmi3GetNominalsOfContinuousStates",
+            self.api.fmi3GetNominalsOfContinuousStates,
+            out,
+        )
+    }
+
+    fn count(
+        &self,
+        call: &'static str,
+        f: unsafe extern "C" fn(fmi3Instance, *mut usize) -> fmi3Status,
+    ) -> Result<usize, Error> {
+        let mut n = 0;
+        // SAFETY: a live instance and a writable count.
+        self.check(call, || unsafe { f(self.core.component, &mut n) })?;
+        Ok(n)
+    }
+
+    /// Model Exchange: fmi3GetNumberOfContinuousStates.
+    pub fn number_of_continuous_states(&self) -> Result<usize, Error> {
+        self.count(
+            "fmi3GetNumberOfContinuousStates",
+            self.api.fmi3GetNumberOfContinuousStates,
+        )
+    }
+
+    /// Model Exchange: fmi3GetNumberOfEventIndicators.
+    pub fn number_of_event_indicators(&self) -> Result<usize, Error> {
+        self.count(
+            "fmi3GetNumberOfEventIndicators",
+            self.api.fmi3GetNumberOfEventIndicators,
+        )
+    }
+}
+
+impl std::fmt::Debug for Fmu {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("fmi3::Fmu")
+            .field("model", &self.description.model_name)
+            .field("dir", &self.dir())
+            .finish_non_exhaustive()
+    }
+}
+
+impl std::fmt::Debug for Instance<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("fmi3::Instance")
+            .field("model", &self.fmu.description.model_name)
+            .field("interface", &self.interface)
+            .finish_non_exhaustive()
+    }
+}

@@ -1,0 +1,127 @@
+"""fmu-host, the project's Rust host, on FMUs that this project did not make, driven by its
+`simulate` example (fmu-host/examples/simulate.rs) and checked against fmpy running the same FMU
+and against the test's own computation:
+- a pythonfmu FMU (FMI 2.0 Co-Simulation; pythonfmu's C++ binary embeds Python and runs
+  foreign/Oscillator.py), built here with pythonfmu's own builder;
+- fmpy's container FMU (FMI 2.0 and FMI 3.0: fmpy's C binary serves both) holding the full
+  vehicle, built by fmpy's container tooling as in test_ride."""
+import os
+import pathlib
+import subprocess
+import sys
+import sysconfig
+import zipfile
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+
+from test_ride import container
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+HERE = pathlib.Path(__file__).resolve().parent
+
+
+@pytest.fixture(scope="session")
+def simulate():
+    subprocess.run(["cargo", "build", "--release", "-q", "-p", "fmu-host", "--example", "simulate"],
+                   cwd=ROOT, check=True)
+    return str(ROOT / "target" / "release" / "examples" / "simulate")
+
+
+@pytest.fixture(scope="session")
+def oscillator(tmp_path_factory):
+    out = tmp_path_factory.mktemp("pythonfmu")
+    subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(HERE / "foreign" / "Oscillator.py"),
+                    "-d", str(out)], check=True, capture_output=True)
+    return str(out / "Oscillator.fmu")
+
+
+def python_host_env():
+    """pythonfmu's binary takes Python's C API from the process: a host that is not Python preloads
+    libpython (pythonfmu's README says so)."""
+    lib = pathlib.Path(sysconfig.get_config_var("LIBDIR")) / sysconfig.get_config_var("LDLIBRARY")
+    assert lib.exists(), f"{lib}: pythonfmu's FMUs need the Python shared library"
+    return dict(os.environ, LD_PRELOAD=str(lib))
+
+
+def run(simulate, fmu, *args, env=None, check=True):
+    p = subprocess.run([simulate, fmu, *args], capture_output=True, text=True, env=env)
+    if check:
+        assert p.returncode == 0, p.stderr
+    return p
+
+
+def table(stdout):
+    lines = stdout.strip().splitlines()
+    return lines[0].split(","), np.array([[float(x) for x in line.split(",")] for line in lines[1:]])
+
+
+START = {"k": 9.0, "substeps": 3, "damped": True, "label": "spring"}
+SETS = [a for name, value in START.items() for a in ("--set", f"{name}={str(value).lower()}")]
+
+
+def euler(k, substeps, damped, h, steps):
+    """The oscillator's recurrence, computed here from its equations."""
+    x, v, rows = 1.0, 0.0, [(1.0, 0.0)]
+    for _ in range(steps):
+        for _ in range(substeps):
+            v += h / substeps * (-k * x - (0.5 * v if damped else 0.0))
+            x += h / substeps * v
+        rows.append((x, v))
+    return np.array(rows)
+
+
+def test_a_pythonfmu_fmu_runs_as_fmpy_runs_it_and_as_its_equations_say(simulate, oscillator):
+    p = run(simulate, oscillator, "--stop", "0.5", "--step", "0.01", *SETS, env=python_host_env())
+    names, rust = table(p.stdout)
+    assert names == ["time", "x", "v"]
+    fmpy = simulate_fmu(oscillator, stop_time=0.5, step_size=0.01, output_interval=0.01,
+                        start_values=START, output=["x", "v"])
+    assert len(fmpy) == len(rust) == 51
+    assert np.array_equal(rust[:, 0], fmpy["time"])
+    # fmpy's communication steps are differences of its time grid, which differ from 0.01 by
+    # rounding: a few ulps apart. The host steps by exactly 0.01, as the recurrence here does.
+    np.testing.assert_allclose(rust[:, 1], fmpy["x"], rtol=0, atol=1e-14)
+    np.testing.assert_allclose(rust[:, 2], fmpy["v"], rtol=0, atol=1e-14)
+    assert np.array_equal(rust[:, 1:], euler(9.0, 3, True, 0.01, 50))
+
+
+def test_the_foreign_fmus_log_lines_reach_the_host_formatted(simulate, oscillator):
+    p = run(simulate, oscillator, "--stop", "0.03", "--step", "0.01", "--log", *SETS, env=python_host_env())
+    lines = [line for line in p.stderr.splitlines() if "stepped to" in line]
+    assert lines == [f"[OK] logAll: spring stepped to {t:.3f} s" for t in (0.01, 0.02, 0.03)], p.stderr
+
+
+def test_a_foreign_fmus_refusal_is_an_error_with_its_log_line(simulate, oscillator):
+    # pythonfmu answers a failed step with fmi2Discard and forwards messages only with loggingOn.
+    p = run(simulate, oscillator, "--set", "k=-1", "--log", env=python_host_env(), check=False)
+    assert p.returncode == 1
+    line = "[Error] logStatusError: k = -1.0 is negative: the oscillator would diverge"
+    assert f"simulate: fmi2DoStep returned Discard\n  {line}\n" in p.stderr, p.stderr
+
+
+def test_the_host_refuses_wrong_values_before_the_foreign_fmu_sees_them(simulate, oscillator):
+    p = run(simulate, oscillator, "--set", "substeps=2.5", env=python_host_env(), check=False)
+    assert p.returncode == 1 and 'simulate: --set substeps=2.5: "2.5" is not of type Integer' in p.stderr, p.stderr
+    p = run(simulate, oscillator, "--output", "y", env=python_host_env(), check=False)
+    assert p.returncode == 1 and 'simulate: Oscillator has no variable named "y"' in p.stderr, p.stderr
+
+
+@pytest.mark.parametrize("fmi_version", ["2.0", "3.0"])
+def test_fmpys_container_runs_as_fmpy_runs_it(simulate, corner, body, tmp_path, fmi_version):
+    step = 1e-3
+    fmu = container(corner, body, tmp_path, step, setting=11, fmi_version=fmi_version)
+    with zipfile.ZipFile(fmu) as z:
+        assert f'fmiVersion="{fmi_version}"' in z.read("modelDescription.xml").decode()
+    outputs = ["heave.z", "pitch.angle", "fl.hub.z", "rr.tyre.force"]
+    args = ["--stop", "0.3", "--step", str(step), "--set", "fl.road.z=0.02", "--set", "rl.road.z=0.01"]
+    p = run(simulate, fmu, *args, *[a for o in outputs for a in ("--output", o)])
+    names, rust = table(p.stdout)
+    assert names == ["time", *outputs]
+    fmpy = simulate_fmu(fmu, stop_time=0.3, step_size=step, output_interval=step,
+                        start_values={"fl.road.z": 0.02, "rl.road.z": 0.01}, output=outputs)
+    assert len(fmpy) == len(rust) == 301
+    for i, name in enumerate(outputs):
+        assert np.array_equal(rust[:, 1 + i], fmpy[name]), name
+    assert rust[-1, 1] > 1e-3, "the body rose on the raised road"
