@@ -16,8 +16,8 @@
 //! - The raw function table ([`Fmu::api`], [`Instance::raw`]) is there for what the safe API does
 //!   not do on purpose: calling out of order, passing NULL, testing an FMU's refusals.
 //!
-//! The FMI 2.0 logger's assembly exists for x86_64 Linux; elsewhere the crate does not compile
-//! (and says why).
+//! The FMI 2.0 logger's assembly exists for x86_64 Linux (System V) and x86_64 Windows; elsewhere
+//! the crate does not compile (and says why).
 
 mod archive;
 mod error;

@@ -5,6 +5,7 @@ ZenerQuarterCar.dll under Wine through the same scenario (step response against 
 solution and tolerance as the Linux tests, and the misuse cases). These tests need the Rust target
 x86_64-pc-windows-gnu, Debian's gcc-mingw-w64-x86-64 and wine64; without them they are skipped,
 unless FMU_REQUIRE_WINDOWS=1 (as in CI), where a missing piece fails them."""
+import json
 import os
 import pathlib
 import re
@@ -172,3 +173,50 @@ def test_the_fmi3_windows_c_host_drives_the_dll_under_wine(tmp_path):
     want = ref.step_response(ref.TABLE_1, False, [1.0])[0]
     assert abs(float(values["hub.z"]) - want[0]) < 1e-8, (values, want)
     assert abs(float(values["body.z"]) - want[3]) < 1e-8, (values, want)
+
+
+def cargo_executables(*args, tests=False):
+    """Builds with cargo and gives the executables it made (`--message-format=json`): its test
+    binaries with `tests`, else the others."""
+    p = subprocess.run(["cargo", *args, "--message-format=json"], cwd=ROOT, capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr[-3000:]
+    artifacts = [json.loads(line) for line in p.stdout.splitlines() if line.startswith("{")]
+    return [a["executable"] for a in artifacts if a.get("reason") == "compiler-artifact" and a.get("executable")
+            and a["profile"]["test"] == tests]
+
+
+def test_fmu_host_for_windows_passes_its_tests_and_drives_the_dlls_under_wine(tmp_path):
+    """fmu-host built for Windows, its Windows x64 logger trampoline among it: its unit tests (the
+    variadic logger called with 22 arguments, formatted by Windows' C library) and its tests on the
+    packaged FMUs (their win64 and x86_64-windows DLLs) pass under Wine, and its simulate example
+    prints what the Linux build prints."""
+    need(MINGW, "apt-get install gcc-mingw-w64-x86-64")
+    need("wine", "apt-get install wine64")
+    targets = subprocess.run(["rustup", "target", "list", "--installed"], capture_output=True, text=True).stdout
+    if "x86_64-pc-windows-gnu" not in targets:
+        unavailable("the Rust target x86_64-pc-windows-gnu is missing (rustup target add x86_64-pc-windows-gnu)")
+    shim = tmp_path / "shim"
+    shim.mkdir()
+    # Test-only: Wine 8 lacks the ProcessPrng that Rust's std imports (see the shim's source).
+    subprocess.run([MINGW, "-shared", "-O1", str(ROOT / "tests/c/bcryptprimitives.c"), "-o",
+                    str(shim / "bcryptprimitives.dll"), "-ladvapi32"], check=True)
+    windows = lambda p: "Z:" + str(p).replace("/", "\\")  # Wine's drive Z: is the root
+    env = dict(os.environ, WINEPREFIX=str(ROOT / "target" / "wineprefix"), WINEDEBUG="-all",
+               WINEPATH=windows(shim))
+    tests = cargo_executables("test", "--no-run", "--target", "x86_64-pc-windows-gnu", "-p", "fmu-host", tests=True)
+    assert len(tests) == 3, tests  # the unit tests, our_fmus, fmi3
+    for exe in tests:
+        run = subprocess.run(["wine", exe], capture_output=True, text=True, timeout=600, env=env,
+                             cwd=ROOT / "fmu-host")
+        assert run.returncode == 0 and "test result: ok" in run.stdout, run.stdout + run.stderr
+    [simulate] = cargo_executables("build", "--target", "x86_64-pc-windows-gnu", "-p", "fmu-host",
+                                   "--example", "simulate")
+    [linux] = cargo_executables("build", "-p", "fmu-host", "--example", "simulate")
+    fmu = FMU_DIR / "ZenerQuarterCar.fmu"
+    args = ["--stop", "0.5", "--set", "road.z=0.01", "--output", "hub.z", "--output", "body.z", "--log"]
+    run = subprocess.run(["wine", simulate, windows(fmu), *args], capture_output=True, text=True, timeout=600,
+                         env=env)
+    assert run.returncode == 0, run.stderr
+    ours = subprocess.run([linux, str(fmu), *args], capture_output=True, text=True, check=True)
+    assert run.stdout.replace("\r\n", "\n") == ours.stdout, "the DLL and the .so, driven by fmu-host, agree"
+    assert "[OK] logCalls: fmi2DoStep(currentCommunicationPoint=0.499" in run.stderr, run.stderr[-2000:]

@@ -143,10 +143,17 @@ struct VaListTag {
 #[cfg(all(target_arch = "x86_64", target_os = "linux"))]
 type VaList = *mut VaListTag;
 
-#[cfg(not(all(target_arch = "x86_64", target_os = "linux")))]
+/// The Windows x64 va_list: a pointer to the next argument's stack slot.
+#[cfg(all(target_arch = "x86_64", target_os = "windows"))]
+type VaList = *mut c_char;
+
+#[cfg(not(all(
+    target_arch = "x86_64",
+    any(target_os = "linux", target_os = "windows")
+)))]
 compile_error!(
     "fmu-host's FMI 2.0 logger (fmi2CallbackLogger is variadic, so its va_start is written in \
-     assembly) exists for x86_64 Linux only; other targets need their own few instructions"
+     assembly) exists for x86_64 Linux and Windows only; other targets need their own few instructions"
 );
 
 extern "C" {
@@ -204,6 +211,33 @@ std::arch::global_asm!(
     sink = sym log_sink,
 );
 
+// Windows x64: the four register arguments are env, instance, status and category; the format
+// and every variadic argument are on the stack, the format at [rsp + 40] on entry and the first
+// variadic argument after it, so the va_list is that slot's address. The trampoline passes the
+// register arguments on, the format and the va_list as the sink's fifth and sixth (stack)
+// arguments, in a frame of 32 bytes of shadow space and two slots (56 keeps rsp 16-byte aligned).
+#[cfg(all(target_arch = "x86_64", target_os = "windows"))]
+std::arch::global_asm!(
+    ".text",
+    ".globl fmu_host_fmi2_logger",
+    ".def fmu_host_fmi2_logger; .scl 2; .type 32; .endef",
+    ".p2align 4",
+    ".seh_proc fmu_host_fmi2_logger",
+    "fmu_host_fmi2_logger:",
+    "sub rsp, 56",
+    ".seh_stackalloc 56",
+    ".seh_endprologue",
+    "mov rax, [rsp + 96]",
+    "mov [rsp + 32], rax",
+    "lea rax, [rsp + 104]",
+    "mov [rsp + 40], rax",
+    "call {sink}",
+    "add rsp, 56",
+    "ret",
+    ".seh_endproc",
+    sink = sym log_sink,
+);
+
 extern "C" {
     /// The trampoline above: an fmi2CallbackLogger.
     fn fmu_host_fmi2_logger(
@@ -229,11 +263,16 @@ pub fn logger() -> *const c_void {
 unsafe fn format(format: *const c_char, args: VaList) -> String {
     let mut buffer = [0 as c_char; 1024];
     // vsnprintf consumes the arguments: the first pass gets a copy (va_copy is a plain copy of
-    // the one-element array on this ABI).
+    // the one-element array on System V, of the pointer on Windows).
+    #[cfg(target_os = "linux")]
     // SAFETY: `args` points to a live va_list (the trampoline's).
     let mut copy = unsafe { *args };
+    #[cfg(target_os = "linux")]
+    let first: VaList = &mut copy;
+    #[cfg(target_os = "windows")]
+    let first: VaList = args;
     // SAFETY: the buffer is writable for its length; format and arguments by this function's contract.
-    let needed = unsafe { vsnprintf(buffer.as_mut_ptr(), buffer.len(), format, &mut copy) };
+    let needed = unsafe { vsnprintf(buffer.as_mut_ptr(), buffer.len(), format, first) };
     let Ok(needed) = usize::try_from(needed) else {
         return format!("(the FMU's message format could not be formatted: {:?})", {
             // SAFETY: `format` is NUL-terminated by this function's contract.
@@ -312,7 +351,7 @@ mod tests {
                 c"inst".as_ptr(),
                 2,
                 c"logEvents".as_ptr(),
-                c"%s|%d|%.3f|%ld|%c|%.1f|%d|%.2e|%d|%g|%d|%g|%d|%g|%d|%g|%d|%g|%d|%g|%s|%g|%u%%"
+                c"%s|%d|%.3f|%lld|%c|%.1f|%d|%.2e|%d|%g|%d|%g|%d|%g|%d|%g|%d|%g|%d|%g|%s|%g|%u%%"
                     .as_ptr(),
                 c"text".as_ptr(),
                 -7 as c_int,
@@ -341,8 +380,10 @@ mod tests {
         });
         assert_eq!(line.status, Status::Discard);
         assert_eq!(line.category, "logEvents");
+        // The platform's C library formats: Windows' writes three exponent digits.
+        let exponent = if cfg!(windows) { "e+023" } else { "e+23" };
         let expected = format!(
-            "text|-7|1.250|{}|x|2.5|3|6.02e+23|4|0.5|5|-1.5|6|7.75|7|1e-300|8|42|9|3|last|9.5|10%",
+            "text|-7|1.250|{}|x|2.5|3|6.02{exponent}|4|0.5|5|-1.5|6|7.75|7|1e-300|8|42|9|3|last|9.5|10%",
             1i64 << 40
         );
         assert_eq!(line.message, expected);
