@@ -37,13 +37,13 @@ echo "== every test binary again (a flaky test fails here)"
 bash scripts/repeat.sh "${REPEAT_RUNS:-2}" "${REPEAT_SENSITIVE_RUNS:-20}"
 
 echo "== two builds give byte-identical FMUs"
-fmu_crates=(-p zener-quarter-car -p zener-corner -p vehicle-body -p damped-oscillator -p exact-oscillator -p dahlquist -p van-der-pol -p bouncing-ball -p robertson)
+fmu_crates=(-p zener-quarter-car -p zener-corner -p vehicle-body -p iso-road -p damped-oscillator -p exact-oscillator -p dahlquist -p van-der-pol -p bouncing-ball -p robertson)
 cargo clean --release "${fmu_crates[@]}"
 if [ -d target/x86_64-pc-windows-gnu ]; then
     cargo clean --release --target x86_64-pc-windows-gnu "${fmu_crates[@]}"
 fi
 cargo run --release -p cargo-fmu -- build --out target/fmu-rebuild "${windows[@]}" > /dev/null
-for f in target/fmu/*.fmu target/fmu/fmi3/*.fmu; do
+for f in target/fmu/*.fmu target/fmu/fmi3/*.fmu target/fmu/*.ssp; do
     cmp "$f" "target/fmu-rebuild/${f#target/fmu/}"
     echo "identical: ${f#target/fmu/}"
 done

@@ -11,8 +11,10 @@
 //! `cargo fmu build`.
 
 mod check;
+mod cross_check;
 mod new;
 mod package;
+mod ssp;
 
 use package::{build, discover, package, summary, windows_toolchain, WINDOWS_TARGET};
 use std::path::PathBuf;
@@ -48,7 +50,7 @@ fn build_command(mut it: std::slice::Iter<'_, String>) -> Result<(), String> {
         }
     }
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let (crates, target) = discover(&cargo)?;
+    let (crates, target, systems) = discover(&cargo)?;
     if crates.is_empty() {
         return Err(
             "no crate here has [package.metadata.fmu] (model-identifier = \"...\"): \
@@ -86,10 +88,34 @@ fn build_command(mut it: std::slice::Iter<'_, String>) -> Result<(), String> {
         std::fs::write(&matrix, call_matrix_markdown(standard))
             .map_err(|e| format!("{}: {e}", matrix.display()))?;
     }
+    let mut packaged = vec![];
     for c in &crates {
         let p = package(c, &target, &out, windows).map_err(|e| format!("{}: {e}", c.package))?;
         println!("{}", summary(&p));
+        packaged.push(p);
     }
+    let built = packaged
+        .iter()
+        .filter_map(|p| {
+            let id = &p.description.co_simulation.as_ref()?.model_identifier;
+            let fmu = ssp::Built {
+                path: &p.path,
+                description: &p.description,
+            };
+            Some((id.clone(), fmu))
+        })
+        .collect();
+    for system in &systems {
+        let path = ssp::package_system(system, &built, &out)?;
+        println!("{}: SSP 1.0 system of the FMUs above", path.display());
+    }
+    let pairs: Vec<_> = crates.iter().zip(&packaged).collect();
+    let folders = cross_check::write(&out, &pairs)?;
+    println!(
+        "{}: FMI Cross-Check results, {} folders (fmus/<FMI version>/<cs|me>/linux64/...)",
+        out.join("cross-check").display(),
+        folders.len()
+    );
     Ok(())
 }
 

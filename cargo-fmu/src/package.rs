@@ -25,6 +25,10 @@ pub struct FmuCrate {
     pub resources: Option<PathBuf>,
     /// The crate's folder.
     pub dir: PathBuf,
+    /// Its license (the package's `license`).
+    pub license: Option<String>,
+    /// Its FMI Cross-Check scenario (metadata `cross-check`, read by cross_check.rs).
+    pub cross_check: Option<serde_json::Value>,
 }
 
 /// The platform folder of this host.
@@ -68,8 +72,9 @@ pub fn windows_toolchain() -> PackageResult<()> {
     }
 }
 
-/// The FMU crates listed by `cargo metadata`, and the target directory.
-pub fn discover(cargo: &str) -> PackageResult<(Vec<FmuCrate>, PathBuf)> {
+/// The FMU crates listed by `cargo metadata`, the target directory, and the systems the workspace
+/// lists (`[workspace.metadata.fmu] systems`).
+pub fn discover(cargo: &str) -> PackageResult<(Vec<FmuCrate>, PathBuf, Vec<PathBuf>)> {
     let out = Command::new(cargo)
         .args(["metadata", "--format-version", "1", "--no-deps"])
         .output()
@@ -118,18 +123,28 @@ pub fn discover(cargo: &str) -> PackageResult<(Vec<FmuCrate>, PathBuf)> {
             model_identifier,
             resources,
             dir,
+            license: p["license"].as_str().map(String::from),
+            cross_check: fmu.get("cross-check").cloned(),
         });
     }
     crates.sort_by(|a, b| a.model_identifier.cmp(&b.model_identifier));
     // Standing in one FMU crate of a larger workspace: that crate only.
     let here = std::env::current_dir().map_err(|e| e.to_string())?;
     let root = meta["workspace_root"].as_str().map(PathBuf::from);
+    let mut one_crate = false;
     if let Some(i) = crates.iter().position(|c| c.dir == here) {
         if root.as_deref() != Some(here.as_path()) {
             crates = vec![crates.swap_remove(i)];
+            one_crate = true;
         }
     }
-    Ok((crates, PathBuf::from(target)))
+    // The systems are the workspace's: standing in one FMU crate, there are none to write.
+    let systems = if one_crate {
+        vec![]
+    } else {
+        crate::ssp::listed(&meta)?
+    };
+    Ok((crates, PathBuf::from(target), systems))
 }
 
 /// Builds the crates' libraries in release mode, for this machine or (`target`) another.

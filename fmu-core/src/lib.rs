@@ -11,7 +11,8 @@
 //! - [`frequency`]: transfer functions and the paper's closed forms (eqs 5-13, eq 11 corrected);
 //! - [`modal`]: eigenvalue modal analysis (eq 14) and the exact optimal damping;
 //! - [`analysis`]: the design summary;
-//! - [`sim`]: a quarter car in time.
+//! - [`sim`]: a quarter car in time;
+//! - [`road`]: ISO 8608 random road profiles under a car's four wheels.
 //!
 //! The paper's design question and a step response, from Rust:
 //!
@@ -46,6 +47,7 @@ pub mod modal;
 pub mod model;
 pub mod params;
 pub mod piecewise;
+pub mod road;
 pub mod sim;
 pub mod stepper;
 

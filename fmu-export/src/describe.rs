@@ -45,6 +45,8 @@ pub const SI_UNITS: &[(&str, [i32; 4])] = &[
     ("N.s/m", [1, 0, -1, 0]),
     ("N.m", [1, 2, -2, 0]),
     ("kg.m2", [1, 2, 0, 0]),
+    // A road's roughness, the displacement PSD Gd(n0) of ISO 8608 (m2 per cycle/m).
+    ("m3", [0, 3, 0, 0]),
     ("J", [1, 2, -2, 0]),
     ("W", [1, 2, -3, 0]),
 ];

@@ -84,6 +84,20 @@ def body():
 
 
 @pytest.fixture(scope="session")
+def road():
+    return _fmu("IsoRoad")
+
+
+@pytest.fixture(scope="session")
+def full_vehicle():
+    """FullVehicle.ssp, the SSP package `cargo fmu build` writes beside the FMUs."""
+    path = FMU_DIR / "FullVehicle.ssp"
+    if not path.exists():
+        pytest.fail(f"{path} is missing: run `cargo run --release -p cargo-fmu -- build` first")
+    return str(path)
+
+
+@pytest.fixture(scope="session")
 def ride_binary():
     path = FMU_DIR.parent / "release" / "examples" / "ride"
     if not path.exists():

@@ -19,7 +19,7 @@ import reference as ref
 from test_zener import FREQUENCIES, check_frequency_response, step_input
 
 FMU_DIR = pathlib.Path(__file__).resolve().parents[2] / "target" / "fmu"
-NAMES = ["ZenerQuarterCar", "ZenerCorner", "VehicleBody", "ExactOscillator", "DampedOscillator",
+NAMES = ["ZenerQuarterCar", "ZenerCorner", "VehicleBody", "IsoRoad", "ExactOscillator", "DampedOscillator",
          "Dahlquist", "VanDerPol", "BouncingBall", "Robertson"]
 P = ref.TABLE_1
 

@@ -72,7 +72,7 @@ def test_readme_input_derivatives_recipe_is_exact(zqc):
 
 
 def test_every_python_block_of_the_readme_and_the_guide_is_run_by_a_test():
-    assert len(re.findall(r"```python\n", README)) == 5, "a new recipe in the README needs a test here"
+    assert len(re.findall(r"```python\n", README)) == 7, "a new recipe in the README needs a test here"
     assert len(re.findall(r"```python\n", GUIDE)) == 1, "a new recipe in the guide needs a test here"
 
 
@@ -102,7 +102,7 @@ def test_the_guide_and_the_readme_show_the_oscillator_as_it_is_built_with_its_li
     assert f"ExactOscillator.fmu, {by_hand} lines" in README
 
 
-@pytest.mark.parametrize("name", ["ZenerQuarterCar", "ZenerCorner", "VehicleBody"])
+@pytest.mark.parametrize("name", ["ZenerQuarterCar", "ZenerCorner", "VehicleBody", "IsoRoad"])
 def test_readme_variable_tables_are_the_generated_ones(name, zqc):
     marker = f"<!-- variables:{name} -->\n"
     start = README.index(marker) + len(marker)
@@ -151,3 +151,23 @@ def test_readme_lift_off_recipe(zqc):
         assert abs(hub - x[k, 0] * 1e3) <= 5.001e-3 and abs(body - x[k, 3] * 1e3) <= 5.001e-3, line
         want = max(0.0, 337.0 * 9.81 - 425e3 * x[k, 0])
         assert abs(load - want) <= 0.05 + 1e-6 * want, line
+
+
+def test_readme_ssp_recipes_print_the_same_run_in_fmpy_and_libcosim(full_vehicle, ride_binary, tmp_path):
+    """Both recipes print what the page shows, the same lines: the package run by two importers.
+    The figures are the master's own (in the importers' exchange) at those times."""
+    fmpy_lines, _, fmpy_shown = run_recipe("<!-- recipe:ssp-fmpy -->")
+    cosim_lines, _, cosim_shown = run_recipe("<!-- recipe:ssp-libcosim -->")
+    assert fmpy_lines == fmpy_shown and cosim_lines == cosim_shown and fmpy_lines == cosim_lines
+    from test_ssp import SETTING
+    import subprocess, csv
+    out = tmp_path / "series.csv"
+    subprocess.run([ride_binary, "--setting", str(SETTING), "--series", str(out), "--duration", "60",
+                    "--step", "0.001", "--settle", "0", "--exchange", "after-step"], check=True, capture_output=True)
+    with open(out) as f:
+        rows = list(csv.DictReader(f))
+    for k, line in enumerate(fmpy_lines, start=1):
+        r = rows[250 * k]
+        want = (f"t = {k * 0.25:.2f} s  heave = {float(r['heave.z']) * 1e3:7.3f} mm  pitch = "
+                f"{float(r['pitch.angle']) * 1e3:7.3f} mrad  fl.hub.z = {float(r['fl.hub.z']) * 1e3:7.3f} mm")
+        assert line == want

@@ -22,10 +22,11 @@ fn entries(name: &str) -> Vec<(String, Vec<u8>, zip::DateTime)> {
 }
 
 /// Every FMU the packager builds.
-const ALL: [&str; 9] = [
+const ALL: [&str; 10] = [
     "ZenerQuarterCar",
     "ZenerCorner",
     "VehicleBody",
+    "IsoRoad",
     "DampedOscillator",
     "ExactOscillator",
     "Dahlquist",

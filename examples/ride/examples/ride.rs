@@ -7,13 +7,14 @@
 //! `--seed N [2026]`, `--threads N [all cores]`, `--fmus DIR [target/fmu]`, `--out DIR [target/ride]`;
 //! `--setting N --series FILE` runs one setting and writes its time series (CSV) instead;
 //! `--no-contacts` gives the corners the paper's linear tyre (which also pulls) and no travel stops,
-//! instead of tyre lift-off and stops.
+//! instead of tyre lift-off and stops; `--exchange after-step` reads every output right after the
+//! step, before any input is set, as SSP importers do (master::Exchange), instead of `in-order`.
 
 use fmu_core::modal::exact_optimum;
 use fmu_core::{Configuration, Params};
 use indicatif::{ProgressBar, ProgressStyle};
 use plotters::prelude::*;
-use ride::master::{self, Fmus, RunSpec};
+use ride::master::{self, Exchange, Fmus, RunSpec};
 use ride::road::{Road, RoadClass};
 use ride::study::{self, Metrics, SettingResult, Sweep};
 use std::error::Error;
@@ -23,9 +24,6 @@ use std::path::{Path, PathBuf};
 // metrics of the settings whose wheels stay on the road are within 0.1 % of their limit; where
 // they leave it a quarter of the time, the landings make them scatter by about 2 % between steps
 // (README, "The ride study").
-
-/// Grid of the road profile, m.
-const ROAD_DX: f64 = 0.005;
 
 struct Options {
     class: RoadClass,
@@ -39,6 +37,7 @@ struct Options {
     out: PathBuf,
     single: Option<(i32, PathBuf)>,
     contacts: bool,
+    exchange: Exchange,
 }
 
 fn parse() -> Result<Options, String> {
@@ -56,6 +55,7 @@ fn parse() -> Result<Options, String> {
         out: workspace.join("target/ride"),
         single: None,
         contacts: true,
+        exchange: Exchange::InOrder,
     };
     let mut setting = None;
     let mut series = None;
@@ -93,6 +93,13 @@ fn parse() -> Result<Options, String> {
             }
             "--series" => series = Some(PathBuf::from(value()?)),
             "--no-contacts" => o.contacts = false,
+            "--exchange" => {
+                o.exchange = match value()?.as_str() {
+                    "in-order" => Exchange::InOrder,
+                    "after-step" => Exchange::AfterStep,
+                    v => return Err(format!("--exchange {v}: must be in-order or after-step")),
+                }
+            }
             other => {
                 return Err(format!(
                     "unknown option {other} (see the top of examples/ride/examples/ride.rs)"
@@ -125,13 +132,21 @@ fn run() -> Result<(), Box<dyn Error>> {
     let o = parse()?;
     let probe = Fmus::load(&o.fmus)?;
     let wheelbase = master::wheelbase(&probe)?;
-    let road = Road::generate(o.class, o.speed, wheelbase, o.duration, ROAD_DX, o.seed);
+    let road = Road::generate(
+        o.class,
+        o.speed,
+        wheelbase,
+        o.duration,
+        fmu_core::road::STUDY_DX,
+        o.seed,
+    );
     if let Some((setting, file)) = &o.single {
         let spec = RunSpec {
             setting: *setting,
             step: o.step,
             duration: o.duration,
             contacts: o.contacts,
+            exchange: o.exchange,
         };
         let series = master::run(&probe, &road, spec, |_| {})?;
         std::fs::write(file, series.to_csv())?;
@@ -147,6 +162,7 @@ fn run() -> Result<(), Box<dyn Error>> {
         settle: o.settle,
         threads: o.threads,
         contacts: o.contacts,
+        exchange: o.exchange,
     };
     let steps = (o.duration / o.step).round() as u64 * sweep.settings.len() as u64;
     let bar = ProgressBar::new(steps);

@@ -10,7 +10,9 @@
 
 pub mod comfort;
 pub mod master;
-pub mod road;
+/// The road generator lives in fmu-core, beside the physics, so that the IsoRoad FMU steps the
+/// very code this study uses.
+pub use fmu_core::road;
 pub mod study;
 
 /// Root mean square.

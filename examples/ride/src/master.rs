@@ -14,6 +14,11 @@
 //! fmpy's container FMU does the same when its connections are listed body-to-corners first:
 //! it sets the container's inputs (the road), transfers each connection in order, then steps
 //! every component.
+//!
+//! [`Exchange::AfterStep`] is the other common scheme, that of fmpy's SSP loop and of libcosim:
+//! every output is read once, right after the step, and only then are the inputs set; a corner's
+//! `mount.force`, which feeds through from its `body.z` input, then reaches the body computed with
+//! the body motion of the previous point (one step late: the schemes differ by O(h)).
 
 use crate::road::Road;
 use fmu_host::{Fmu, Instance, Interface};
@@ -124,6 +129,17 @@ impl Series {
     }
 }
 
+/// When the outputs are read, relative to the inputs being set.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Exchange {
+    /// The order of the module's documentation: a corner's `mount.force` is read after its body
+    /// inputs at the same point are set.
+    #[default]
+    InOrder,
+    /// Every output read before any input is set (SSP importers such as fmpy's and libcosim).
+    AfterStep,
+}
+
 /// The run's settings.
 #[derive(Clone, Copy, Debug)]
 pub struct RunSpec {
@@ -136,6 +152,8 @@ pub struct RunSpec {
     /// Tyre lift-off and the travel stops of [`BUMP_STOP`], [`REBOUND_STOP`] and [`STOP_STIFFNESS`] (false: the paper's
     /// linear tyre, which also pulls, and no stops).
     pub contacts: bool,
+    /// The exchange scheme.
+    pub exchange: Exchange,
 }
 
 /// The corners' bump stop clearance, m: engaged by the softest settings' largest strokes on the
@@ -266,6 +284,18 @@ pub fn run(
             row[1 + 2 * i] = z;
             row[2 + 2 * i] = v;
         }
+        let read_forces = |forces: &mut [f64; 4]| -> Result<(), String> {
+            for (i, c) in corners.iter().enumerate() {
+                check(
+                    c.get_real_refs(&corner_force, &mut forces[i..i + 1]),
+                    "mount.force",
+                )?;
+            }
+            Ok(())
+        };
+        if spec.exchange == Exchange::AfterStep {
+            read_forces(&mut forces)?;
+        }
         // 2. Body motion to the corners.
         check(body.get_real_refs(&body_motion, &mut motion), "body motion")?;
         for (i, c) in corners.iter().enumerate() {
@@ -275,11 +305,8 @@ pub fn run(
             )?;
         }
         // 3. Corner forces to the body.
-        for (i, c) in corners.iter().enumerate() {
-            check(
-                c.get_real_refs(&corner_force, &mut forces[i..i + 1]),
-                "mount.force",
-            )?;
+        if spec.exchange == Exchange::InOrder {
+            read_forces(&mut forces)?;
         }
         check(body.set_real_refs(&body_forces, &forces), "forces")?;
         // 4. The sample at t.

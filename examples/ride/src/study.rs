@@ -130,6 +130,8 @@ pub struct Sweep {
     pub threads: usize,
     /// Tyre lift-off and travel stops ([`RunSpec::contacts`]).
     pub contacts: bool,
+    /// The exchange scheme ([`RunSpec::exchange`]).
+    pub exchange: crate::master::Exchange,
 }
 
 /// Runs every setting of `sweep` on `road`, each worker with its own FMUs loaded from `fmu_dir`;
@@ -159,6 +161,7 @@ pub fn run(
                             step: sweep.step,
                             duration: sweep.duration,
                             contacts: sweep.contacts,
+                            exchange: sweep.exchange,
                         };
                         let series = master::run(&fmus, road, spec, progress)?;
                         let c_low = map

@@ -13,6 +13,10 @@ use std::f64::consts::PI;
 /// The reference spatial frequency n0, cycles/m.
 pub const N0: f64 = 0.1;
 
+/// The grid of the ride study's road profiles, m: at 20 m/s one point per 0.25 ms step, and 70
+/// points to the shortest wavelength the ISO band keeps (1 / 2.83 m).
+pub const STUDY_DX: f64 = 0.005;
+
 /// The spatial-frequency band over which ISO 8608 classifies roads, cycles/m.
 pub const ISO_BAND: (f64, f64) = (0.011, 2.83);
 
@@ -58,8 +62,14 @@ impl RoadClass {
 
     /// The displacement PSD `Gd(n)` (one-sided), m^3.
     pub fn psd(self, n: f64) -> f64 {
-        self.gd_n0() * (n / N0).powi(-2)
+        psd(self.gd_n0(), n)
     }
+}
+
+/// The ISO 8608 displacement PSD `Gd(n) = Gd(n0) (n / n0)^-2` of a road of roughness `gd_n0`
+/// (`Gd(n0)`, m^3) at the spatial frequency `n` (cycles/m), m^3.
+pub fn psd(gd_n0: f64, n: f64) -> f64 {
+    gd_n0 * (n / N0).powi(-2)
 }
 
 /// One wheel track: displacement and slope on a uniform grid, periodic in its length.
@@ -82,6 +92,18 @@ impl Track {
         seed: u64,
         stream: u64,
     ) -> Track {
+        Track::with_roughness(class.gd_n0(), length, dx, band, seed, stream)
+    }
+
+    /// [`Track::generate`] for any roughness `gd_n0` (`Gd(n0)`, m^3), between the classes too.
+    pub fn with_roughness(
+        gd_n0: f64,
+        length: f64,
+        dx: f64,
+        band: (f64, f64),
+        seed: u64,
+        stream: u64,
+    ) -> Track {
         let n = ((length / dx).ceil() as usize).max(2).next_power_of_two();
         let dn = 1.0 / (n as f64 * dx);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -95,7 +117,7 @@ impl Track {
             if freq < band.0 || freq > band.1 {
                 continue;
             }
-            let half = (2.0 * class.psd(freq) * dn).sqrt() / 2.0;
+            let half = (2.0 * psd(gd_n0, freq) * dn).sqrt() / 2.0;
             let c = Complex64::from_polar(half, phase);
             let d = c * Complex64::new(0.0, 2.0 * PI * freq);
             z[k] = c;
@@ -158,8 +180,20 @@ impl Road {
         dx: f64,
         seed: u64,
     ) -> Road {
+        Road::with_roughness(class.gd_n0(), speed, wheelbase, duration, dx, seed)
+    }
+
+    /// [`Road::generate`] for any roughness `gd_n0` (`Gd(n0)`, m^3).
+    pub fn with_roughness(
+        gd_n0: f64,
+        speed: f64,
+        wheelbase: f64,
+        duration: f64,
+        dx: f64,
+        seed: u64,
+    ) -> Road {
         let length = speed * duration + wheelbase;
-        let track = |stream| Track::generate(class, length, dx, ISO_BAND, seed, stream);
+        let track = |stream| Track::with_roughness(gd_n0, length, dx, ISO_BAND, seed, stream);
         Road {
             tracks: [track(0), track(1)],
             speed,
