@@ -3,8 +3,9 @@
 # valgrind (from Debian, if missing), the FMUs, the Rust tests (unit, fmu-host on our FMUs, C-ABI hosts in Rust and C, the
 # call matrix, the FMI 2.0 and FMI 3.0 C hosts under valgrind, many instances and threads, ten million steps, property
 # tests of serialized states, the doc test), every test binary run again (scripts/repeat.sh), the
-# reproducibility of the archives, the paper's example, the ride
-# study, the fmpy tests (fmu-host on FMUs from pythonfmu and fmpy among them), and a bounded fuzzing run (FUZZ_SECONDS, default 60; 0 skips it).
+# reproducibility of the archives, FullVehicle.ssp and the cross-check folders, the paper's example, the ride
+# study, the fmpy tests (fmu-host on FMUs from pythonfmu and fmpy among them, FullVehicle.ssp in fmpy and libcosim, the
+# cross-check folders in fmpy's validator and simulator), and a bounded fuzzing run (FUZZ_SECONDS, default 60; 0 skips it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -47,6 +48,9 @@ for f in target/fmu/*.fmu target/fmu/fmi3/*.fmu target/fmu/*.ssp; do
     cmp "$f" "target/fmu-rebuild/${f#target/fmu/}"
     echo "identical: ${f#target/fmu/}"
 done
+# The cross-check references are the FMUs' runs: the same bytes again.
+diff -r target/fmu/cross-check target/fmu-rebuild/cross-check
+echo "identical: cross-check/ (every reference, input and option file)"
 
 echo "== the paper's results"
 cargo run --release -p fmu-core --example paper -- target/paper

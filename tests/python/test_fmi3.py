@@ -47,10 +47,14 @@ def test_the_fmi3_description_is_the_fmi2_table(name):
     md2, md3 = read_model_description(fmi2), read_model_description(fmi3)
     assert md3.modelName == md2.modelName and md3.guid != md2.guid and md3.guid.startswith("{")
     v2, v3 = md2.modelVariables, md3.modelVariables
+    # FMI 3.0 needs an independent variable: `time` at reference 0, unless the table has its own
+    # (IsoRoad's), which keeps its row.
+    own = [v.name for v in v2 if v.causality == "independent"]
+    added = 0 if own else 1
     time = v3[0]
-    assert (time.name, time.valueReference, time.causality, time.unit) == ("time", 0, "independent", "s")
+    assert (time.name, time.valueReference, time.causality, time.unit) == ("time", 1 - added, "independent", "s")
     # Rows keep their order; the FMI 3.0 reference of FMI 2.0 index i (from 1) is i.
-    rows = v3[1:1 + len(v2)]
+    rows = v3[added:added + len(v2)]
     types = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
     for i, (a, b) in enumerate(zip(v2, rows), start=1):
         assert (b.name, b.valueReference, b.type) == (a.name, i, types[a.type])
@@ -60,7 +64,7 @@ def test_the_fmi3_description_is_the_fmi2_table(name):
             assert str(b.start).lower() == str(a.start).lower(), a.name
     assert len({v.valueReference for v in v3}) == len(v3), "references are unique"
     # The event indicators follow as variables, one per FMI 2.0 indicator.
-    indicators = v3[1 + len(v2):]
+    indicators = v3[added + len(v2):]
     assert [v.name for v in indicators] == [f"event_indicator_{k + 1}" for k in range(md2.numberOfEventIndicators)]
     assert md3.numberOfEventIndicators == md2.numberOfEventIndicators
     assert [u.variable.valueReference for u in md3.eventIndicators] == [v.valueReference for v in indicators]
