@@ -18,7 +18,8 @@
 //! [`Exchange::AfterStep`] is the other common scheme, that of fmpy's SSP loop and of libcosim:
 //! every output is read once, right after the step, and only then are the inputs set; a corner's
 //! `mount.force`, which feeds through from its `body.z` input, then reaches the body computed with
-//! the body motion of the previous point (one step late: the schemes differ by O(h)).
+//! the body motion of the previous point, one step late (the two schemes' results differ by a
+//! quantity that falls as h^2: README, "The full vehicle in SSP tools").
 
 use crate::road::Road;
 use fmu_host::{Fmu, Instance, Interface};
@@ -274,27 +275,28 @@ pub fn run(
     };
     let mut motion = [0.0; 8];
     let mut forces = [0.0; 4];
+    let read_forces = |forces: &mut [f64; 4]| -> Result<(), String> {
+        for (i, c) in corners.iter().enumerate() {
+            check(
+                c.get_real_refs(&corner_force, &mut forces[i..i + 1]),
+                "mount.force",
+            )?;
+        }
+        Ok(())
+    };
     for k in 0..=steps {
         let t = k as f64 * spec.step;
         let mut row = [0.0; COLUMNS.len()];
         row[0] = t;
+        // (After-step exchange: the forces as the step left them, before any input changes.)
+        if spec.exchange == Exchange::AfterStep {
+            read_forces(&mut forces)?;
+        }
         // 1. The road.
         for (i, (z, v)) in road.inputs(t).into_iter().enumerate() {
             check(corners[i].set_real_refs(&corner_road, &[z, v]), "road")?;
             row[1 + 2 * i] = z;
             row[2 + 2 * i] = v;
-        }
-        let read_forces = |forces: &mut [f64; 4]| -> Result<(), String> {
-            for (i, c) in corners.iter().enumerate() {
-                check(
-                    c.get_real_refs(&corner_force, &mut forces[i..i + 1]),
-                    "mount.force",
-                )?;
-            }
-            Ok(())
-        };
-        if spec.exchange == Exchange::AfterStep {
-            read_forces(&mut forces)?;
         }
         // 2. Body motion to the corners.
         check(body.get_real_refs(&body_motion, &mut motion), "body motion")?;
