@@ -5,7 +5,8 @@
 # tests of serialized states, the doc test), every test binary run again (scripts/repeat.sh), the
 # reproducibility of the archives, FullVehicle.ssp and the cross-check folders, the paper's example, the ride
 # study, the fmpy tests (fmu-host on FMUs from pythonfmu and fmpy among them, FullVehicle.ssp in fmpy and libcosim, the
-# cross-check folders in fmpy's validator and simulator), and a bounded fuzzing run (FUZZ_SECONDS, default 60; 0 skips it).
+# cross-check folders in fmpy's validator and simulator, ride campaigns on a LocalCluster and on a Dask scheduler
+# with two workers on loopback), and a bounded fuzzing run (FUZZ_SECONDS, default 60; 0 skips it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

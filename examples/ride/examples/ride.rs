@@ -6,6 +6,11 @@
 //! `--class A..D [C]`, `--speed m/s [20]`, `--duration s [60]`, `--settle s [2]`, `--step s [0.00025]`,
 //! `--seed N [2026]`, `--threads N [all cores]`, `--fmus DIR [target/fmu]`, `--out DIR [target/ride]`;
 //! `--setting N --series FILE` runs one setting and writes its time series (CSV) instead;
+//! `--setting N --json` runs one setting and prints its metrics as one JSON object (every column of
+//! ride.csv and the variant's parameters, numbers in shortest round-trip form: the campaign
+//! runner's task, examples/ride/campaign);
+//! `--set body.NAME=VALUE` / `--set corner.NAME=VALUE` (repeatable) gives VehicleBody or all four
+//! ZenerCorners a Real parameter value instead of its start value (a vehicle variant);
 //! `--no-contacts` gives the corners the paper's linear tyre (which also pulls) and no travel stops,
 //! instead of tyre lift-off and stops; `--exchange after-step` reads every output right after the
 //! step, before any input is set, as SSP importers do (master::Exchange), instead of `in-order`.
@@ -14,7 +19,7 @@ use fmu_core::modal::exact_optimum;
 use fmu_core::{Configuration, Params};
 use indicatif::{ProgressBar, ProgressStyle};
 use plotters::prelude::*;
-use ride::master::{self, Exchange, Fmus, RunSpec};
+use ride::master::{self, Exchange, Fmus, RunSpec, Vehicle};
 use ride::road::{Road, RoadClass};
 use ride::study::{self, Metrics, SettingResult, Sweep};
 use std::error::Error;
@@ -35,9 +40,18 @@ struct Options {
     threads: usize,
     fmus: PathBuf,
     out: PathBuf,
-    single: Option<(i32, PathBuf)>,
+    single: Option<(i32, Single)>,
     contacts: bool,
     exchange: Exchange,
+    vehicle: Vehicle,
+}
+
+/// What a one-setting run writes.
+enum Single {
+    /// The time series, to a CSV file.
+    Series(PathBuf),
+    /// The metrics, as JSON on stdout.
+    Json,
 }
 
 fn parse() -> Result<Options, String> {
@@ -56,9 +70,11 @@ fn parse() -> Result<Options, String> {
         single: None,
         contacts: true,
         exchange: Exchange::InOrder,
+        vehicle: Vehicle::default(),
     };
     let mut setting = None;
     let mut series = None;
+    let mut json = false;
     let mut args = std::env::args().skip(1);
     while let Some(flag) = args.next() {
         let mut value = || args.next().ok_or(format!("{flag} needs a value"));
@@ -92,6 +108,8 @@ fn parse() -> Result<Options, String> {
                 )
             }
             "--series" => series = Some(PathBuf::from(value()?)),
+            "--json" => json = true,
+            "--set" => o.vehicle.set(&value()?)?,
             "--no-contacts" => o.contacts = false,
             "--exchange" => {
                 o.exchange = match value()?.as_str() {
@@ -113,10 +131,11 @@ fn parse() -> Result<Options, String> {
             o.settle, o.duration
         ));
     }
-    o.single = match (setting, series) {
-        (Some(s), Some(f)) => Some((s, f)),
-        (None, None) => None,
-        _ => return Err("--setting and --series go together".into()),
+    o.single = match (setting, series, json) {
+        (Some(s), Some(f), false) => Some((s, Single::Series(f))),
+        (Some(s), None, true) => Some((s, Single::Json)),
+        (None, None, false) => None,
+        _ => return Err("--setting goes with one of --series FILE and --json".into()),
     };
     Ok(o)
 }
@@ -131,7 +150,8 @@ fn main() {
 fn run() -> Result<(), Box<dyn Error>> {
     let o = parse()?;
     let probe = Fmus::load(&o.fmus)?;
-    let wheelbase = master::wheelbase(&probe)?;
+    o.vehicle.check(&probe)?;
+    let wheelbase = master::wheelbase(&probe, &o.vehicle)?;
     let road = Road::generate(
         o.class,
         o.speed,
@@ -140,7 +160,7 @@ fn run() -> Result<(), Box<dyn Error>> {
         fmu_core::road::STUDY_DX,
         o.seed,
     );
-    if let Some((setting, file)) = &o.single {
+    if let Some((setting, single)) = &o.single {
         let spec = RunSpec {
             setting: *setting,
             step: o.step,
@@ -148,11 +168,32 @@ fn run() -> Result<(), Box<dyn Error>> {
             contacts: o.contacts,
             exchange: o.exchange,
         };
-        let series = master::run(&probe, &road, spec, |_| {})?;
-        std::fs::write(file, series.to_csv())?;
+        let series = master::run(&probe, &road, spec, &o.vehicle, |_| {})?;
         let m = Metrics::of(&series, (o.settle / o.step).round() as usize, o.step);
-        println!("setting {setting}: {}", describe(&m));
-        println!("wrote {}", file.display());
+        match single {
+            Single::Series(file) => {
+                std::fs::write(file, series.to_csv())?;
+                println!("setting {setting}: {}", describe(&m));
+                println!("wrote {}", file.display());
+            }
+            Single::Json => {
+                let c_low = probe
+                    .damper_map()?
+                    .curve(*setting as usize)
+                    .map_or(f64::NAN, |c| c.low_speed_mean());
+                let r = SettingResult {
+                    setting: *setting,
+                    c_low,
+                    metrics: m,
+                };
+                let fields: Vec<String> = result_columns(&r)
+                    .into_iter()
+                    .chain(series.parameters)
+                    .map(|(name, v)| format!("\"{name}\": {}", json_number(v)))
+                    .collect();
+                println!("{{\"setting\": {setting}, {}}}", fields.join(", "));
+            }
+        }
         return Ok(());
     }
     let sweep = Sweep {
@@ -163,6 +204,7 @@ fn run() -> Result<(), Box<dyn Error>> {
         threads: o.threads,
         contacts: o.contacts,
         exchange: o.exchange,
+        vehicle: o.vehicle.clone(),
     };
     let steps = (o.duration / o.step).round() as u64 * sweep.settings.len() as u64;
     let bar = ProgressBar::new(steps);
@@ -243,7 +285,7 @@ fn run() -> Result<(), Box<dyn Error>> {
         );
     }
     println!("Pareto-optimal settings (comfort vs road holding): {front:?}");
-    compare_with_optimum(&probe, &results, &front)?;
+    compare_with_optimum(&probe, &o.vehicle, &results, &front)?;
     println!(
         "{} settings in {elapsed:.1} s on {} threads; wrote {} and {}",
         results.len(),
@@ -276,10 +318,11 @@ fn percentages(f: &[f64; 4]) -> String {
 /// each axle's share of the body, set against the study's Pareto settings.
 fn compare_with_optimum(
     fmus: &Fmus,
+    vehicle: &Vehicle,
     results: &[SettingResult],
     front: &[i32],
 ) -> Result<(), Box<dyn Error>> {
-    let body = master::default_body(fmus)?;
+    let body = master::vehicle_body(fmus, vehicle, None)?;
     let loads = body.get_real(&["fl.static_load", "rl.static_load"])?;
     let (front_share, rear_share) = (loads[0] / master::GRAVITY, loads[1] / master::GRAVITY);
     let cases = [
@@ -337,36 +380,42 @@ fn compare_with_optimum(
     Ok(())
 }
 
+/// A setting's low-speed damping and every metric, as named columns.
+fn result_columns(r: &SettingResult) -> Vec<(String, f64)> {
+    let mut out = vec![("c_low_N.s/m".to_string(), r.c_low)];
+    out.extend(r.metrics.columns());
+    out
+}
+
+/// A number as JSON and CSV write it here: the shortest text that reads back to the same bits
+/// (Rust's `{:?}`, which Python's `float` and `json` parse exactly); JSON has no NaN, so `null`.
+fn json_number(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:?}")
+    } else {
+        "null".to_string()
+    }
+}
+
+/// ride.csv: a row per setting, every number to the bit (so that a campaign's table can be
+/// compared with it exactly).
 fn table_csv(results: &[SettingResult], front: &[i32]) -> String {
-    let mut out = String::from(
-        "setting,c_low_N.s/m,comfort_wk_rms_m/s2,road_holding_worst,tyre_load_fl,tyre_load_fr,tyre_load_rl,tyre_load_rr,travel_rms_max_m,travel_peak_max_m,airborne_fl,airborne_fr,airborne_rl,airborne_rr,on_stop_fl,on_stop_fr,on_stop_rl,on_stop_rr,pareto\n",
-    );
-    for r in results {
-        let m = &r.metrics;
+    let mut out = String::new();
+    for (k, r) in results.iter().enumerate() {
+        let columns = result_columns(r);
+        if k == 0 {
+            let names: Vec<&str> = columns.iter().map(|(n, _)| n.as_str()).collect();
+            out.push_str(&format!("setting,{},pareto\n", names.join(",")));
+        }
+        let values: Vec<String> = columns.iter().map(|(_, v)| format!("{v:?}")).collect();
         out.push_str(&format!(
-            "{},{:.1},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6e},{:.6e},{},{},{}\n",
+            "{},{},{}\n",
             r.setting,
-            r.c_low,
-            m.comfort,
-            m.road_holding(),
-            m.tyre_load[0],
-            m.tyre_load[1],
-            m.tyre_load[2],
-            m.tyre_load[3],
-            m.travel_rms_max(),
-            m.travel_peak_max(),
-            fractions(&m.airborne),
-            fractions(&m.on_stop),
+            values.join(","),
             front.contains(&r.setting)
         ));
     }
     out
-}
-
-/// Four fractions as CSV fields.
-fn fractions(f: &[f64; 4]) -> String {
-    let p: Vec<String> = f.iter().map(|v| format!("{v:.6}")).collect();
-    p.join(",")
 }
 
 /// Comfort against road holding, one labelled point per setting, the Pareto front joined.

@@ -105,6 +105,8 @@ pub struct Series {
     pub static_tyre_loads: [f64; 4],
     /// The bump and rebound stops' clearances, m, when the corners have them.
     pub stops: Option<(f64, f64)>,
+    /// The variant's parameters as the FMUs had them, `body.NAME` and `corner.NAME`.
+    pub parameters: Vec<(String, f64)>,
 }
 
 impl Series {
@@ -169,6 +171,102 @@ pub const STOP_STIFFNESS: f64 = 3e5;
 /// load; a stop engages beyond its clearance), so they need no columns of their own.
 pub const RECORDED: usize = 4;
 
+/// Parameter values the FMUs get instead of their start values: a vehicle variant (a load, a
+/// stiffer tyre), set in initialization mode before the master's own settings.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Vehicle {
+    /// VehicleBody parameters by name (`mass`, `cg_to_front` ...).
+    pub body: Vec<(String, f64)>,
+    /// ZenerCorner parameters by name, the same for all four corners (`m_u`, `k_t` ...).
+    pub corner: Vec<(String, f64)>,
+}
+
+/// The corner parameters the master sets itself (the damper setting, the contacts, the static
+/// load from the body), which a variant cannot override.
+pub const MASTER_SET: [&str; 8] = [
+    "damper.use_map",
+    "damper.setting",
+    "tyre.can_lift",
+    "tyre.static_load",
+    "stop.bump.clearance",
+    "stop.rebound.clearance",
+    "stop.bump.k",
+    "stop.rebound.k",
+];
+
+impl Vehicle {
+    /// Adds `body.NAME=VALUE` or `corner.NAME=VALUE`.
+    pub fn set(&mut self, assignment: &str) -> Result<(), String> {
+        let rule = "must be body.NAME=VALUE or corner.NAME=VALUE, VALUE a finite number";
+        let (name, value) = assignment
+            .split_once('=')
+            .ok_or(format!("--set {assignment}: {rule}"))?;
+        let value = value
+            .trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or(format!("--set {assignment}: {rule}"))?;
+        let list = match name.trim().split_once('.') {
+            Some(("body", n)) => (&mut self.body, n),
+            Some(("corner", n)) => (&mut self.corner, n),
+            _ => return Err(format!("--set {assignment}: {rule}")),
+        };
+        list.0.retain(|(n, _)| n != list.1);
+        list.0.push((list.1.to_string(), value));
+        Ok(())
+    }
+
+    /// Refuses a name that is not a Real parameter of its FMU, or that the master sets.
+    pub fn check(&self, fmus: &Fmus) -> Result<(), String> {
+        let lists = [
+            ("body", &fmus.body, &self.body),
+            ("corner", &fmus.corner, &self.corner),
+        ];
+        for (prefix, fmu, list) in lists {
+            for (name, _) in list.iter() {
+                let v = check(fmu.variable(name), &format!("{prefix}.{name}"))?;
+                let real = matches!(v.kind, model_description::VariableKind::Real(_));
+                if v.causality() != model_description::Causality::Parameter || !real {
+                    return Err(format!(
+                        "{prefix}.{name}: not a Real parameter of {} (a variant sets Real parameters only)",
+                        fmu.description().model_name
+                    ));
+                }
+                if prefix == "corner" && MASTER_SET.contains(&name.as_str()) {
+                    return Err(format!(
+                        "{prefix}.{name}: set by the master (the damper setting, the contacts and the static load are the study's)"
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The body's and the corners' values of the variant's parameters, as the FMUs report them
+    /// after initialization, `body.NAME` and `corner.NAME`.
+    fn read_back(&self, body: &Instance, corner: &Instance) -> Result<Vec<(String, f64)>, String> {
+        let mut out = Vec::new();
+        for (prefix, instance, list) in
+            [("body", body, &self.body), ("corner", corner, &self.corner)]
+        {
+            for (name, _) in list {
+                out.push((
+                    format!("{prefix}.{name}"),
+                    check(instance.real(name), name)?,
+                ));
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// Sets a variant's parameters (in initialization mode).
+fn set_all(instance: &Instance, list: &[(String, f64)], what: &str) -> Result<(), String> {
+    let pairs: Vec<(&str, f64)> = list.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+    check(instance.set_real(&pairs), what)
+}
+
 /// `result` with the failing call's context (the FMU's log lines are in the error).
 fn check<T>(result: Result<T, fmu_host::Error>, what: &str) -> Result<T, String> {
     result.map_err(|e| format!("{what}: {e}"))
@@ -178,35 +276,42 @@ fn instantiate<'a>(fmu: &'a Fmu, name: &str) -> Result<Instance<'a>, String> {
     check(fmu.instantiate(name, Interface::CoSimulation), name)
 }
 
-/// A body instance with its default parameters, initialized (its parameters and static loads can
-/// be read).
-pub fn default_body(fmus: &Fmus) -> Result<Instance<'_>, String> {
-    let body = instantiate(&fmus.body, "defaults")?;
-    check(body.initialize(0.0, None), "body init")?;
+/// A body instance with the variant's parameters, initialized (its parameters and static loads
+/// can be read).
+pub fn vehicle_body<'a>(
+    fmus: &'a Fmus,
+    vehicle: &Vehicle,
+    stop: Option<f64>,
+) -> Result<Instance<'a>, String> {
+    let body = instantiate(&fmus.body, "body")?;
+    check(body.setup_experiment(None, 0.0, stop), "body setup")?;
+    check(body.enter_initialization_mode(), "body init")?;
+    set_all(&body, &vehicle.body, "the variant's body parameters")?;
+    check(body.exit_initialization_mode(), "body init")?;
     Ok(body)
 }
 
-/// The body's wheelbase (its default geometry).
-pub fn wheelbase(fmus: &Fmus) -> Result<f64, String> {
-    let body = default_body(fmus)?;
+/// The variant's wheelbase.
+pub fn wheelbase(fmus: &Fmus, vehicle: &Vehicle) -> Result<f64, String> {
+    let body = vehicle_body(fmus, vehicle, None)?;
     let lengths = check(body.get_real(&["cg_to_front", "cg_to_rear"]), "wheelbase")?;
     Ok(lengths[0] + lengths[1])
 }
 
-/// Runs the vehicle over `road`; `progress` is called every 1000 steps with the steps done since.
+/// Runs `vehicle` over `road`; `progress` is called every 1000 steps with the steps done since.
 pub fn run(
     fmus: &Fmus,
     road: &Road,
     spec: RunSpec,
+    vehicle: &Vehicle,
     mut progress: impl FnMut(u64),
 ) -> Result<Series, String> {
-    let body = instantiate(&fmus.body, "body")?;
+    let stop = spec.duration;
+    let body = vehicle_body(fmus, vehicle, Some(stop))?;
     let corners = CORNERS
         .iter()
         .map(|c| instantiate(&fmus.corner, c))
         .collect::<Result<Vec<_>, _>>()?;
-    let stop = spec.duration;
-    check(body.initialize(0.0, Some(stop)), "body init")?;
     let refs = |fmu: &Fmu, names: &[String]| -> Result<Vec<u32>, String> {
         names
             .iter()
@@ -232,6 +337,7 @@ pub fn run(
     for (i, c) in corners.iter().enumerate() {
         check(c.setup_experiment(None, 0.0, Some(stop)), "corner setup")?;
         check(c.enter_initialization_mode(), "corner init")?;
+        set_all(c, &vehicle.corner, "the variant's corner parameters")?;
         check(c.set_boolean(&[("damper.use_map", true)]), "damper.use_map")?;
         check(
             c.set_integer(&[("damper.setting", spec.setting)]),
@@ -272,6 +378,7 @@ pub fn run(
         rows: Vec::with_capacity(steps as usize + 1),
         static_tyre_loads,
         stops: spec.contacts.then_some((BUMP_STOP, REBOUND_STOP)),
+        parameters: vehicle.read_back(&body, &corners[0])?,
     };
     let mut motion = [0.0; 8];
     let mut forces = [0.0; 4];

@@ -2,7 +2,7 @@
 //! metrics the field uses and the Pareto front of comfort against road holding.
 
 use crate::comfort::weighted_rms;
-use crate::master::{self, Fmus, RunSpec, Series, CORNERS};
+use crate::master::{self, Fmus, RunSpec, Series, Vehicle, CORNERS};
 use crate::road::Road;
 use crate::{peak, rms};
 use std::path::Path;
@@ -74,6 +74,30 @@ impl Metrics {
     pub fn travel_peak_max(&self) -> f64 {
         worst(&self.travel_peak)
     }
+
+    /// Every metric as a named column, the unit in the name (ride.csv's and the campaign
+    /// table's columns), per corner in the order fl, fr, rl, rr.
+    pub fn columns(&self) -> Vec<(String, f64)> {
+        let mut out = vec![
+            ("comfort_wk_rms_m/s2".to_string(), self.comfort),
+            ("road_holding_worst".to_string(), self.road_holding()),
+            ("travel_rms_max_m".to_string(), self.travel_rms_max()),
+            ("travel_peak_max_m".to_string(), self.travel_peak_max()),
+        ];
+        let per_corner = [
+            ("tyre_load", "", &self.tyre_load),
+            ("travel_rms", "_m", &self.travel_rms),
+            ("travel_peak", "_m", &self.travel_peak),
+            ("airborne", "", &self.airborne),
+            ("on_stop", "", &self.on_stop),
+        ];
+        for (name, unit, values) in per_corner {
+            for (corner, v) in CORNERS.iter().zip(values) {
+                out.push((format!("{name}_{corner}{unit}"), *v));
+            }
+        }
+        out
+    }
 }
 
 /// The fraction of `values` for which `test` holds (0 for none).
@@ -132,6 +156,8 @@ pub struct Sweep {
     pub contacts: bool,
     /// The exchange scheme ([`RunSpec::exchange`]).
     pub exchange: crate::master::Exchange,
+    /// The vehicle variant (the FMUs' own parameters where empty).
+    pub vehicle: Vehicle,
 }
 
 /// Runs every setting of `sweep` on `road`, each worker with its own FMUs loaded from `fmu_dir`;
@@ -163,7 +189,7 @@ pub fn run(
                             contacts: sweep.contacts,
                             exchange: sweep.exchange,
                         };
-                        let series = master::run(&fmus, road, spec, progress)?;
+                        let series = master::run(&fmus, road, spec, &sweep.vehicle, progress)?;
                         let c_low = map
                             .curve(setting as usize)
                             .map_or(f64::NAN, |c| c.low_speed_mean());
