@@ -61,8 +61,6 @@ echo "== the full-vehicle ride study (every damper setting)"
 cargo run --release --example ride
 
 echo "== fmpy tests"
-# Each test file on one worker (its fixtures and cached references made once), the files spread over
-# the cores.
-"$python" -m pytest -q -n auto --dist loadfile tests/python
+"$python" -m pytest -q tests/python
 
 bash scripts/fuzz.sh "${FUZZ_SECONDS:-60}"
