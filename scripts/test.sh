@@ -10,8 +10,17 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# Each stage's wall time, printed as the next one starts and at the end (the README's figures).
+stage_name="" stage_start=$SECONDS
+stage() {
+    [ -z "$stage_name" ] || echo "   ($stage_name: $((SECONDS - stage_start)) s)"
+    stage_name=$1 stage_start=$SECONDS
+    [ -z "$1" ] || echo "== $1"
+}
+trap 'stage ""; echo "   (scripts/test.sh: $SECONDS s in all)"' EXIT
+
 if ! command -v valgrind >/dev/null 2>&1; then
-    echo "== installing valgrind (apt)"
+    stage "installing valgrind (apt)"
     SUDO=$(command -v sudo || true)
     $SUDO apt-get update -qq && $SUDO apt-get install -y -qq valgrind >/dev/null
 fi
@@ -25,20 +34,20 @@ if [ "${FMU_REQUIRE_WINDOWS:-}" = 1 ]; then
     windows=(--require-windows)
 fi
 
-echo "== building the FMUs"
+stage "building the FMUs"
 cargo run --release -p cargo-fmu -- build "${windows[@]}"
 
-echo "== Rust tests"
+stage "Rust tests"
 cargo test --workspace --all-targets
 cargo test --workspace --doc
 
 # Every test binary again, the ones that count allocations, spawn threads or read memory or time
 # many times: a test that passes only sometimes fails here. REPEAT_RUNS=10 REPEAT_SENSITIVE_RUNS=200
 # (or bash scripts/repeat.sh 10 200) hunts longer.
-echo "== every test binary again (a flaky test fails here)"
+stage "every test binary again (a flaky test fails here)"
 bash scripts/repeat.sh "${REPEAT_RUNS:-2}" "${REPEAT_SENSITIVE_RUNS:-20}"
 
-echo "== two builds give byte-identical FMUs"
+stage "two builds give byte-identical FMUs"
 fmu_crates=(-p zener-quarter-car -p zener-corner -p vehicle-body -p iso-road -p damped-oscillator -p exact-oscillator -p dahlquist -p van-der-pol -p bouncing-ball -p robertson)
 cargo clean --release "${fmu_crates[@]}"
 if [ -d target/x86_64-pc-windows-gnu ]; then
@@ -53,14 +62,15 @@ done
 diff -r target/fmu/cross-check target/fmu-rebuild/cross-check
 echo "identical: cross-check/ (every reference, input and option file)"
 
-echo "== the paper's results"
+stage "the paper's results"
 cargo run --release -p fmu-core --example paper -- target/paper
 cargo run --release -p fmu-core --example damper -- fmus/zener-quarter-car/resources/damper_map.csv target/damper
 
-echo "== the full-vehicle ride study (every damper setting)"
+stage "the full-vehicle ride study (every damper setting)"
 cargo run --release --example ride
 
-echo "== fmpy tests"
+stage "fmpy tests"
 "$python" -m pytest -q tests/python
 
+stage "fuzzing the C ABI"
 bash scripts/fuzz.sh "${FUZZ_SECONDS:-60}"

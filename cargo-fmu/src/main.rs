@@ -20,11 +20,11 @@ use package::{build, discover, package, summary, windows_toolchain, WINDOWS_TARG
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-const USAGE: &str = "usage:
-  cargo fmu new NAME [--fmu-export PATH]
+/// Each command's usage, as `cargo fmu COMMAND --help` prints it.
+const NEW_USAGE: &str = "  cargo fmu new NAME [--fmu-export PATH]
       Writes the crate NAME/: a model written with #[derive(FmuModel)] (Cargo.toml, src/lib.rs),
-      depending on fmu-export at PATH (default: the sources this cargo fmu was built from).
-  cargo fmu build [--out DIR] [--require-windows]
+      depending on fmu-export at PATH (default: the sources this cargo fmu was built from).";
+const BUILD_USAGE: &str = "  cargo fmu build [--out DIR] [--require-windows]
       Builds the FMU crate of the current folder, or every crate of the workspace with
       [package.metadata.fmu], and writes DIR/<modelIdentifier>.fmu (FMI 2.0),
       DIR/fmi3/<modelIdentifier>.fmu (FMI 3.0, the same binaries), DIR/call-matrix.md and
@@ -32,12 +32,34 @@ const USAGE: &str = "usage:
       Linux (linux64, FMI 3.0: x86_64-linux) and, when the Rust target x86_64-pc-windows-gnu and
       the cross linker x86_64-w64-mingw32-gcc are installed, Windows (win64, x86_64-windows);
       without them it says what is missing and writes Linux-only FMUs, unless --require-windows
-      makes that an error. `package` is another name for `build`.
-  cargo fmu check FILE.fmu...
+      makes that an error. `package` is another name for `build`.";
+const CHECK_USAGE: &str = "  cargo fmu check FILE.fmu...
       Checks each archive, FMI 2.0 or FMI 3.0: its layout, its modelDescription against every
       rule of its standard the exporter knows, the binaries it declares, and that the Linux binary
       (linux64, FMI 3.0: x86_64-linux) describes itself with the archive's GUID or instantiation
       token.";
+const COMMANDS: [(&str, &str); 4] = [
+    ("new", NEW_USAGE),
+    ("build", BUILD_USAGE),
+    ("package", BUILD_USAGE),
+    ("check", CHECK_USAGE),
+];
+
+/// The usage of one command, or of all (`cargo fmu --help`).
+fn usage(command: Option<&str>) -> String {
+    let texts: Vec<&str> = match command {
+        Some(c) => COMMANDS
+            .iter()
+            .filter(|(n, _)| *n == c)
+            .map(|x| x.1)
+            .collect(),
+        None => vec![NEW_USAGE, BUILD_USAGE, CHECK_USAGE],
+    };
+    format!(
+        "usage:\n{}\n\n`cargo fmu help COMMAND` or `cargo fmu COMMAND --help` shows one command's.",
+        texts.join("\n")
+    )
+}
 
 fn build_command(mut it: std::slice::Iter<'_, String>) -> Result<(), String> {
     let mut out: Option<PathBuf> = None;
@@ -46,7 +68,12 @@ fn build_command(mut it: std::slice::Iter<'_, String>) -> Result<(), String> {
         match a.as_str() {
             "--out" => out = Some(it.next().ok_or("--out needs a folder")?.into()),
             "--require-windows" => require_windows = true,
-            other => return Err(format!("unknown option '{other}'\n{USAGE}")),
+            other => {
+                return Err(format!(
+                    "unknown option '{other}'\n{}",
+                    usage(Some("build"))
+                ))
+            }
         }
     }
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
@@ -125,16 +152,32 @@ fn run(args: &[String]) -> Result<(), String> {
         Some("fmu") => &args[1..],
         _ => args,
     };
-    let mut it = args.iter();
-    match it.next().map(String::as_str) {
-        Some("build" | "package") => build_command(it),
-        Some("new") => new::run(it.as_slice()),
-        Some("check") => check::run(it.as_slice()),
-        Some("--help" | "-h" | "help") | None => {
-            println!("{USAGE}");
-            Ok(())
-        }
-        Some(other) => Err(format!("unknown command '{other}'\n{USAGE}")),
+    let Some((command, rest)) = args.split_first() else {
+        println!("{}", usage(None));
+        return Ok(());
+    };
+    let known = COMMANDS.iter().any(|(n, _)| n == command);
+    // `--help` anywhere among a command's arguments asks for its usage, and nothing is done.
+    if known && rest.iter().any(|a| a == "--help" || a == "-h") {
+        println!("{}", usage(Some(command)));
+        return Ok(());
+    }
+    match command.as_str() {
+        "build" | "package" => build_command(rest.iter()),
+        "new" => new::run(rest),
+        "check" => check::run(rest),
+        "--help" | "-h" | "help" => match rest.first().map(String::as_str) {
+            Some(c) if COMMANDS.iter().any(|(n, _)| *n == c) => {
+                println!("{}", usage(Some(c)));
+                Ok(())
+            }
+            Some(c) => Err(format!("unknown command '{c}'\n{}", usage(None))),
+            None => {
+                println!("{}", usage(None));
+                Ok(())
+            }
+        },
+        other => Err(format!("unknown command '{other}'\n{}", usage(None))),
     }
 }
 

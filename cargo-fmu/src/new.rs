@@ -105,7 +105,11 @@ pub fn run(args: &[String]) -> Result<(), String> {
                         .ok_or("--fmu-export needs the path of fmu-export's sources")?,
                 ))
             }
-            other if other.starts_with('-') => return Err(format!("unknown option '{other}'")),
+            other if other.starts_with('-') => {
+                return Err(format!(
+                    "unknown option '{other}' (`cargo fmu new --help` lists the options)"
+                ))
+            }
             other if name.is_none() => name = Some(other.to_string()),
             other => return Err(format!("one NAME only: '{other}' is another")),
         }

@@ -7,6 +7,7 @@
 //!
 //! A wrong attribute is a compile error at the attribute or the field, naming what is allowed.
 
+use model_description::units::{is_known_unit, known_units};
 use proc_macro::TokenStream;
 use proc_macro2::TokenStream as Tokens;
 use quote::{format_ident, quote};
@@ -17,9 +18,69 @@ use syn::{Attribute, Data, DeriveInput, Error, Expr, Fields, Ident, LitStr, Resu
 #[proc_macro_derive(FmuModel, attributes(fmu, variable))]
 pub fn derive_fmu_model(input: TokenStream) -> TokenStream {
     let input = syn::parse_macro_input!(input as DeriveInput);
-    expand(&input)
-        .unwrap_or_else(Error::into_compile_error)
-        .into()
+    match expand(&input) {
+        Ok(tokens) => tokens.into(),
+        Err(e) => {
+            let mut tokens = e.into_compile_error();
+            tokens.extend(stand_in(&input));
+            tokens.into()
+        }
+    }
+}
+
+/// Beside the errors of a struct the derive refused: an `FmuModel` impl that compiles and is
+/// never run, so that `export_fmu!` and the author's own uses of the trait add no errors of their
+/// own to the ones that name the mistakes. None for a generic struct, which is refused anyway.
+fn stand_in(input: &DeriveInput) -> Tokens {
+    if !input.generics.params.is_empty() {
+        return Tokens::new();
+    }
+    let ty = &input.ident;
+    let refused = format!("`{ty}`'s #[derive(FmuModel)] did not compile");
+    quote! {
+        impl ::fmu_export::FmuModel for #ty {
+            fn info() -> &'static ::fmu_export::ModelInfo<Self> {
+                ::core::unreachable!(#refused)
+            }
+            fn instantiate(
+                _: ::core::option::Option<&::std::path::Path>,
+            ) -> ::fmu_export::ModelResult<Self> {
+                ::core::unreachable!(#refused)
+            }
+            fn update(&mut self) -> ::fmu_export::ModelResult {
+                ::core::unreachable!(#refused)
+            }
+            fn do_step(&mut self, _: f64, _: f64, _: &[f64]) -> ::fmu_export::ModelResult {
+                ::core::unreachable!(#refused)
+            }
+            fn save(&self, _: &mut ::fmu_export::bytes::Writer) {
+                ::core::unreachable!(#refused)
+            }
+            fn restore(
+                _: &mut ::fmu_export::bytes::Reader<'_>,
+                _: ::core::option::Option<&::std::path::Path>,
+            ) -> ::fmu_export::ModelResult<Self> {
+                ::core::unreachable!(#refused)
+            }
+        }
+    }
+}
+
+/// The errors found so far, each at its own span: every mistake is reported, not only the first.
+#[derive(Default)]
+struct Errors(Option<Error>);
+
+impl Errors {
+    fn push(&mut self, e: Error) {
+        match &mut self.0 {
+            Some(all) => all.combine(e),
+            None => self.0 = Some(e),
+        }
+    }
+
+    fn finish(self) -> Result<()> {
+        self.0.map_or(Ok(()), Err)
+    }
 }
 
 /// (attribute value, the name of its fmu_export enum variant).
@@ -97,6 +158,11 @@ fn kind_of(ty: &Type) -> Result<Kind> {
         Some("i32") => Ok(Kind::Integer),
         Some("bool") => Ok(Kind::Boolean),
         Some("String") => Ok(Kind::String),
+        _ if matches!(ty, Type::Array(_)) => Err(Error::new(
+            ty.span(),
+            "an array field cannot be an FMU variable yet: declare one field per element, each \
+             f64 (Real), i32 (Integer), bool (Boolean) or String",
+        )),
         _ => Err(Error::new(
             ty.span(),
             "unsupported type for an FMU variable: use f64 (Real), i32 (Integer), bool (Boolean) \
@@ -501,20 +567,25 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
             "FmuModel is derived for a struct with named fields",
         ));
     };
-    let spec = parse_struct(&input.attrs)?;
+    let mut errors = Errors::default();
+    let spec = parse_struct(&input.attrs).map_err(|e| errors.push(e)).ok();
     let description = doc_of(&input.attrs);
     if description.is_empty() {
-        return Err(Error::new(
+        errors.push(Error::new(
             ty.span(),
             format!("document `{ty}`: its doc comment is the FMU's description"),
         ));
     }
     let mut fields = vec![];
     for f in &named.named {
-        if let Some(s) = parse_field(f)? {
-            fields.push(s);
+        match parse_field(f) {
+            Ok(Some(s)) => fields.push(s),
+            Ok(None) => {}
+            Err(e) => errors.push(e),
         }
     }
+    errors.finish()?;
+    let spec = spec.expect("parsed without an error");
     if fields.is_empty() {
         return Err(Error::new(
             ty.span(),
@@ -604,8 +675,11 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
             None if f.state => quote!(::core::option::Option::Some(::fmu_export::Initial::Exact)),
             None => quote!(::core::option::Option::None),
         };
-        // Parameters, inputs and states are set by the host; the model computes the rest.
-        let settable = f.state || matches!(f.causality.0.as_str(), "parameter" | "input");
+        // Parameters, inputs and states are set by the host, and so is the start of any other
+        // variable that has one (a discrete output's initial mode); the model computes the rest.
+        let settable = f.state
+            || matches!(f.causality.0.as_str(), "parameter" | "input")
+            || f.initial.as_ref().is_some_and(|i| i != "Calculated");
         let initial = if f.computed && f.initial.is_none() {
             quote!(::core::option::Option::Some(
                 ::fmu_export::Initial::Calculated
@@ -740,32 +814,39 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
         .chain(states.iter().map(|f| format!("der({})", f.name)))
         .collect();
     let state_idents: Vec<&Ident> = states.iter().map(|f| &f.ident).collect();
-    // Every unit is one the exporter can declare: checked at compile time, at the unit.
-    let unit_checks = fields
-        .iter()
-        .filter_map(|f| f.unit.as_ref().map(|u| (f, u)))
-        .map(|(f, u)| {
-            let message = format!(
-                "unit \"{}\" of `{}` is not in fmu-export's table of units \
-             (fmu_export::describe::SI_UNITS)",
-                u.value(),
-                f.ident
-            );
-            quote::quote_spanned!(u.span()=>
-                const _: () = ::core::assert!(::fmu_export::describe::is_known_unit(#u), #message);
-            )
-        });
-    let der_unit_checks = states.iter().zip(&der_units).map(|(f, u)| {
-        let message = format!(
-            "the derivative of `{}` would have the unit \"{u}\", which is not in fmu-export's \
-             table of units (fmu_export::describe::SI_UNITS): give `der_unit = \"...\"`",
-            f.ident
-        );
-        let span = f.der_unit.as_ref().map_or(f.ident.span(), LitStr::span);
-        quote::quote_spanned!(span=>
-            const _: () = ::core::assert!(::fmu_export::describe::is_known_unit(#u), #message);
-        )
-    });
+    // Every unit is one the exporter can declare: checked here, at the unit, with the table the
+    // exporter declares from; every unknown one is reported.
+    let mut errors = Errors::default();
+    for f in &fields {
+        if let Some(u) = f.unit.as_ref().filter(|u| !is_known_unit(&u.value())) {
+            errors.push(Error::new(
+                u.span(),
+                format!(
+                    "unknown unit \"{}\" of `{}`; the exporter declares these units, spelled \
+                     exactly so: {}",
+                    u.value(),
+                    f.ident,
+                    known_units()
+                ),
+            ));
+        }
+    }
+    for (f, u) in states.iter().zip(&der_units) {
+        let state_unit_known = f.unit.as_ref().is_some_and(|u| is_known_unit(&u.value()));
+        if state_unit_known && !is_known_unit(u) {
+            let span = f.der_unit.as_ref().map_or(f.ident.span(), LitStr::span);
+            errors.push(Error::new(
+                span,
+                format!(
+                    "the derivative of `{}` would have the unit \"{u}\", which the exporter does \
+                     not declare: give `der_unit = \"...\"`, one of: {}",
+                    f.ident,
+                    known_units()
+                ),
+            ));
+        }
+    }
+    errors.finish()?;
     let indices: Vec<usize> = (0..n_states).collect();
 
     let model_identifier = spec
@@ -885,8 +966,6 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
 
     Ok(quote! {
         #default_impl
-        #(#unit_checks)*
-        #(#der_unit_checks)*
 
         const _: () = {
             const KNOWNS: &[(&str, ::fmu_export::DependencyKind)] = #knowns;

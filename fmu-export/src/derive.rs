@@ -83,9 +83,12 @@ pub trait Continuous {
     /// crosses zero. None by default.
     fn event_indicators(&self, _z: &mut [f64]) {}
 
-    /// At an event instant `time` (a crossing the built-in solver located, or an event a Model
-    /// Exchange host handles): resets the states where the model's conditions say so, and
-    /// returns whether it changed any. Nothing by default.
+    /// At an event instant `time`: the end of initialization (in both interfaces), a crossing
+    /// the built-in solver located, or an event a Model Exchange host handles. Resets the states
+    /// and discrete fields where the model's conditions say so, and returns whether it changed
+    /// any; it is called again until it returns false (at most
+    /// [`crate::model::MAX_EVENT_ITERATIONS`] times, or the FMU refuses to go on), so it must
+    /// change nothing where its conditions do not hold. Nothing by default.
     fn on_event(&mut self, _time: f64) -> bool {
         false
     }
@@ -370,7 +373,7 @@ pub fn solve<M: Continuous + States + Clone, const N: usize>(
         // Just past the crossing: the model handles its event there.
         next.set_time(hi);
         next.set_states(&y_hi);
-        next.on_event(hi);
+        crate::model::settle_events(hi, || Ok(next.on_event(hi)))?;
         work.events += 1;
         next.states(&mut y);
         t = hi;
@@ -455,6 +458,9 @@ mod tests {
             z[0] = self.h;
         }
         fn on_event(&mut self, time: f64) -> bool {
+            if self.landed_at.is_some() {
+                return false;
+            }
             self.landed_at = Some(time);
             self.v = 0.0;
             true

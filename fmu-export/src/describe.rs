@@ -8,48 +8,9 @@ use model_description::{Causality, DependencyKind, SpaceList, Unknown, UnknownLi
 use std::collections::BTreeSet;
 use std::fmt;
 
-/// Whether `unit` is one of [`SI_UNITS`]: the derive checks every unit with it at compile time.
-pub const fn is_known_unit(unit: &str) -> bool {
-    let mut i = 0;
-    while i < SI_UNITS.len() {
-        let (name, wanted) = (SI_UNITS[i].0.as_bytes(), unit.as_bytes());
-        if name.len() == wanted.len() {
-            let mut k = 0;
-            while k < name.len() && name[k] == wanted[k] {
-                k += 1;
-            }
-            if k == name.len() {
-                return true;
-            }
-        }
-        i += 1;
-    }
-    false
-}
-
-/// The units this exporter declares, with their SI base-unit exponents (kg, m, s, rad).
-pub const SI_UNITS: &[(&str, [i32; 4])] = &[
-    ("1", [0, 0, 0, 0]),
-    ("kg", [1, 0, 0, 0]),
-    ("m", [0, 1, 0, 0]),
-    ("s", [0, 0, 1, 0]),
-    ("rad", [0, 0, 0, 1]),
-    ("Hz", [0, 0, -1, 0]),
-    ("1/s", [0, 0, -1, 0]),
-    ("rad/s", [0, 0, -1, 1]),
-    ("rad/s2", [0, 0, -2, 1]),
-    ("m/s", [0, 1, -1, 0]),
-    ("m/s2", [0, 1, -2, 0]),
-    ("N", [1, 1, -2, 0]),
-    ("N/m", [1, 0, -2, 0]),
-    ("N.s/m", [1, 0, -1, 0]),
-    ("N.m", [1, 2, -2, 0]),
-    ("kg.m2", [1, 2, 0, 0]),
-    // A road's roughness, the displacement PSD Gd(n0) of ISO 8608 (m2 per cycle/m).
-    ("m3", [0, 3, 0, 0]),
-    ("J", [1, 2, -2, 0]),
-    ("W", [1, 2, -3, 0]),
-];
+/// The units this exporter declares (kept with the FMI vocabulary, where the derive reads them
+/// at compile time).
+pub use model_description::units::{is_known_unit, known_units, SI_UNITS};
 
 /// The display units offered with a unit (name, factor from the unit): what vehicle and machine
 /// engineers read values in. Declared in UnitDefinitions of both standards; no variable is given
@@ -132,7 +93,7 @@ impl fmt::Display for DescribeError {
             DescribeError::UnknownUnit { variable, unit } => write!(
                 f,
                 "variable '{variable}': unit '{unit}' is unknown; known units: {}",
-                SI_UNITS.iter().map(|u| u.0).collect::<Vec<_>>().join(", ")
+                known_units()
             ),
             DescribeError::BadDependency {
                 variable,
@@ -261,7 +222,7 @@ fn units<M>(info: &ModelInfo<M>) -> Result<md::UnitDefinitions, DescribeError> {
     let mut used = BTreeSet::new();
     for v in &info.variables {
         if let Value::Real { unit, .. } = &v.value {
-            if !SI_UNITS.iter().any(|(n, _)| n == unit) {
+            if !is_known_unit(unit) {
                 return Err(DescribeError::UnknownUnit {
                     variable: v.name,
                     unit,

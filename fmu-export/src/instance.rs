@@ -339,10 +339,17 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
-    /// fmi2ExitInitializationMode: the model checks its parameters and computes what depends on them.
+    /// fmi2ExitInitializationMode: the model checks its parameters and computes what depends on
+    /// them. A Co-Simulation instance then runs the event iteration a Model Exchange host runs
+    /// next (fmi2NewDiscreteStates), so that a start that contradicts the model's mode is settled
+    /// the same way in both interfaces before the first step.
     pub fn exit_initialization(&mut self) -> CallResult {
         self.dirty = true;
-        if let Err(e) = self.refresh() {
+        let start = self.refresh().and_then(|()| match self.interface {
+            Interface::CoSimulation => self.settle_events().map(drop),
+            Interface::ModelExchange => Ok(()),
+        });
+        if let Err(e) = start {
             self.state = State::Error;
             return Err(format!(
                 "the model cannot start: {e}; the instance is in state Error (Reset, \
@@ -355,6 +362,13 @@ impl<M: FmuModel> Instance<M> {
         };
         self.before_event.clear();
         Ok(())
+    }
+
+    /// The model's event iteration at the present time (see [`crate::model::settle_events`]):
+    /// whether it changed anything.
+    fn settle_events(&mut self) -> CallResult<bool> {
+        let (model, time) = (&mut self.model, self.time);
+        crate::model::settle_events(time, || model.event_update(time)).map_err(|e| e.to_string())
     }
 
     /// fmi2Terminate.

@@ -26,6 +26,34 @@ impl ModelError {
 /// Result of a model hook.
 pub type ModelResult<T = ()> = Result<T, ModelError>;
 
+/// The most passes of the model's event handling at one instant (see [`settle_events`]).
+pub const MAX_EVENT_ITERATIONS: usize = 100;
+
+/// The event iteration at the instant `time`: calls `handle`, one pass of the model's event
+/// handling that says whether it changed anything, until a pass changes nothing. Every event of
+/// every interface goes through here (the end of a Co-Simulation initialization, a crossing inside
+/// a step, a Model Exchange host's event mode), so that both interfaces continue from the same
+/// state. Returns whether any pass changed something; a model still changing after
+/// [`MAX_EVENT_ITERATIONS`] passes is refused.
+pub fn settle_events(
+    time: f64,
+    mut handle: impl FnMut() -> ModelResult<bool>,
+) -> ModelResult<bool> {
+    let mut changed = false;
+    for _ in 0..MAX_EVENT_ITERATIONS {
+        if !handle()? {
+            return Ok(changed);
+        }
+        changed = true;
+    }
+    Err(ModelError(format!(
+        "the event iteration at t = {time} does not settle: the model's event handling \
+         (Continuous::on_event, FmuModel::event_update) still changed something on each of its \
+         {MAX_EVENT_ITERATIONS} passes; its switching conditions send it back and forth at one \
+         instant (a hysteresis whose switch-on level is above its switch-off level?)"
+    )))
+}
+
 /// How a variable's value is read and written. The setter, where there is one, validates the value
 /// and may refuse it; the exporter has already checked that the variable may be set now.
 pub enum Value<M> {
@@ -493,10 +521,13 @@ pub trait FmuModel: Clone + Sized + 'static {
         f64::NAN
     }
 
-    /// Model Exchange: the host is in event mode at `time` (fmi2NewDiscreteStates: a state event it
-    /// located, a time or input event, or the end of initialization). The model resets its states
-    /// where its own conditions say so, and returns whether it changed any continuous state. The
-    /// models without events keep the default: nothing changes.
+    /// An event at `time`: the end of initialization (in both interfaces: a Co-Simulation
+    /// instance runs it inside fmi2ExitInitializationMode, a Model Exchange host through
+    /// fmi2NewDiscreteStates), or, in Model Exchange, a state, time or input event the host
+    /// handles. The model resets its states and discrete values where its own conditions say so,
+    /// and returns whether it changed anything; the exporter calls it again until it changes
+    /// nothing ([`settle_events`]), so it must act only where its conditions hold. The models
+    /// without events keep the default: nothing changes.
     fn event_update(&mut self, _time: f64) -> ModelResult<bool> {
         Ok(false)
     }

@@ -44,11 +44,12 @@ impl Continuous for Driven {
         z[0] = self.time - 1.0;
     }
     fn on_event(&mut self, _time: f64) -> bool {
-        if self.time >= 1.0 && !self.kicked {
+        let kick = self.time >= 1.0 && !self.kicked;
+        if kick {
             self.kicked = true;
             self.x += 1.0;
         }
-        self.kicked
+        kick
     }
 }
 

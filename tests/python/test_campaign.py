@@ -383,6 +383,10 @@ def test_readme_campaign_command_writes_the_table_the_summary_and_the_plot(ride_
     try:
         proc = subprocess.run(command.split(), capture_output=True, text=True, timeout=600, cwd=ROOT)
         assert proc.returncode == 0, proc.stdout + proc.stderr
+        # It says which binary it builds, and after the README's `cargo run --release --example
+        # ride` (scripts/test.sh ran it) that binary is up to date: nothing is compiled again.
+        assert "campaign.sh: the ride binary (cargo build --release --example ride)" in proc.stderr
+        assert "Compiling" not in proc.stderr, proc.stderr
         campaign = rc.load_campaign(CAMPAIGN_DIR / "example.toml", FMUS)
         tasks = rc.tasks(campaign)
         rows = table(out)

@@ -1,6 +1,7 @@
 """cargo fmu as an engineer outside this repository uses it: installed with `cargo install --path`,
 `cargo fmu new` in an empty folder, `cargo fmu build` offline, `cargo fmu check`, and the FMU through
-fmpy against the closed form; then a two-state model of their own in the same crate."""
+fmpy against the closed form; then, in the same crate, a two-state model of their own and a relay
+whose start contradicts its mode (settled alike at t = 0 in both interfaces and both standards)."""
 import os
 import pathlib
 import subprocess
@@ -63,6 +64,62 @@ export_fmu!(Oscillator);
 '''
 
 
+RELAY = '''//! A vehicle on a bang-bang speed control, written outside the fmu-export repository.
+
+use fmu_export::derive::Continuous;
+use fmu_export::{export_fmu, FmuModel};
+use serde::{Deserialize, Serialize};
+
+/// A vehicle whose drive force is switched off at or above v_off and on at or below v_on:
+/// m der(v) = F drive_on - c v
+#[derive(Clone, Debug, Serialize, Deserialize, FmuModel)]
+#[fmu(model_identifier = "MyModel", stop_time = 40.0, step_size = 0.1, event_indicators = 1)]
+pub struct Relay {
+    /// Speed
+    #[variable(causality = output, state, unit = "m/s", der_unit = "m/s2", start = 28.0)]
+    v: f64,
+    /// The drive force is applied
+    #[variable(causality = output, variability = discrete, initial = exact, start = true)]
+    drive_on: bool,
+    /// Mass
+    #[variable(causality = parameter, unit = "kg", start = 1000.0)]
+    m: f64,
+    /// Drag coefficient
+    #[variable(causality = parameter, unit = "N.s/m", start = 50.0)]
+    c: f64,
+    /// Drive force
+    #[variable(causality = parameter, unit = "N", start = 1500.0)]
+    f: f64,
+    /// The drive switches on at or below this speed
+    #[variable(causality = parameter, unit = "m/s", start = 20.0)]
+    v_on: f64,
+    /// The drive switches off at or above this speed
+    #[variable(causality = parameter, unit = "m/s", start = 25.0)]
+    v_off: f64,
+}
+
+impl Continuous for Relay {
+    fn derivatives(&self, der: &mut [f64]) {
+        let drive = if self.drive_on { self.f } else { 0.0 };
+        der[0] = (drive - self.c * self.v) / self.m;
+    }
+
+    fn event_indicators(&self, z: &mut [f64]) {
+        z[0] = if self.drive_on { self.v_off - self.v } else { self.v - self.v_on };
+    }
+
+    fn on_event(&mut self, _time: f64) -> bool {
+        let switch = if self.drive_on { self.v >= self.v_off } else { self.v <= self.v_on };
+        if switch {
+            self.drive_on = !self.drive_on;
+        }
+        switch
+    }
+}
+
+export_fmu!(Relay);
+'''
+
 @pytest.fixture(scope="module")
 def cargo_fmu(tmp_path_factory):
     """cargo fmu installed into a folder of its own, and an environment whose PATH finds it."""
@@ -76,29 +133,44 @@ def cargo_fmu(tmp_path_factory):
     return env
 
 
+@pytest.fixture(scope="module")
+def new_crate(cargo_fmu, tmp_path_factory):
+    """`cargo fmu new my-model` in an empty folder: one crate, built once with its dependencies, for
+    every model these tests write into it."""
+    folder = tmp_path_factory.mktemp("author")
+    code, out = cargo(cargo_fmu, folder, "fmu", "new", "my-model")
+    assert code == 0, out
+    return folder / "my-model"
+
+
+# CI insists on the win64 binaries here too (FMU_REQUIRE_WINDOWS=1), as for this repository's.
+WINDOWS = ["--require-windows"] if os.environ.get("FMU_REQUIRE_WINDOWS") == "1" else []
+
+
+def build(env, crate, source=None):
+    """Writes src/lib.rs (when given) and runs `cargo fmu build` offline: no registry is asked."""
+    lib = crate / "src" / "lib.rs"
+    if source is not None and lib.read_text() != source:  # the same source is not built again
+        lib.write_text(source)
+    code, out = cargo(dict(env, CARGO_NET_OFFLINE="true"), crate, "fmu", "build", *WINDOWS)
+    assert code == 0, out
+    return crate / "target" / "fmu" / "MyModel.fmu", crate / "target" / "fmu" / "fmi3" / "MyModel.fmu"
+
+
 def cargo(env, cwd, *args):
     r = subprocess.run(["cargo", *args], cwd=cwd, env=env, capture_output=True, text=True)
     return r.returncode, r.stdout + r.stderr
 
 
-def test_cargo_fmu_new_build_check_and_simulate_outside_the_repository(cargo_fmu, tmp_path):
-    code, out = cargo(cargo_fmu, tmp_path, "fmu", "new", "my-model")
-    assert code == 0, out
-    crate = tmp_path / "my-model"
+def test_cargo_fmu_new_build_check_and_simulate_outside_the_repository(cargo_fmu, new_crate):
+    crate = new_crate
     assert (crate / "Cargo.toml").is_file() and (crate / "src" / "lib.rs").is_file()
-    # It builds with what this machine has: no registry is asked.
-    offline = dict(cargo_fmu, CARGO_NET_OFFLINE="true")
-    # CI insists on the win64 binaries here too (FMU_REQUIRE_WINDOWS=1), as for this repository's.
-    windows = ["--require-windows"] if os.environ.get("FMU_REQUIRE_WINDOWS") == "1" else []
-    code, out = cargo(offline, crate, "fmu", "build", *windows)
-    assert code == 0, out
-    fmu = crate / "target" / "fmu" / "MyModel.fmu"
-    assert fmu.is_file(), out
-    fmu3 = crate / "target" / "fmu" / "fmi3" / "MyModel.fmu"
+    fmu, fmu3 = build(cargo_fmu, crate)
+    assert fmu.is_file()
     code, out = cargo(cargo_fmu, crate, "fmu", "check", str(fmu), str(fmu3))
     assert code == 0 and out.startswith(f"ok: {fmu}: FMI 2.0 MyModel"), out
     assert f"ok: {fmu3}: FMI 3.0 MyModel" in out, out
-    if windows:
+    if WINDOWS:
         assert "platforms: linux64, win64\n" in out, out
         assert out.rstrip().endswith("platforms: x86_64-linux, x86_64-windows"), out
     assert validate_fmu(str(fmu)) == [] and validate_fmu(str(fmu3)) == []
@@ -117,9 +189,7 @@ def test_cargo_fmu_new_build_check_and_simulate_outside_the_repository(cargo_fmu
         simulate_fmu(str(fmu), start_values={"tau": 0.0}, output_interval=1e-2)
 
     # A two-state model of the author's own, in the same crate.
-    (crate / "src" / "lib.rs").write_text(OSCILLATOR)
-    code, out = cargo(offline, crate, "fmu", "build", *windows)
-    assert code == 0, out
+    build(cargo_fmu, crate, OSCILLATOR)
     md = read_model_description(str(fmu))
     assert [v.name for v in md.modelVariables] == ["x", "v", "m", "c", "k", "f_n", "der(x)", "der(v)"]
     assert validate_fmu(str(fmu)) == []
@@ -144,3 +214,88 @@ def test_cargo_fmu_says_what_is_wrong(cargo_fmu, tmp_path):
     assert code != 0 and "not a zip archive" in out, out
     code, out = cargo(cargo_fmu, tmp_path, "fmu", "frobnicate")
     assert code != 0 and "unknown command 'frobnicate'" in out, out
+
+
+def test_every_command_answers_help(cargo_fmu, tmp_path):
+    for args, first in [(["--help"], "  cargo fmu new NAME"), (["help"], "  cargo fmu new NAME"),
+                        (["new", "--help"], "  cargo fmu new NAME"), (["help", "new"], "  cargo fmu new NAME"),
+                        (["build", "-h"], "  cargo fmu build [--out DIR]"),
+                        (["check", "--help"], "  cargo fmu check FILE.fmu...")]:
+        code, out = cargo(cargo_fmu, tmp_path, "fmu", *args)
+        assert code == 0 and out.splitlines()[0] == "usage:" and out.splitlines()[1].startswith(first), (args, out)
+    # Nothing was done: `new --help` wrote no crate.
+    assert list(tmp_path.iterdir()) == []
+    code, out = cargo(cargo_fmu, tmp_path, "fmu", "new", "x", "--frob")
+    assert code != 0 and "unknown option '--frob' (`cargo fmu new --help` lists the options)" in out, out
+
+
+RELAY_PARAMETERS = dict(m=1000.0, c=50.0, f=1500.0, v_on=20.0, v_off=25.0)
+
+
+def relay_closed_form(t, v0, drive_on, p=RELAY_PARAMETERS):
+    """m v' = F drive_on - c v between switches: exponentials towards F/c (on) or 0 (off), each
+    switch where one reaches its level; at t = 0 a start beyond its level switches first."""
+    tau = p["m"] / p["c"]
+    if (drive_on and v0 >= p["v_off"]) or (not drive_on and v0 <= p["v_on"]):
+        drive_on = not drive_on
+    v, start, speed = np.empty_like(t), 0.0, v0
+    while True:
+        target = p["f"] / p["c"] if drive_on else 0.0
+        level = p["v_off"] if drive_on else p["v_on"]
+        end = start + tau * np.log((speed - target) / (level - target))
+        piece = (t >= start) & (t < end)
+        v[piece] = target + (speed - target) * np.exp(-(t[piece] - start) / tau)
+        if end > t[-1]:
+            return v
+        start, speed, drive_on = end, level, not drive_on
+
+
+def test_a_start_that_contradicts_the_mode_is_settled_alike_in_both_interfaces_and_standards(cargo_fmu, new_crate):
+    fmu, fmu3 = build(cargo_fmu, new_crate, RELAY)
+    assert validate_fmu(str(fmu)) == [] and validate_fmu(str(fmu3)) == []
+    bounds = {"CoSimulation": 1e-9, "ModelExchange": 1e-6}
+    # 28 m/s with the drive on contradicts v_off = 25 m/s: the drive is off from t = 0 and the car
+    # coasts; 22 m/s with the drive on or off agrees with the mode and starts as it is.
+    for v0, drive_on, off_at_start in [(28.0, True, True), (22.0, True, False), (22.0, False, False)]:
+        for path in (fmu, fmu3):
+            for fmi_type in bounds:
+                r = simulate_fmu(str(path), fmi_type=fmi_type, output_interval=0.1, relative_tolerance=1e-10
+                                 if fmi_type == "ModelExchange" else None,
+                                 start_values={"v": v0, "drive_on": drive_on}, output=["v", "drive_on"])
+                # Event instants appear twice in a Model Exchange result: the values after them count.
+                t, last = np.unique(r["time"][::-1], return_index=True)
+                last = len(r) - 1 - last
+                what = (v0, drive_on, path.parent.name, fmi_type)
+                assert r["drive_on"][last][0] == (drive_on != off_at_start), what
+                err = np.max(np.abs(r["v"][last] - relay_closed_form(t, v0, drive_on)))
+                assert err < bounds[fmi_type], (what, err)
+    # Without the event iteration at the start the drive would stay on, its indicator never
+    # crossing: 30 - 2 exp(-t / 20) m/s, metres per second away from the result checked above.
+    t = np.array([5.0, 10.0])
+    assert np.all(np.abs(30.0 - 2.0 * np.exp(-t / 20.0) - relay_closed_form(t, 28.0, True)) > 5.0)
+
+
+def log_lines():
+    """A logger for simulate_fmu in either standard (the message is the last argument), and its lines."""
+    lines = []
+
+    def logger(*args):
+        message = args[-1]
+        lines.append(message.decode() if isinstance(message, bytes) else message)
+    return logger, lines
+
+
+def test_a_mode_that_never_settles_is_refused_with_a_message(cargo_fmu, new_crate):
+    fmu, fmu3 = build(cargo_fmu, new_crate, RELAY)
+    # Switched on at or below 26 m/s and off at or above 24 m/s: at 25 m/s each switch calls for
+    # the other.
+    for path, exit_init, update in [(fmu, "fmi2ExitInitializationMode", "fmi2NewDiscreteStates"),
+                                    (fmu3, "fmi3ExitInitializationMode", "fmi3UpdateDiscreteStates")]:
+        for fmi_type, where in [("CoSimulation", exit_init), ("ModelExchange", update)]:
+            logger, lines = log_lines()
+            with pytest.raises(Exception):
+                simulate_fmu(str(path), fmi_type=fmi_type, stop_time=1.0, logger=logger,
+                             start_values={"v": 25.0, "v_on": 26.0, "v_off": 24.0})
+            refusal = [m for m in lines if "does not settle" in m]
+            assert refusal and refusal[0].startswith(where), (fmi_type, lines)
+            assert "at t = 0 does not settle" in refusal[0] and "100 passes" in refusal[0], refusal

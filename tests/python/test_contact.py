@@ -3,6 +3,8 @@ the road, a kerb that throws the wheel off the road and a pothole that drives th
 Co-Simulation and Model Exchange, with the damper map on and off, against the test's own scipy
 solution with event detection (reference.contact_response); the momentum and energy balances across
 contact changes; no chattering; the defaults leave the paper's model as it was."""
+import pathlib
+
 import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
@@ -297,3 +299,22 @@ def test_the_corner_lifts_and_stops_like_the_quarter_car_on_the_rig(corner, curv
         hub = np.interp(times, t, r["hub.z"][len(r) - 1 - last])
     err = np.abs(hub - want[:, 0]).max()
     assert err < 1e-7, f"hub.z differs by {err} m"
+
+
+@pytest.mark.parametrize("standard", ["fmi2", "fmi3"])
+@pytest.mark.parametrize("fmi_type", ["CoSimulation", "ModelExchange"])
+def test_the_contact_flags_start_from_the_start_values_in_both_interfaces(zqc, standard, fmi_type):
+    """The Booleans are latched from the state: a start off the road, or on a stop, reads so at
+    t = 0, after the end of initialization (Co-Simulation) or the host's first event iteration
+    (Model Exchange), as the equilibrium start reads on the road and off the stops."""
+    path = zqc if standard == "fmi2" else str(pathlib.Path(zqc).parent / "fmi3" / pathlib.Path(zqc).name)
+    flags = ["tyre.contact", "stop.bump.engaged", "stop.rebound.engaged"]
+    compressed = BUMP + 0.005
+    for start, want in [({"hub.z": RAISED, "mount.z": RAISED, "body.z": RAISED}, [False, False, False]),
+                        ({"mount.z": -compressed, "body.z": -compressed}, [True, True, False]),
+                        ({"mount.z": REBOUND + 0.005, "body.z": REBOUND + 0.005}, [True, False, True]),
+                        ({}, [True, False, False])]:
+        r = simulate_fmu(path, fmi_type=fmi_type, stop_time=H, output_interval=H, relative_tolerance=1e-10
+                         if fmi_type == "ModelExchange" else None, start_values={**PARAMETERS, **start},
+                         output=flags)
+        assert [bool(r[f][0]) for f in flags] == want, (start, r[0])

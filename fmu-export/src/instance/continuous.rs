@@ -38,13 +38,19 @@ impl<M: FmuModel> Instance<M> {
 
     /// fmi2NewDiscreteStates: parameters or discrete inputs set in event mode take effect, and the
     /// model handles the event (it may reset its states: `valuesOfContinuousStatesChanged`). The
-    /// models have no discrete states of their own, so one call settles an event.
+    /// whole event iteration runs inside this call, as at the end of a Co-Simulation
+    /// initialization, so one call settles an event; one that does not settle leaves the instance
+    /// in state Error.
     pub fn new_discrete_states(&mut self) -> CallResult<EventInfo> {
         self.refresh()?;
-        let changed = self
-            .model
-            .event_update(self.time)
-            .map_err(|e| format!("the event at t = {} failed: {e}", self.time))?;
+        let changed = self.settle_events().map_err(|e| {
+            self.state = State::Error;
+            format!(
+                "the event at t = {} failed: {e}; the instance is in state Error (Reset, \
+                 SetFMUState or FreeInstance)",
+                self.time
+            )
+        })?;
         Ok(EventInfo {
             values_changed: changed,
             ..EventInfo::default()

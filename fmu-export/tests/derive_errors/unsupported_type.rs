@@ -1,6 +1,6 @@
-use fmu_export::FmuModel;
+use fmu_export::{export_fmu, FmuModel};
 
-/// A model
+/// A model with two mistakes: each is reported once, and nothing else (`export_fmu!` included)
 #[derive(Clone, Default, FmuModel)]
 pub struct M {
     /// A state
@@ -9,6 +9,11 @@ pub struct M {
     /// A counter of the wrong width
     #[variable(causality = parameter)]
     n: u8,
+    /// An array, which the derive does not take yet
+    #[variable(causality = output, state, unit = "1")]
+    y: [f64; 2],
 }
+
+export_fmu!(M);
 
 fn main() {}
