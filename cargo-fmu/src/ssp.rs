@@ -233,6 +233,11 @@ fn parameter_value(
         (md::VariableKind::Boolean(_), _) => return Err(wrong("a Boolean: give true or false")),
         (md::VariableKind::String(_), toml::Value::String(s)) => Value::String(s.clone()),
         (md::VariableKind::String(_), _) => return Err(wrong("a String: give a quoted text")),
+        (md::VariableKind::Enumeration(_), _) => {
+            return Err(wrong(
+                "an Enumeration, which a system file cannot set yet (set it in the FMU's start)",
+            ))
+        }
     })
 }
 
@@ -489,15 +494,19 @@ fn ssd(r: &Resolved<'_>, generator: &str) -> String {
                 .and_then(|u| u.base_unit.clone())
                 .unwrap_or_default();
             let mut attributes = String::new();
-            for (key, e) in [
-                ("kg", base.kg),
-                ("m", base.m),
-                ("s", base.s),
-                ("rad", base.rad),
-            ] {
+            let exponents = [
+                base.kg, base.m, base.s, base.a, base.k, base.mol, base.cd, base.rad,
+            ];
+            for (key, e) in model_description::units::BASE_UNITS.iter().zip(exponents) {
                 if e != 0 {
                     let _ = write!(attributes, " {key}=\"{e}\"");
                 }
+            }
+            if base.factor != 1.0 {
+                let _ = write!(attributes, " factor=\"{}\"", base.factor);
+            }
+            if base.offset != 0.0 {
+                let _ = write!(attributes, " offset=\"{}\"", base.offset);
             }
             let _ = writeln!(
                 x,

@@ -7,7 +7,7 @@
 //!
 //! A wrong attribute is a compile error at the attribute or the field, naming what is allowed.
 
-use model_description::units::{is_known_unit, known_units};
+use model_description::units::parse_unit;
 use proc_macro::TokenStream;
 use proc_macro2::TokenStream as Tokens;
 use quote::{format_ident, quote};
@@ -26,6 +26,120 @@ pub fn derive_fmu_model(input: TokenStream) -> TokenStream {
             tokens.into()
         }
     }
+}
+
+/// Derives `fmu_export::FmuEnum` for a fieldless enum: an FMI enumeration whose items are the
+/// variants (their doc comments the descriptions), valued by their explicit discriminants, or
+/// 1, 2, 3, ... in order where none is given.
+#[proc_macro_derive(FmuEnum)]
+pub fn derive_fmu_enum(input: TokenStream) -> TokenStream {
+    let input = syn::parse_macro_input!(input as DeriveInput);
+    expand_enum(&input)
+        .unwrap_or_else(Error::into_compile_error)
+        .into()
+}
+
+fn expand_enum(input: &DeriveInput) -> Result<Tokens> {
+    let ty = &input.ident;
+    if !input.generics.params.is_empty() {
+        return Err(Error::new(
+            input.generics.span(),
+            "FmuEnum cannot be derived for a generic enum: an FMI enumeration is one list of items",
+        ));
+    }
+    let Data::Enum(data) = &input.data else {
+        return Err(Error::new(
+            ty.span(),
+            "FmuEnum is derived for a fieldless enum: an FMI enumeration is a list of named items",
+        ));
+    };
+    if data.variants.is_empty() {
+        return Err(Error::new(
+            ty.span(),
+            "an FMI enumeration needs at least one item: give the enum a variant",
+        ));
+    }
+    let mut errors = Errors::default();
+    for v in &data.variants {
+        if !matches!(v.fields, Fields::Unit) {
+            errors.push(Error::new(
+                v.fields.span(),
+                format!(
+                    "item `{}` carries data: the items of an FMI enumeration are names, each \
+                     with a value (`{} = 1`)",
+                    v.ident, v.ident
+                ),
+            ));
+        }
+    }
+    let given = data
+        .variants
+        .iter()
+        .filter(|v| v.discriminant.is_some())
+        .count();
+    if given != 0 && given != data.variants.len() {
+        let first = data.variants.iter().find(|v| v.discriminant.is_none());
+        errors.push(Error::new(
+            first.map_or(ty.span(), |v| v.ident.span()),
+            format!(
+                "give every item a value (`{} = ...`) or none (then they are 1, 2, 3, ... in \
+                 order): {given} of {} have one",
+                first.map_or_else(String::new, |v| v.ident.to_string()),
+                data.variants.len()
+            ),
+        ));
+    }
+    errors.finish()?;
+    let variants: Vec<&Ident> = data.variants.iter().map(|v| &v.ident).collect();
+    let values: Vec<Tokens> = (1i32..)
+        .zip(&variants)
+        .map(|(n, v)| {
+            if given == 0 {
+                quote!(#n)
+            } else {
+                quote!(#ty::#v as i32)
+            }
+        })
+        .collect();
+    let names: Vec<String> = variants.iter().map(ToString::to_string).collect();
+    let docs: Vec<String> = data.variants.iter().map(|v| doc_of(&v.attrs)).collect();
+    let name = ty.to_string();
+    let description = doc_of(&input.attrs);
+    let first = variants[0];
+    // A discriminant beyond the i32 of FMI 2.0's Integer is refused where it is compiled.
+    let fits = (given != 0).then(|| {
+        let checks = variants.iter().map(|v| {
+            let message = format!("the value of item `{v}` does not fit an i32 (FMI's Integer)");
+            quote!(::core::assert!((#ty::#v as i128) == (#ty::#v as i32 as i128), #message);)
+        });
+        quote!(const _: () = { #(#checks)* };)
+    });
+    Ok(quote! {
+        #fits
+        impl ::fmu_export::FmuEnum for #ty {
+            const TYPE: &'static ::fmu_export::EnumType = &::fmu_export::EnumType {
+                name: #name,
+                description: #description,
+                items: &[#(::fmu_export::EnumItem {
+                    name: #names,
+                    value: #values,
+                    description: #docs,
+                }),*],
+            };
+            const FIRST: Self = #ty::#first;
+            fn to_value(self) -> i32 {
+                match self {
+                    #(#ty::#variants => #values,)*
+                }
+            }
+            fn from_value(value: i32) -> ::core::option::Option<Self> {
+                #(if value == #values {
+                    return ::core::option::Option::Some(#ty::#variants);
+                })*
+                ::core::option::Option::None
+            }
+        }
+    })
 }
 
 /// Beside the errors of a struct the derive refused: an `FmuModel` impl that compiles and is
@@ -107,8 +221,8 @@ const INITIALS: Choices = &[
     ("calculated", "Calculated"),
 ];
 const SOLVERS: Choices = &[("dopri5", "Dopri5"), ("radau5", "Radau5")];
-const FIELD_KEYS: &str = "causality, variability, initial, start, unit, min, min_exclusive, max, \
-                          nominal, state, der_unit, depends_on, name";
+const FIELD_KEYS: &str = "causality, variability, initial, start, unit, display_unit, min, \
+                          min_exclusive, max, nominal, state, der_unit, depends_on, name";
 const STRUCT_KEYS: &str = "model_identifier, name, version, author, start_time, stop_time, \
                            step_size, tolerance, solver, event_indicators, stepper, \
                            directional_derivatives";
@@ -146,6 +260,26 @@ enum Kind {
     Integer,
     Boolean,
     String,
+    /// A type with `#[derive(FmuEnum)]` (checked by the compiler, at the field's type).
+    Enumeration,
+}
+
+/// The Rust types no FMI type stands for (FMI 2.0 has one integer and one float).
+const PRIMITIVES: &[&str] = &[
+    "u8", "u16", "u32", "u64", "u128", "usize", "i8", "i16", "i64", "i128", "isize", "f32", "char",
+    "str", "Option", "Vec", "Box",
+];
+
+/// A path without generic arguments, which may name an enum of the author's.
+fn plain_path(ty: &Type) -> bool {
+    match ty {
+        Type::Path(p) => p
+            .path
+            .segments
+            .iter()
+            .all(|s| matches!(s.arguments, syn::PathArguments::None)),
+        _ => false,
+    }
 }
 
 fn kind_of(ty: &Type) -> Result<Kind> {
@@ -163,10 +297,11 @@ fn kind_of(ty: &Type) -> Result<Kind> {
             "an array field cannot be an FMU variable yet: declare one field per element, each \
              f64 (Real), i32 (Integer), bool (Boolean) or String",
         )),
+        Some(other) if !PRIMITIVES.contains(&other) && plain_path(ty) => Ok(Kind::Enumeration),
         _ => Err(Error::new(
             ty.span(),
-            "unsupported type for an FMU variable: use f64 (Real), i32 (Integer), bool (Boolean) \
-             or String",
+            "unsupported type for an FMU variable: use f64 (Real), i32 (Integer), bool (Boolean), \
+             String, or an enum with #[derive(FmuEnum)] (Enumeration)",
         )),
     }
 }
@@ -202,13 +337,18 @@ fn escape_html(s: &str) -> String {
 struct FieldSpec {
     ident: Ident,
     kind: Kind,
+    /// The field's Rust type.
+    ty: Type,
     name: String,
     description: String,
     causality: (String, Ident),
     variability: (String, Ident),
     initial: Option<Ident>,
     unit: Option<LitStr>,
-    der_unit: Option<LitStr>,
+    /// `display_unit = "..."`: the unit a tool shows the value in.
+    display_unit: Option<LitStr>,
+    /// A state's derivative's unit: `der_unit`, else the state's unit per second.
+    der_unit: Option<String>,
     min: Option<Expr>,
     /// `min_exclusive`: the minimum itself is refused (a mass > 0).
     min_exclusive: bool,
@@ -223,6 +363,52 @@ struct FieldSpec {
     independent: bool,
     /// `depends_on = "..."`: what its row (or a state's derivative) depends on, narrowed.
     depends_on: Option<LitStr>,
+}
+
+/// Checks at compile time that `unit` is a unit of the Modelica/FMI syntax and `display`, if
+/// given, a unit it converts to: the exporter declares both from the same parser.
+fn check_units(unit: &LitStr, display: Option<&LitStr>) -> Result<()> {
+    let parsed = parse_unit(&unit.value()).map_err(|e| Error::new(unit.span(), e.to_string()))?;
+    if let Some(d) = display {
+        let shown = parse_unit(&d.value()).map_err(|e| Error::new(d.span(), e.to_string()))?;
+        parsed.display(&shown).map_err(|why| {
+            Error::new(
+                d.span(),
+                format!(
+                    "display unit \"{}\" is not one of \"{}\": {why}",
+                    d.value(),
+                    unit.value()
+                ),
+            )
+        })?;
+    }
+    Ok(())
+}
+
+/// The unit of a state's derivative when `der_unit` is not given: the state's unit per second,
+/// written as an engineer would (`m/s` gives `m/s2`, `kg/m3` gives `kg/(m3.s)`).
+fn derivative_unit(unit: &str) -> String {
+    let Some((numerator, denominator)) = unit.split_once('/') else {
+        return if unit == "1" {
+            "1/s".into()
+        } else {
+            format!("{unit}/s")
+        };
+    };
+    if denominator == "s" {
+        return format!("{unit}2");
+    }
+    if let Some(n) = denominator
+        .strip_prefix('s')
+        .and_then(|e| e.parse::<i32>().ok())
+    {
+        return format!("{numerator}/s{}", n + 1);
+    }
+    let inner = denominator
+        .strip_prefix('(')
+        .and_then(|d| d.strip_suffix(')'))
+        .unwrap_or(denominator);
+    format!("{numerator}/({inner}.s)")
 }
 
 /// Sets `slot` once, or says the key is repeated.
@@ -245,6 +431,7 @@ fn parse_field(field: &syn::Field) -> Result<Option<FieldSpec>> {
     let kind = kind_of(&field.ty)?;
     let (mut causality, mut variability, mut initial) = (None, None, None);
     let (mut unit, mut der_unit, mut name) = (None::<LitStr>, None::<LitStr>, None::<LitStr>);
+    let mut display_unit = None::<LitStr>;
     let (mut min, mut max, mut nominal) = (None, None, None);
     let mut state = None;
     let mut depends_on = None::<LitStr>;
@@ -274,6 +461,7 @@ fn parse_field(field: &syn::Field) -> Result<Option<FieldSpec>> {
             }
             "unit" => once(&mut unit, meta.value()?.parse()?, &key),
             "der_unit" => once(&mut der_unit, meta.value()?.parse()?, &key),
+            "display_unit" => once(&mut display_unit, meta.value()?.parse()?, &key),
             "name" => once(&mut name, meta.value()?.parse()?, &key),
             "min" => once(&mut min, meta.value()?.parse::<Expr>()?, &key),
             "max" => once(&mut max, meta.value()?.parse::<Expr>()?, &key),
@@ -352,7 +540,7 @@ fn parse_field(field: &syn::Field) -> Result<Option<FieldSpec>> {
                 format!("`{ident}` needs a unit: `unit = \"m\"`, or `unit = \"1\"` if it has none"),
             ))
         }
-        (Kind::Real, Some(_)) => {}
+        (Kind::Real, Some(u)) => check_units(u, display_unit.as_ref())?,
         (_, Some(u)) => {
             return Err(Error::new(
                 u.span(),
@@ -360,6 +548,12 @@ fn parse_field(field: &syn::Field) -> Result<Option<FieldSpec>> {
             ))
         }
         (_, None) => {}
+    }
+    if let Some(d) = display_unit.as_ref().filter(|_| kind != Kind::Real) {
+        return Err(Error::new(
+            d.span(),
+            "only f64 (Real) variables have a display unit",
+        ));
     }
     if causality.0 == "independent" {
         let extra = [
@@ -418,6 +612,24 @@ fn parse_field(field: &syn::Field) -> Result<Option<FieldSpec>> {
     } else if let Some(d) = &der_unit {
         return Err(Error::new(d.span(), "`der_unit` is for states"));
     }
+    let der_unit = match (&der_unit, &unit) {
+        (_, _) if state.is_none() => None,
+        (Some(d), _) => {
+            check_units(d, None)?;
+            Some(d.value())
+        }
+        (None, Some(u)) => {
+            let derived = derivative_unit(&u.value());
+            parse_unit(&derived).map_err(|e| {
+                Error::new(
+                    u.span(),
+                    format!("the derivative of `{ident}` would be in {e}: give `der_unit`"),
+                )
+            })?;
+            Some(derived)
+        }
+        (None, None) => None,
+    };
     let calculated_parameter = causality.0 == "calculated_parameter";
     let computed = calculated_parameter
         || (state.is_none()
@@ -455,11 +667,13 @@ fn parse_field(field: &syn::Field) -> Result<Option<FieldSpec>> {
         name: name.map_or_else(|| ident.to_string(), |n| n.value()),
         ident,
         kind,
+        ty: field.ty.clone(),
         description,
         causality,
         variability,
         initial,
         unit,
+        display_unit,
         der_unit,
         min,
         max,
@@ -540,7 +754,7 @@ fn parse_struct(attrs: &[Attribute]) -> Result<StructSpec> {
     Ok(s)
 }
 
-fn opt(e: &Option<Expr>) -> Tokens {
+fn opt<T: quote::ToTokens>(e: &Option<T>) -> Tokens {
     match e {
         Some(e) => quote!(::core::option::Option::Some(#e)),
         None => quote!(::core::option::Option::None),
@@ -710,6 +924,22 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
             Kind::Integer => (quote!(i32), quote!(v)),
             Kind::Boolean => (quote!(bool), quote!(v)),
             Kind::String => (quote!(&str), quote!(v.to_string())),
+            // The exporter has refused a value that is no item already.
+            Kind::Enumeration => {
+                let field_ty = &f.ty;
+                let refused = format!("'{}' = {{v}} is no item of its enumeration", f.name);
+                (
+                    quote!(i32),
+                    quote!(match <#field_ty as ::fmu_export::FmuEnum>::from_value(v) {
+                        ::core::option::Option::Some(item) => item,
+                        ::core::option::Option::None => {
+                            return ::core::result::Result::Err(::fmu_export::ModelError(
+                                ::std::format!(#refused),
+                            ))
+                        }
+                    }),
+                )
+            }
         };
         // What the outputs are computed from changed: compute them.
         let set = if settable {
@@ -726,8 +956,10 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
         let value = match f.kind {
             Kind::Real => {
                 let unit = f.unit.as_ref().unwrap();
+                let display_unit = opt(&f.display_unit);
                 quote!(::fmu_export::Value::Real {
                     unit: #unit,
+                    display_unit: #display_unit,
                     start: #start.then_some(defaults.#ident),
                     min: #min,
                     min_exclusive: #min_exclusive,
@@ -737,7 +969,23 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                     set: #set,
                 })
             }
+            Kind::Enumeration => {
+                let field_ty = &f.ty;
+                quote!(::fmu_export::Value::Integer {
+                    enumeration: ::core::option::Option::Some(
+                        <#field_ty as ::fmu_export::FmuEnum>::TYPE,
+                    ),
+                    start: #start.then(|| {
+                        <#field_ty as ::fmu_export::FmuEnum>::to_value(defaults.#ident)
+                    }),
+                    min: ::core::option::Option::None,
+                    max: ::core::option::Option::None,
+                    get: |m: &#ty| <#field_ty as ::fmu_export::FmuEnum>::to_value(m.#ident),
+                    set: #set,
+                })
+            }
             Kind::Integer => quote!(::fmu_export::Value::Integer {
+                enumeration: ::core::option::Option::None,
                 start: #start.then_some(defaults.#ident),
                 min: #min,
                 max: #max,
@@ -768,19 +1016,7 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
     }
     let der_units: Vec<String> = states
         .iter()
-        .map(|f| {
-            f.der_unit.as_ref().map_or_else(
-                || {
-                    let u = f.unit.as_ref().unwrap().value();
-                    if u == "1" {
-                        "1/s".to_string()
-                    } else {
-                        format!("{u}/s")
-                    }
-                },
-                |d| d.value(),
-            )
-        })
+        .map(|f| f.der_unit.clone().unwrap_or_default())
         .collect();
     for (i, (f, unit)) in states.iter().zip(&der_units).enumerate() {
         let depends = narrowed(f)?.unwrap_or_else(|| quote!(KNOWNS));
@@ -795,6 +1031,7 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
             initial: ::core::option::Option::None,
             value: ::fmu_export::Value::Real {
                 unit: #unit,
+                display_unit: ::core::option::Option::None,
                 start: ::core::option::Option::None,
                 min: ::core::option::Option::None,
                 min_exclusive: false,
@@ -814,39 +1051,6 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
         .chain(states.iter().map(|f| format!("der({})", f.name)))
         .collect();
     let state_idents: Vec<&Ident> = states.iter().map(|f| &f.ident).collect();
-    // Every unit is one the exporter can declare: checked here, at the unit, with the table the
-    // exporter declares from; every unknown one is reported.
-    let mut errors = Errors::default();
-    for f in &fields {
-        if let Some(u) = f.unit.as_ref().filter(|u| !is_known_unit(&u.value())) {
-            errors.push(Error::new(
-                u.span(),
-                format!(
-                    "unknown unit \"{}\" of `{}`; the exporter declares these units, spelled \
-                     exactly so: {}",
-                    u.value(),
-                    f.ident,
-                    known_units()
-                ),
-            ));
-        }
-    }
-    for (f, u) in states.iter().zip(&der_units) {
-        let state_unit_known = f.unit.as_ref().is_some_and(|u| is_known_unit(&u.value()));
-        if state_unit_known && !is_known_unit(u) {
-            let span = f.der_unit.as_ref().map_or(f.ident.span(), LitStr::span);
-            errors.push(Error::new(
-                span,
-                format!(
-                    "the derivative of `{}` would have the unit \"{u}\", which the exporter does \
-                     not declare: give `der_unit = \"...\"`, one of: {}",
-                    f.ident,
-                    known_units()
-                ),
-            ));
-        }
-    }
-    errors.finish()?;
     let indices: Vec<usize> = (0..n_states).collect();
 
     let model_identifier = spec
@@ -948,9 +1152,17 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                 .iter()
                 .find(|f| Some(&f.ident) == ident)
                 .and_then(|f| f.start.as_ref());
-            match start {
-                Some(e) => quote!(#ident: ::core::convert::Into::into(#e)),
-                None => quote!(#ident: ::core::default::Default::default()),
+            let enumeration = fields
+                .iter()
+                .find(|f| Some(&f.ident) == ident && f.kind == Kind::Enumeration);
+            match (start, enumeration) {
+                (Some(e), _) => quote!(#ident: ::core::convert::Into::into(#e)),
+                // An enumeration without a start starts at its first item.
+                (None, Some(f)) => {
+                    let field_ty = &f.ty;
+                    quote!(#ident: <#field_ty as ::fmu_export::FmuEnum>::FIRST)
+                }
+                (None, None) => quote!(#ident: ::core::default::Default::default()),
             }
         });
         quote!(

@@ -2,65 +2,84 @@
 
 use crate::instance::SetRule;
 use crate::logging::{Category, LOG_ALL};
-use crate::model::{BaseType, FmuModel, ModelInfo, Value, Variable};
+use crate::model::{BaseType, EnumType, FmuModel, ModelInfo, Value, Variable};
 use model_description as md;
 use model_description::{Causality, DependencyKind, SpaceList, Unknown, UnknownList};
 use std::collections::BTreeSet;
 use std::fmt;
 
-/// The units this exporter declares (kept with the FMI vocabulary, where the derive reads them
-/// at compile time).
-pub use model_description::units::{is_known_unit, known_units, SI_UNITS};
+/// The units: parsed from the Modelica/FMI unit syntax, with the parser the derive checks a
+/// field's unit with at compile time.
+pub use model_description::units::{is_known_unit, parse_unit, UnitError, CUSTOMARY_ORDER};
 
-/// The display units offered with a unit (name, factor from the unit): what vehicle and machine
-/// engineers read values in. Declared in UnitDefinitions of both standards; no variable is given
-/// one as its default, so a tool shows SI units unless its user picks another.
-pub const DISPLAY_UNITS: &[(&str, &[(&str, f64)])] = &[
-    ("m", &[("mm", 1e3)]),
-    ("s", &[("ms", 1e3)]),
-    ("rad", &[("deg", 180.0 / std::f64::consts::PI)]),
-    (
-        "rad/s",
-        &[
-            ("deg/s", 180.0 / std::f64::consts::PI),
-            ("rpm", 30.0 / std::f64::consts::PI),
-        ],
-    ),
-    ("m/s", &[("mm/s", 1e3), ("km/h", 3.6)]),
-    ("N", &[("kN", 1e-3)]),
-    ("N/m", &[("N/mm", 1e-3), ("kN/m", 1e-3)]),
-    ("N.s/m", &[("kN.s/m", 1e-3)]),
-    ("N.m", &[("kN.m", 1e-3)]),
+/// The display units offered with a unit: what engineers read values in. Declared in
+/// UnitDefinitions of both standards with the factor and offset the unit parser gives; a
+/// variable shows one by default only where its `display_unit` says so.
+pub const DISPLAY_UNITS: &[(&str, &[&str])] = &[
+    ("m", &["mm"]),
+    ("s", &["ms"]),
+    ("rad", &["deg"]),
+    ("rad/s", &["deg/s", "rpm"]),
+    ("m/s", &["mm/s", "km/h"]),
+    ("N", &["kN"]),
+    ("N/m", &["N/mm", "kN/m"]),
+    ("N.s/m", &["kN.s/m"]),
+    ("N.m", &["kN.m"]),
+    ("K", &["degC"]),
+    ("Pa", &["kPa", "bar", "MPa"]),
+    ("W", &["kW"]),
+    ("J", &["kJ", "kW.h"]),
+    ("C", &["A.h"]),
+    ("m3/s", &["l/min"]),
 ];
 
-/// The UnitDefinitions entry of one of [`SI_UNITS`].
-fn unit_definition(name: &str, [kg, m, s, rad]: [i32; 4]) -> md::Unit {
-    let display = DISPLAY_UNITS
+/// The UnitDefinitions entry of `name`, offering its conventional display units and `chosen`
+/// (the display units variables of this unit show by default), or why it cannot be declared.
+fn unit_definition(name: &str, chosen: &[&str]) -> Result<md::Unit, String> {
+    let unit = parse_unit(name).map_err(|e| e.to_string())?;
+    let conventional = DISPLAY_UNITS
         .iter()
         .find(|d| d.0 == name)
         .map_or(&[][..], |d| d.1);
-    md::Unit {
-        name: name.to_string(),
-        base_unit: Some(md::BaseUnit { kg, m, s, rad }),
-        display_units: display
-            .iter()
-            .map(|&(name, factor)| md::DisplayUnit {
-                name: name.into(),
-                factor,
-            })
-            .collect(),
+    let mut display_units: Vec<md::DisplayUnit> = vec![];
+    for &d in conventional.iter().chain(chosen) {
+        if display_units.iter().any(|u| u.name == d) {
+            continue;
+        }
+        let shown = parse_unit(d).map_err(|e| format!("display unit: {e}"))?;
+        let (factor, offset) = unit
+            .display(&shown)
+            .map_err(|why| format!("display unit \"{d}\" is not one of \"{name}\": {why}"))?;
+        display_units.push(md::DisplayUnit {
+            name: d.into(),
+            factor,
+            offset,
+        });
     }
+    Ok(md::Unit {
+        name: name.to_string(),
+        base_unit: Some(unit.base_unit()),
+        display_units,
+    })
 }
 
 /// Why no description could be made.
 #[derive(Debug, Clone, PartialEq)]
 pub enum DescribeError {
-    /// A variable uses a unit the exporter does not know.
-    UnknownUnit {
+    /// A variable's unit (or display unit) is no unit, or the display unit is not one of the
+    /// unit.
+    BadUnit {
         /// The variable.
         variable: &'static str,
-        /// Its unit.
-        unit: &'static str,
+        /// Why.
+        reason: String,
+    },
+    /// An enumeration type that cannot be declared.
+    BadEnumeration {
+        /// A variable of the type.
+        variable: &'static str,
+        /// Why.
+        reason: String,
     },
     /// A dependency that names no variable, or one that cannot be depended on, or with a kind the
     /// standard does not allow for it.
@@ -90,11 +109,10 @@ pub enum DescribeError {
 impl fmt::Display for DescribeError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            DescribeError::UnknownUnit { variable, unit } => write!(
-                f,
-                "variable '{variable}': unit '{unit}' is unknown; known units: {}",
-                known_units()
-            ),
+            DescribeError::BadUnit { variable, reason }
+            | DescribeError::BadEnumeration { variable, reason } => {
+                write!(f, "variable '{variable}': {reason}")
+            }
             DescribeError::BadDependency {
                 variable,
                 dependency,
@@ -179,6 +197,7 @@ fn scalar_variable<M>(
     let kind = match &v.value {
         Value::Real {
             unit,
+            display_unit,
             start,
             min,
             max,
@@ -186,12 +205,25 @@ fn scalar_variable<M>(
             ..
         } => md::VariableKind::Real(md::RealAttributes {
             unit: Some((*unit).to_string()),
+            display_unit: display_unit.map(str::to_string),
             start: *start,
             min: *min,
             max: *max,
             nominal: *nominal,
             derivative,
             ..Default::default()
+        }),
+        Value::Integer {
+            enumeration: Some(e),
+            start,
+            min,
+            max,
+            ..
+        } => md::VariableKind::Enumeration(md::EnumerationAttributes {
+            declared_type: e.name.to_string(),
+            start: *start,
+            min: *min,
+            max: *max,
         }),
         Value::Integer {
             start, min, max, ..
@@ -218,25 +250,136 @@ fn scalar_variable<M>(
     }
 }
 
-fn units<M>(info: &ModelInfo<M>) -> Result<md::UnitDefinitions, DescribeError> {
-    let mut used = BTreeSet::new();
-    for v in &info.variables {
-        if let Value::Real { unit, .. } = &v.value {
-            if !is_known_unit(unit) {
-                return Err(DescribeError::UnknownUnit {
-                    variable: v.name,
-                    unit,
-                });
+/// The UnitDefinitions of the table's Real variables and of `also` (units FMI 3.0 adds): those
+/// of [`CUSTOMARY_ORDER`] in its order, then the others in the order of first use.
+fn units<M>(info: &ModelInfo<M>, also: &[&'static str]) -> Result<Vec<md::Unit>, DescribeError> {
+    // (unit, the display units its variables choose, the first variable using it)
+    let mut used: Vec<(&'static str, Vec<&'static str>, &'static str)> = vec![];
+    let reals = info.variables.iter().filter_map(|v| match &v.value {
+        Value::Real {
+            unit, display_unit, ..
+        } => Some((*unit, *display_unit, v.name)),
+        _ => None,
+    });
+    for (unit, display, variable) in reals.chain(also.iter().map(|&u| (u, None, "time"))) {
+        let i = match used.iter().position(|u| u.0 == unit) {
+            Some(i) => i,
+            None => {
+                used.push((unit, vec![], variable));
+                used.len() - 1
             }
-            used.insert(*unit);
+        };
+        if let Some(d) = display.filter(|d| !used[i].1.contains(d)) {
+            used[i].1.push(d);
         }
     }
-    let units = SI_UNITS
+    let order = |u: &str| CUSTOMARY_ORDER.iter().position(|k| *k == u);
+    used.sort_by_key(|u| order(u.0).unwrap_or(usize::MAX));
+    used.iter()
+        .map(|(unit, chosen, variable)| {
+            unit_definition(unit, chosen)
+                .map_err(|reason| DescribeError::BadUnit { variable, reason })
+        })
+        .collect()
+}
+
+/// The enumeration types of the table's variables, each once, in the order of first use; two
+/// different types of one name are refused.
+fn enumerations<M>(info: &ModelInfo<M>) -> Result<Vec<&'static EnumType>, DescribeError> {
+    let mut types: Vec<&'static EnumType> = vec![];
+    for v in &info.variables {
+        let Value::Integer {
+            enumeration: Some(e),
+            ..
+        } = &v.value
+        else {
+            continue;
+        };
+        match types.iter().find(|t| t.name == e.name) {
+            Some(t) if *t != *e => {
+                return Err(DescribeError::BadEnumeration {
+                    variable: v.name,
+                    reason: format!(
+                        "its type '{}' is not the type of that name another variable has",
+                        e.name
+                    ),
+                })
+            }
+            Some(_) => {}
+            None => types.push(e),
+        }
+    }
+    for e in &types {
+        for (i, item) in e.items.iter().enumerate() {
+            if e.items[..i]
+                .iter()
+                .any(|o| o.value == item.value || o.name == item.name)
+            {
+                let variable = info.variables.iter().find(|v| {
+                    matches!(v.value,
+                    Value::Integer { enumeration: Some(t), .. } if t.name == e.name)
+                });
+                return Err(DescribeError::BadEnumeration {
+                    variable: variable.map_or("", |v| v.name),
+                    reason: format!(
+                        "enumeration '{}': item '{}' = {} repeats a name or a value",
+                        e.name, item.name, item.value
+                    ),
+                });
+            }
+        }
+    }
+    Ok(types)
+}
+
+fn items(e: &EnumType) -> Vec<md::Item> {
+    e.items
         .iter()
-        .filter(|(n, _)| used.contains(n))
-        .map(|(name, exponents)| unit_definition(name, *exponents))
-        .collect();
-    Ok(md::UnitDefinitions { units })
+        .map(|i| md::Item {
+            name: i.name.into(),
+            value: i64::from(i.value),
+            description: (!i.description.is_empty()).then(|| i.description.into()),
+        })
+        .collect()
+}
+
+/// FMI 2.0's TypeDefinitions of the table: its enumerations.
+fn type_definitions<M>(info: &ModelInfo<M>) -> Result<Option<md::TypeDefinitions>, DescribeError> {
+    let types = enumerations(info)?;
+    Ok((!types.is_empty()).then(|| md::TypeDefinitions {
+        types: types
+            .iter()
+            .map(|e| md::SimpleType {
+                name: e.name.into(),
+                description: (!e.description.is_empty()).then(|| e.description.into()),
+                kind: md::SimpleTypeKind::Enumeration(md::EnumerationType {
+                    quantity: None,
+                    items: items(e),
+                }),
+            })
+            .collect(),
+    }))
+}
+
+/// FMI 3.0's TypeDefinitions of the table: its enumerations.
+fn type_definitions3<M>(
+    info: &ModelInfo<M>,
+) -> Result<Option<md::fmi3::TypeDefinitions3>, DescribeError> {
+    use md::fmi3::{EnumerationType3, TypeDefinition3, TypeDefinitions3};
+    let types = enumerations(info)?;
+    Ok((!types.is_empty()).then(|| TypeDefinitions3 {
+        types: types
+            .iter()
+            .map(|e| {
+                TypeDefinition3::EnumerationType(EnumerationType3 {
+                    name: e.name.into(),
+                    description: (!e.description.is_empty()).then(|| e.description.into()),
+                    quantity: None,
+                    items: items(e),
+                })
+            })
+            .collect(),
+    }))
 }
 
 /// What a dependency names, as ModelStructure sees it.
@@ -442,7 +585,10 @@ pub fn describe<M: FmuModel>() -> Result<md::ModelDescription, DescribeError> {
             max_output_derivative_order: u32::from(caps.output_derivatives),
             ..Default::default()
         }),
-        unit_definitions: Some(units(info)?),
+        unit_definitions: Some(md::UnitDefinitions {
+            units: units(info, &[])?,
+        }),
+        type_definitions: type_definitions(info)?,
         log_categories: Some(md::LogCategories { categories }),
         default_experiment: Some(md::DefaultExperiment {
             start_time: Some(e.start_time),
@@ -502,7 +648,7 @@ pub fn event_indicator_name(k: usize) -> String {
 
 /// The FMI 3.0 variable of one table row.
 fn variable3<M>(v: &Variable<M>, vr: u32, derivative: Option<u32>) -> md::fmi3::Variable3 {
-    use md::fmi3::{Boolean3, Float64, Int32, String3, StringStart, Variable3};
+    use md::fmi3::{Boolean3, Enumeration3, Float64, Int32, String3, StringStart, Variable3};
     let (name, description) = (v.name.to_string(), Some(v.description.to_string()));
     let (causality, variability, initial) = (Some(v.causality), Some(v.variability), v.initial);
     macro_rules! element {
@@ -521,6 +667,7 @@ fn variable3<M>(v: &Variable<M>, vr: u32, derivative: Option<u32>) -> md::fmi3::
     match &v.value {
         Value::Real {
             unit,
+            display_unit,
             start,
             min,
             max,
@@ -528,11 +675,24 @@ fn variable3<M>(v: &Variable<M>, vr: u32, derivative: Option<u32>) -> md::fmi3::
             ..
         } => Variable3::Float64(element!(Float64 {
             unit: Some((*unit).to_string()),
+            display_unit: display_unit.map(str::to_string),
             min: *min,
             max: *max,
             nominal: *nominal,
             start: *start,
             derivative: derivative
+        })),
+        Value::Integer {
+            enumeration: Some(e),
+            start,
+            min,
+            max,
+            ..
+        } => Variable3::Enumeration(element!(Enumeration3 {
+            declared_type: e.name.to_string(),
+            min: min.map(i64::from),
+            max: max.map(i64::from),
+            start: start.map(i64::from)
         })),
         Value::Integer {
             start, min, max, ..
@@ -588,6 +748,7 @@ pub fn describe3<M: FmuModel>(
             variability: Some(md::Variability::Continuous),
             initial: None,
             unit: Some(unit.into()),
+            display_unit: None,
             min: None,
             max: None,
             nominal: None,
@@ -643,17 +804,13 @@ pub fn describe3<M: FmuModel>(
             .collect()
     };
     let s = &fmi2.model_structure;
-    let mut units = fmi2.unit_definitions.clone().unwrap_or_default().units;
-    for needed in ["s", "1"] {
-        if !units.iter().any(|u| u.name == needed) && (needed == "s" || refs.indicators > 0) {
-            let exponents = SI_UNITS
-                .iter()
-                .find(|u| u.0 == needed)
-                .map_or([0; 4], |u| u.1);
-            units.push(unit_definition(needed, exponents));
-        }
-    }
-    units.sort_by_key(|u| SI_UNITS.iter().position(|k| k.0 == u.name));
+    // Its added time is in s, its event indicators in 1.
+    let also: &[&str] = if refs.indicators > 0 {
+        &["s", "1"]
+    } else {
+        &["s"]
+    };
+    let units = units(info, also)?;
     let id = info.model_identifier.to_string();
     let derivatives_provided = caps.directional_derivatives;
     let mut out = ModelDescription3 {
@@ -684,6 +841,7 @@ pub fn describe3<M: FmuModel>(
             ..Default::default()
         }),
         unit_definitions: Some(UnitDefinitions3 { units }),
+        type_definitions: type_definitions3(info)?,
         log_categories: fmi2.log_categories.clone().map(|c| LogCategories3 {
             categories: c.categories,
         }),
@@ -774,7 +932,7 @@ fn derive<M: FmuModel>() -> Result<Derived, String> {
         xml: c(xml)?,
         token3: description3.instantiation_token,
         xml3: c(xml3)?,
-        types: vars.iter().map(|v| v.value.base_type()).collect(),
+        types: vars.iter().map(|v| v.value.fmi3_type()).collect(),
         added_time: !has_own_time(vars),
         html: c(html)?,
         rows,

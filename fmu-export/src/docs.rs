@@ -12,8 +12,26 @@ pub fn escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-fn start_text(kind: &md::VariableKind) -> String {
+/// The items of enumeration type `name` of `d`.
+fn items_of<'a>(d: &'a md::ModelDescription, name: &str) -> &'a [md::Item] {
+    d.type_definitions
+        .iter()
+        .flat_map(|t| &t.types)
+        .find(|t| t.name == name)
+        .map_or(&[], |t| match &t.kind {
+            md::SimpleTypeKind::Enumeration(e) => &e.items[..],
+            _ => &[],
+        })
+}
+
+fn start_text(d: &md::ModelDescription, kind: &md::VariableKind) -> String {
     match kind {
+        md::VariableKind::Enumeration(e) => e.start.map(|v| {
+            let item = items_of(d, &e.declared_type)
+                .iter()
+                .find(|i| i.value == i64::from(v));
+            item.map_or_else(|| v.to_string(), |i| format!("{} ({v})", i.name))
+        }),
         md::VariableKind::Real(r) => r.start.map(|v| v.to_string()),
         md::VariableKind::Integer(i) => i.start.map(|v| v.to_string()),
         md::VariableKind::Boolean(b) => b.start.map(|v| v.to_string()),
@@ -24,9 +42,16 @@ fn start_text(kind: &md::VariableKind) -> String {
 
 /// The range of a variable; `min_exclusive` (from the table: FMI's `min` has no such flag)
 /// marks a lower bound that is itself refused.
-fn range_text(kind: &md::VariableKind, min_exclusive: bool) -> String {
+fn range_text(d: &md::ModelDescription, kind: &md::VariableKind, min_exclusive: bool) -> String {
     use crate::instance::range_text as text;
     match kind {
+        md::VariableKind::Enumeration(e) => {
+            let items: Vec<String> = items_of(d, &e.declared_type)
+                .iter()
+                .map(|i| format!("{} = {}", i.name, i.value))
+                .collect();
+            format!("{}: {}", e.declared_type, items.join(", "))
+        }
         md::VariableKind::Real(r) if r.min.is_some() || r.max.is_some() => {
             text(r.min.map(|m| (m, min_exclusive)), r.max)
         }
@@ -55,7 +80,7 @@ pub fn variable_table_markdown(d: &md::ModelDescription) -> String {
             v.variability(),
             v.kind.type_name(),
             unit,
-            start_text(&v.kind),
+            start_text(d, &v.kind),
             v.description.as_deref().unwrap_or("").replace('|', "\\|"),
         );
     }
@@ -83,8 +108,8 @@ pub fn variable_table(d: &md::ModelDescription, min_exclusive: impl Fn(&str) -> 
             v.variability(),
             v.kind.type_name(),
             escape(&unit),
-            escape(&start_text(&v.kind)),
-            escape(&range_text(&v.kind, min_exclusive(&v.name))),
+            escape(&start_text(d, &v.kind)),
+            escape(&range_text(d, &v.kind, min_exclusive(&v.name))),
             v.value_reference,
             escape(v.description.as_deref().unwrap_or("")),
         );

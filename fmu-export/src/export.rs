@@ -463,11 +463,33 @@ macro_rules! export_fmu {
                 M;
                 fmi3GetFloat32 GetFloat32, fmi3GetInt8 GetInt8, fmi3GetUInt8 GetUInt8,
                 fmi3GetInt16 GetInt16, fmi3GetUInt16 GetUInt16, fmi3GetUInt32 GetUInt32,
-                fmi3GetInt64 GetInt64, fmi3GetUInt64 GetUInt64, fmi3SetFloat32 SetFloat32,
+                fmi3GetUInt64 GetUInt64, fmi3SetFloat32 SetFloat32,
                 fmi3SetInt8 SetInt8, fmi3SetUInt8 SetUInt8, fmi3SetInt16 SetInt16,
-                fmi3SetUInt16 SetUInt16, fmi3SetUInt32 SetUInt32, fmi3SetInt64 SetInt64,
-                fmi3SetUInt64 SetUInt64,
+                fmi3SetUInt16 SetUInt16, fmi3SetUInt32 SetUInt32, fmi3SetUInt64 SetUInt64,
             );
+
+            #[no_mangle]
+            pub extern "C" fn fmi3GetInt64(
+                c: fmi3Instance,
+                vr: *const fmi3ValueReference,
+                nvr: usize,
+                values: *mut i64,
+                n_values: usize,
+            ) -> fmi3Status {
+                // SAFETY: host arguments forwarded.
+                unsafe { get_int64::<M>(c, vr, nvr, values, n_values) }
+            }
+            #[no_mangle]
+            pub extern "C" fn fmi3SetInt64(
+                c: fmi3Instance,
+                vr: *const fmi3ValueReference,
+                nvr: usize,
+                values: *const i64,
+                n_values: usize,
+            ) -> fmi3Status {
+                // SAFETY: host arguments forwarded.
+                unsafe { set_int64::<M>(c, vr, nvr, values, n_values) }
+            }
 
             $crate::__fmi3_not_provided_here!(
                 M;

@@ -255,9 +255,9 @@ impl<M: FmuModel> Instance<M> {
                 r if (1..=rows).contains(&r) => {
                     let v = &Self::variables()[r - 1];
                     format!(
-                        "value reference {vr} is '{}', a {} variable, not {name}",
+                        "value reference {vr} is '{}', of type {}, not {name}",
                         v.name,
-                        v.value.base_type().fmi3_name()
+                        v.value.fmi3_type().fmi3_name()
                     )
                 }
                 r if r > rows && r <= rows + indicators => format!(
@@ -550,6 +550,7 @@ impl<M: FmuModel> Instance<M> {
             BaseType::Integer => Func::SetInteger,
             BaseType::Boolean => Func::SetBoolean,
             BaseType::String => Func::SetString,
+            BaseType::Enumeration => Func::SetInt64,
         };
         f.name_in(self.standard)
     }
@@ -740,13 +741,36 @@ impl<M: FmuModel> Instance<M> {
         )
     }
 
-    /// fmi2SetInteger.
+    /// fmi2SetInteger (an enumeration's too: FMI 2.0 numbers them with the Integers), fmi3SetInt32.
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> CallResult<Status> {
+        self.set_integers(BaseType::Integer, vrs, values)
+    }
+
+    /// fmi3SetInt64 of enumerations: a value that is no item is refused, with the items.
+    pub fn set_enumeration(&mut self, vrs: &[u32], values: &[i64]) -> CallResult<Status> {
+        let mut narrow = Vec::with_capacity(values.len());
+        for (&vr, &x) in vrs.iter().zip(values) {
+            match i32::try_from(x) {
+                Ok(x) => narrow.push(x),
+                Err(_) => {
+                    let v = self.row(vr, BaseType::Enumeration)?;
+                    return Err(no_item(v, x));
+                }
+            }
+        }
+        self.set_integers(BaseType::Enumeration, vrs, &narrow)
+    }
+
+    fn set_integers(&mut self, t: BaseType, vrs: &[u32], values: &[i32]) -> CallResult<Status> {
         self.set(
-            BaseType::Integer,
+            t,
             vrs,
             values,
             |v, x| match v.value {
+                Value::Integer {
+                    enumeration: Some(e),
+                    ..
+                } if e.item(x).is_none() => Err(no_item(v, i64::from(x))),
                 Value::Integer { min, max, .. } => bounds(v.name, x, (min, false), max),
                 _ => unreachable!("row() returned an Integer"),
             },
@@ -871,6 +895,14 @@ impl<M: FmuModel> Instance<M> {
         self.get(BaseType::Integer, vrs, out, |v, m| match v.value {
             Value::Integer { get, .. } => get(m),
             _ => unreachable!("row() returned an Integer"),
+        })
+    }
+
+    /// fmi3GetInt64 of enumerations: their items' values.
+    pub fn get_enumeration(&mut self, vrs: &[u32], out: &mut [i64]) -> CallResult {
+        self.get(BaseType::Enumeration, vrs, out, |v, m| match v.value {
+            Value::Integer { get, .. } => i64::from(get(m)),
+            _ => unreachable!("row() returned an Enumeration"),
         })
     }
 
@@ -1063,6 +1095,21 @@ impl<M: FmuModel> Instance<M> {
             input_rates,
         })
     }
+}
+
+/// Why `x` is refused for the enumeration variable `v`: it is no item.
+fn no_item<M>(v: &Variable<M>, x: i64) -> String {
+    let listing = match v.value {
+        Value::Integer {
+            enumeration: Some(e),
+            ..
+        } => format!("{}: {}", e.name, e.listing()),
+        _ => String::new(),
+    };
+    format!(
+        "'{}' = {x} is refused: it is no item of the enumeration {listing}",
+        v.name
+    )
 }
 
 /// Checks `x` against the row's range; `min_exclusive` refuses `min` itself.

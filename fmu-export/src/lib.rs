@@ -19,10 +19,12 @@ pub mod model;
 pub mod resources;
 pub mod state_machine;
 
+/// `#[derive(FmuEnum)]`: a fieldless enum as an FMI enumeration (see [`FmuEnum`]).
+pub use fmu_derive::FmuEnum;
 /// `#[derive(FmuModel)]`: see [`derive`](mod@derive).
 pub use fmu_derive::FmuModel;
 pub use model::{
-    BaseType, Capabilities, Experiment, FmuModel, Lower, ModelError, ModelInfo, ModelResult, Once,
-    SolverStatistics, Value, Variable,
+    BaseType, Capabilities, EnumItem, EnumType, Experiment, FmuEnum, FmuModel, Lower, ModelError,
+    ModelInfo, ModelResult, Once, SolverStatistics, Value, Variable,
 };
 pub use model_description::{Causality, DependencyKind, Initial, Variability};

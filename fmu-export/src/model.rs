@@ -59,8 +59,12 @@ pub fn settle_events(
 pub enum Value<M> {
     /// A Real, with its unit (declared automatically in UnitDefinitions).
     Real {
-        /// Unit name, e.g. `"N.s/m"`; `"1"` for dimensionless.
+        /// Unit, in the Modelica/FMI unit syntax (`"N.s/m"`, `"W/(m2.K)"`, `"degC"`); `"1"` for
+        /// dimensionless. See [`model_description::units`].
         unit: &'static str,
+        /// The unit a tool shows the value in by default (`"degC"` of `"K"`, `"bar"` of `"Pa"`):
+        /// declared as a DisplayUnit of `unit`, which it must convert to.
+        display_unit: Option<&'static str>,
         /// Start value.
         start: Option<f64>,
         /// Lower bound, enforced on set.
@@ -78,8 +82,11 @@ pub enum Value<M> {
         /// Writes the value.
         set: Option<fn(&mut M, f64) -> ModelResult>,
     },
-    /// An Integer.
+    /// An Integer, or an enumeration's value (an Integer at FMI 2.0's C ABI, an Int64 at FMI
+    /// 3.0's).
     Integer {
+        /// The enumeration whose items are the only values, for an enumeration variable.
+        enumeration: Option<&'static EnumType>,
         /// Start value.
         start: Option<i32>,
         /// Lower bound, enforced on set.
@@ -111,6 +118,65 @@ pub enum Value<M> {
     },
 }
 
+/// An enumeration type: FMI 2.0's `SimpleType` with an `Enumeration`, FMI 3.0's
+/// `EnumerationType`.
+#[derive(Debug, PartialEq, Eq)]
+pub struct EnumType {
+    /// Its name, the `declaredType` of its variables.
+    pub name: &'static str,
+    /// What it is.
+    pub description: &'static str,
+    /// The items, in declaration order.
+    pub items: &'static [EnumItem],
+}
+
+/// One item of an [`EnumType`].
+#[derive(Debug, PartialEq, Eq)]
+pub struct EnumItem {
+    /// Its name.
+    pub name: &'static str,
+    /// Its value at the C ABI.
+    pub value: i32,
+    /// What it means.
+    pub description: &'static str,
+}
+
+impl EnumType {
+    /// The item of value `value`.
+    pub fn item(&self, value: i32) -> Option<&EnumItem> {
+        self.items.iter().find(|i| i.value == value)
+    }
+
+    /// The items as a message lists them: `Off = 1, Heat = 2`.
+    pub fn listing(&self) -> String {
+        let items: Vec<String> = self
+            .items
+            .iter()
+            .map(|i| format!("{} = {}", i.name, i.value))
+            .collect();
+        items.join(", ")
+    }
+}
+
+/// A Rust enum that is an FMI enumeration: `#[derive(FmuEnum)]` on a fieldless enum writes it.
+/// A field of such a type is an Enumeration variable.
+#[diagnostic::on_unimplemented(
+    message = "`{Self}` is not a type a variable can have",
+    label = "not f64, i32, bool, String or an enum with #[derive(FmuEnum)]",
+    note = "a variable is an f64 (Real), i32 (Integer), bool (Boolean), String (String), or a \
+            fieldless enum with #[derive(FmuEnum)] (Enumeration)"
+)]
+pub trait FmuEnum: Copy + 'static {
+    /// The type, with its items.
+    const TYPE: &'static EnumType;
+    /// The first item: a field's start when it is given none.
+    const FIRST: Self;
+    /// The item's value.
+    fn to_value(self) -> i32;
+    /// The item of value `value`.
+    fn from_value(value: i32) -> Option<Self>;
+}
+
 /// The lower limit of a Real parameter.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Lower {
@@ -133,15 +199,19 @@ pub enum BaseType {
     Boolean,
     /// fmi2String.
     String,
+    /// FMI 3.0's Enumeration (fmi3Int64 at the C ABI). FMI 2.0 has no such base type: there an
+    /// enumeration is an fmi2Integer, numbered with the Integers.
+    Enumeration,
 }
 
 impl BaseType {
     /// Every base type, in the order of their discriminants.
-    pub const ALL: [BaseType; 4] = [
+    pub const ALL: [BaseType; 5] = [
         BaseType::Real,
         BaseType::Integer,
         BaseType::Boolean,
         BaseType::String,
+        BaseType::Enumeration,
     ];
 
     /// The FMI 3.0 name of the type: fmi2Real is Float64 there, fmi2Integer Int32.
@@ -151,12 +221,24 @@ impl BaseType {
             BaseType::Integer => "Int32",
             BaseType::Boolean => "Boolean",
             BaseType::String => "String",
+            BaseType::Enumeration => "Enumeration",
         }
     }
 }
 
 impl<M> Value<M> {
-    /// The base type.
+    /// The type of its FMI 3.0 element: the base type, or Enumeration.
+    pub fn fmi3_type(&self) -> BaseType {
+        match self {
+            Value::Integer {
+                enumeration: Some(_),
+                ..
+            } => BaseType::Enumeration,
+            _ => self.base_type(),
+        }
+    }
+
+    /// The base type (FMI 2.0's: an enumeration is an Integer).
     pub fn base_type(&self) -> BaseType {
         match self {
             Value::Real { .. } => BaseType::Real,
@@ -350,6 +432,7 @@ impl<M> Variable<M> {
             initial,
             value: Value::Real {
                 unit,
+                display_unit: None,
                 start,
                 min,
                 min_exclusive: false,

@@ -28,6 +28,7 @@ fn real<M>(
         initial: None,
         value: Value::Real {
             unit,
+            display_unit: None,
             start,
             min: None,
             min_exclusive: false,
@@ -104,6 +105,28 @@ model!(
     BadUnit,
     vec![real("p", Causality::Parameter, "furlong", Some(1.0))]
 );
+fn shown_in<M>(display: &'static str, mut v: Variable<M>) -> Variable<M> {
+    if let Value::Real { display_unit, .. } = &mut v.value {
+        *display_unit = Some(display);
+    }
+    v
+}
+model!(
+    BadDisplayUnit,
+    vec![shown_in(
+        "degC",
+        real("p", Causality::Parameter, "Pa", Some(1.0))
+    )]
+);
+model!(
+    Thermal,
+    vec![
+        shown_in("degC", real("T", Causality::Parameter, "K", Some(300.0))),
+        shown_in("degF", real("T_out", Causality::Output, "K", None)),
+        real("q", Causality::Output, "W/(m2.K)", None),
+        real("x", Causality::Output, "m", None),
+    ]
+);
 model!(
     OutputWithStart,
     vec![real("y", Causality::Output, "m", Some(1.0))]
@@ -162,6 +185,7 @@ model!(
             variability: Variability::Discrete,
             initial: None,
             value: Value::Integer {
+                enumeration: None,
                 start: Some(0),
                 min: None,
                 max: None,
@@ -184,6 +208,7 @@ fn state<M>(name: &'static str, initial: Option<Initial>, start: Option<f64>) ->
         initial,
         value: Value::Real {
             unit: "m",
+            display_unit: None,
             start,
             min: None,
             min_exclusive: false,
@@ -289,7 +314,12 @@ fn broken_tables_are_refused_with_the_rule_and_the_variable() {
     let text = |e: DescribeError| e.to_string();
     let e = text(describe::<BadUnit>().unwrap_err());
     assert!(
-        e.contains("variable 'p'") && e.contains("unit 'furlong' is unknown"),
+        e.contains("variable 'p'") && e.contains("\"furlong\" is no unit symbol"),
+        "{e}"
+    );
+    let e = text(describe::<BadDisplayUnit>().unwrap_err());
+    assert!(
+        e.contains("variable 'p': display unit \"degC\" is not one of \"Pa\""),
         "{e}"
     );
     let e = text(describe::<OutputWithStart>().unwrap_err());
@@ -325,17 +355,57 @@ fn broken_tables_are_refused_with_the_rule_and_the_variable() {
     assert!(e.contains("StructuredName") && e.contains("'a..b'"), "{e}");
 }
 
-/// The guide lists the units the exporter declares, all of them and no other.
+/// A hand-written table's units are declared as the parser reads them: the old ones first in their
+/// old order, then the others in the order of first use; the conventional display units and those
+/// the variables show, with their factors and offsets.
 #[test]
-fn the_guide_lists_the_exporters_units() {
+fn units_are_declared_with_their_display_units() {
+    let d = describe::<Thermal>().unwrap();
+    let units = d.unit_definitions.unwrap().units;
+    let names: Vec<&str> = units.iter().map(|u| u.name.as_str()).collect();
+    assert_eq!(names, ["m", "K", "W/(m2.K)"]);
+    let kelvin = &units[1];
+    let base = kelvin.base_unit.as_ref().unwrap();
+    assert_eq!(
+        (base.k, base.kg, base.factor, base.offset),
+        (1, 0, 1.0, 0.0)
+    );
+    let shown: Vec<(&str, f64, f64)> = kelvin
+        .display_units
+        .iter()
+        .map(|u| (u.name.as_str(), u.factor, u.offset))
+        .collect();
+    let f = 9.0 / 5.0;
+    assert_eq!(shown[0], ("degC", 1.0, -273.15));
+    assert_eq!(shown[1].0, "degF");
+    assert!((shown[1].1 - f).abs() < 1e-15 && (shown[1].2 - (32.0 - 273.15 * f)).abs() < 1e-12);
+    let q = units[2].base_unit.as_ref().unwrap();
+    assert_eq!((q.kg, q.m, q.s, q.k), (1, 0, -3, -1));
+    let t = &d.model_variables.variables[0];
+    let model_description::VariableKind::Real(r) = &t.kind else {
+        panic!("T is a Real")
+    };
+    assert_eq!(r.display_unit.as_deref(), Some("degC"));
+}
+
+/// The guide lists the unit symbols the parser knows, all of them and no other, and its worked
+/// examples of units parse as it says.
+#[test]
+fn the_guide_lists_the_unit_symbols() {
     let guide = include_str!("../../docs/export-your-own-model.md");
-    let start =
-        guide.find("<!-- units -->").expect("the guide's unit list") + "<!-- units -->".len();
+    let start = guide
+        .find("<!-- units -->")
+        .expect("the guide's symbol list")
+        + "<!-- units -->".len();
     let end = guide.find("<!-- end units -->").expect("its end");
     let listed: Vec<&str> = guide[start..end].split(',').map(str::trim).collect();
-    let table: Vec<&str> = fmu_export::describe::SI_UNITS.iter().map(|u| u.0).collect();
-    assert_eq!(listed, table);
-    assert!(table.iter().all(|u| fmu_export::describe::is_known_unit(u)));
+    let known = model_description::units::known_symbols();
+    assert_eq!(listed, known.split(", ").collect::<Vec<_>>());
+    for unit in [
+        "N.s/m", "W/(m2.K)", "kW.h", "m3/s", "1/s", "hPa", "TW", "degC/s",
+    ] {
+        assert!(fmu_export::describe::is_known_unit(unit), "{unit}");
+    }
     assert!(
         !fmu_export::describe::is_known_unit("furlong")
             && !fmu_export::describe::is_known_unit("k")

@@ -60,6 +60,7 @@ impl FmuModel for Boom {
                     initial: None,
                     value: Value::Real {
                         unit: "1",
+                        display_unit: None,
                         start: None,
                         min: None,
                         min_exclusive: false,

@@ -101,7 +101,10 @@ impl Driven for fmu_host::Instance<'_> {
             .map(|(_, v)| v.kind.type_name());
         match ty.ok_or(format!("--set {name}: no such variable"))? {
             "Real" => self.set_real(&[(name, parsed(name, value, "Real")?)]),
-            "Integer" => self.set_integer(&[(name, parsed(name, value, "Integer")?)]),
+            // An enumeration is set as its item's value, an fmi2Integer.
+            "Integer" | "Enumeration" => {
+                self.set_integer(&[(name, parsed(name, value, "Integer")?)])
+            }
             "Boolean" => self.set_boolean(&[(name, parsed(name, value, "Boolean")?)]),
             _ => self.set_string(&[(name, value)]),
         }
@@ -133,6 +136,9 @@ impl Driven for fmi3::Instance<'_> {
             Variable3::Int32(_) => self.set_int32(&[(name, parsed(name, value, "Int32")?)]),
             Variable3::Boolean(_) => self.set_boolean(&[(name, parsed(name, value, "Boolean")?)]),
             Variable3::String(_) => self.set_string(&[(name, value)]),
+            Variable3::Enumeration(_) => {
+                self.set_enumeration(&[(name, parsed(name, value, "Enumeration")?)])
+            }
         }
         .map_err(|e| e.to_string())
     }

@@ -5,8 +5,8 @@
 //! experiment, dependency kinds) is the FMI 2.0 module's.
 
 use crate::types::{
-    Category, Causality, DefaultExperiment, DependencyKind, Initial, NamingConvention, SpaceList,
-    Unit, Variability,
+    Category, Causality, DefaultExperiment, DependencyKind, Initial, Item, NamingConvention,
+    SpaceList, Unit, Variability,
 };
 use crate::xml::XmlError;
 use serde::{Deserialize, Serialize};
@@ -72,6 +72,13 @@ pub struct ModelDescription3 {
         skip_serializing_if = "Option::is_none"
     )]
     pub unit_definitions: Option<UnitDefinitions3>,
+    /// Types the variables declare (`declaredType`).
+    #[serde(
+        rename = "TypeDefinitions",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub type_definitions: Option<TypeDefinitions3>,
     /// Log categories accepted by fmi3SetDebugLogging.
     #[serde(
         rename = "LogCategories",
@@ -188,6 +195,107 @@ pub struct UnitDefinitions3 {
     pub units: Vec<Unit>,
 }
 
+/// `TypeDefinitions` of FMI 3.0.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct TypeDefinitions3 {
+    /// The types, in document order.
+    #[serde(rename = "$value", default)]
+    pub types: Vec<TypeDefinition3>,
+}
+
+/// One type definition of FMI 3.0.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+pub enum TypeDefinition3 {
+    /// `Float32Type`.
+    Float32Type(SimpleType3),
+    /// `Float64Type`.
+    Float64Type(SimpleType3),
+    /// `Int8Type`.
+    Int8Type(SimpleType3),
+    /// `UInt8Type`.
+    UInt8Type(SimpleType3),
+    /// `Int16Type`.
+    Int16Type(SimpleType3),
+    /// `UInt16Type`.
+    UInt16Type(SimpleType3),
+    /// `Int32Type`.
+    Int32Type(SimpleType3),
+    /// `UInt32Type`.
+    UInt32Type(SimpleType3),
+    /// `Int64Type`.
+    Int64Type(SimpleType3),
+    /// `UInt64Type`.
+    UInt64Type(SimpleType3),
+    /// `BooleanType`.
+    BooleanType(SimpleType3),
+    /// `StringType`.
+    StringType(SimpleType3),
+    /// `BinaryType`.
+    BinaryType(SimpleType3),
+    /// `EnumerationType`, with its items.
+    EnumerationType(EnumerationType3),
+    /// `ClockType`.
+    ClockType(SimpleType3),
+}
+
+/// A non-enumeration type definition of FMI 3.0, its attributes kept as written.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct SimpleType3 {
+    /// The name variables declare.
+    #[serde(rename = "@name")]
+    pub name: String,
+    /// What it is.
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub description: Option<String>,
+    /// Physical quantity.
+    #[serde(rename = "@quantity", default, skip_serializing_if = "Option::is_none")]
+    pub quantity: Option<String>,
+    /// Unit.
+    #[serde(rename = "@unit", default, skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
+    /// Display unit.
+    #[serde(
+        rename = "@displayUnit",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub display_unit: Option<String>,
+    /// Lower bound, as written.
+    #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<String>,
+    /// Upper bound, as written.
+    #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<String>,
+    /// Nominal value, as written.
+    #[serde(rename = "@nominal", default, skip_serializing_if = "Option::is_none")]
+    pub nominal: Option<String>,
+}
+
+/// `EnumerationType` of FMI 3.0.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct EnumerationType3 {
+    /// The name variables declare.
+    #[serde(rename = "@name")]
+    pub name: String,
+    /// What it is.
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub description: Option<String>,
+    /// Physical quantity.
+    #[serde(rename = "@quantity", default, skip_serializing_if = "Option::is_none")]
+    pub quantity: Option<String>,
+    /// The items, in declaration order.
+    #[serde(rename = "Item", default)]
+    pub items: Vec<Item>,
+}
+
 /// `LogCategories` of FMI 3.0.
 #[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
 pub struct LogCategories3 {
@@ -210,6 +318,9 @@ with_fields!(variable;
         /// Unit, declared in UnitDefinitions.
         #[serde(rename = "@unit", default, skip_serializing_if = "Option::is_none")]
         pub unit: Option<String>,
+        /// The unit a tool shows the value in by default: one of the unit's DisplayUnits.
+        #[serde(rename = "@displayUnit", default, skip_serializing_if = "Option::is_none")]
+        pub display_unit: Option<String>,
         /// Lower bound.
         #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
         pub min: Option<f64>,
@@ -261,6 +372,24 @@ with_fields!(variable;
     }
 );
 
+with_fields!(variable;
+    /// `Enumeration`: an Int64 at the C ABI (fmi3GetInt64, fmi3SetInt64).
+    pub struct Enumeration3 {
+        /// The `EnumerationType` with the items.
+        #[serde(rename = "@declaredType")]
+        pub declared_type: String,
+        /// Lower bound.
+        #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
+        pub min: Option<i64>,
+        /// Upper bound.
+        #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
+        pub max: Option<i64>,
+        /// Start value.
+        #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+        pub start: Option<i64>,
+    }
+);
+
 /// The attributes every variable has, whatever its type.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Common3<'a> {
@@ -291,6 +420,8 @@ pub enum Variable3 {
     Boolean(Boolean3),
     /// `String`.
     String(String3),
+    /// `Enumeration`.
+    Enumeration(Enumeration3),
 }
 
 impl Variable3 {
@@ -310,6 +441,7 @@ impl Variable3 {
             Variable3::Int32(v) => of!(v),
             Variable3::Boolean(v) => of!(v),
             Variable3::String(v) => of!(v),
+            Variable3::Enumeration(v) => of!(v),
         }
     }
 }
@@ -387,6 +519,32 @@ pub fn check3(md: &ModelDescription3) -> Vec<String> {
                 "value reference {} is used by '{other}' and '{}'",
                 c.value_reference, c.name
             ));
+        }
+        if let Variable3::Enumeration(e) = v {
+            let items = md
+                .type_definitions
+                .iter()
+                .flat_map(|t| &t.types)
+                .find_map(|t| match t {
+                    TypeDefinition3::EnumerationType(t) if t.name == e.declared_type => {
+                        Some(&t.items)
+                    }
+                    _ => None,
+                });
+            match items {
+                None => problems.push(format!(
+                    "'{}': declaredType '{}' is no EnumerationType of TypeDefinitions",
+                    c.name, e.declared_type
+                )),
+                Some(items) => {
+                    if let Some(x) = e.start.filter(|x| !items.iter().any(|i| i.value == *x)) {
+                        problems.push(format!(
+                            "'{}': start {x} is no item of '{}'",
+                            c.name, e.declared_type
+                        ));
+                    }
+                }
+            }
         }
         if !matches!(v, Variable3::Float64(_)) && c.variability == Some(Variability::Continuous) {
             problems.push(format!(
@@ -475,12 +633,28 @@ mod tests {
             }),
             co_simulation: None,
             unit_definitions: None,
+            type_definitions: Some(TypeDefinitions3 {
+                types: vec![
+                    TypeDefinition3::Float64Type(SimpleType3 {
+                        name: "Length".into(),
+                        unit: Some("m".into()),
+                        ..Default::default()
+                    }),
+                    TypeDefinition3::EnumerationType(EnumerationType3 {
+                        name: "Mode".into(),
+                        description: Some("on or off".into()),
+                        quantity: None,
+                        items: crate::tests::mode_items(),
+                    }),
+                ],
+            }),
             log_categories: None,
             default_experiment: None,
             model_variables: ModelVariables3 {
                 variables: vec![
                     Variable3::Float64(var!(Float64 { "time", 0,
                         unit: Some("s".into()),
+                        display_unit: None,
                         min: None,
                         max: None,
                         nominal: None,
@@ -498,6 +672,12 @@ mod tests {
                         })
                     })),
                     Variable3::Boolean(var!(Boolean3 { "b", 3, start: Some(true) })),
+                    Variable3::Enumeration(var!(Enumeration3 { "mode", 4,
+                        declared_type: "Mode".into(),
+                        min: None,
+                        max: None,
+                        start: Some(2)
+                    })),
                 ],
             },
             model_structure: ModelStructure3 {
@@ -540,7 +720,14 @@ mod tests {
             i.variability = Some(Variability::Continuous);
         }
         md.model_structure.outputs[0].value_reference = 9;
+        if let Variable3::Enumeration(e) = &mut md.model_variables.variables[4] {
+            e.start = Some(7);
+        }
         let problems = check3(&md).join("\n");
+        assert!(
+            problems.contains("'mode': start 7 is no item of 'Mode'"),
+            "{problems}"
+        );
         assert!(
             problems.contains("value reference 0 is used by 'time' and 'n'"),
             "{problems}"

@@ -30,6 +30,9 @@ pub enum Rule {
     Bounds,
     /// 2.2.2: every unit used is declared, and declared once.
     UnitDeclared,
+    /// 2.2.3 / 2.2.7: an Enumeration declares a type of TypeDefinitions with its items, and its
+    /// start is one of them.
+    DeclaredType,
     /// 2.2.8: ModelStructure/Outputs lists every output, once, in index order.
     Outputs,
     /// 2.2.8: ModelStructure/Derivatives point at variables with a `derivative` attribute.
@@ -61,6 +64,10 @@ impl Rule {
             }
             Rule::Bounds => "min <= start <= max",
             Rule::UnitDeclared => "units must be declared once in UnitDefinitions",
+            Rule::DeclaredType => {
+                "an Enumeration's declaredType must be an enumeration of TypeDefinitions, its \
+                 start one of the items"
+            }
             Rule::Outputs => "ModelStructure/Outputs must list every output once, in index order",
             Rule::Derivatives => "Derivatives must point at variables with a derivative attribute",
             Rule::InitialUnknowns => {
@@ -355,9 +362,61 @@ impl<'a> Checker<'a> {
             if let Err(d) = bounds {
                 found.push((Rule::Bounds, d));
             }
-            if let VariableKind::Real(RealAttributes { unit: Some(u), .. }) = &v.kind {
-                if !units.contains(&u.as_str()) {
-                    found.push((Rule::UnitDeclared, format!("unit '{u}' is not declared")));
+            if let VariableKind::Enumeration(e) = &v.kind {
+                let items = self
+                    .md
+                    .type_definitions
+                    .iter()
+                    .flat_map(|t| &t.types)
+                    .find_map(|t| match &t.kind {
+                        SimpleTypeKind::Enumeration(items) if t.name == e.declared_type => {
+                            Some(&items.items)
+                        }
+                        _ => None,
+                    });
+                match items {
+                    None => found.push((
+                        Rule::DeclaredType,
+                        format!(
+                            "declaredType '{}' is no enumeration of TypeDefinitions",
+                            e.declared_type
+                        ),
+                    )),
+                    Some(items) => {
+                        if let Some(x) = e
+                            .start
+                            .filter(|&x| !items.iter().any(|i| i.value == i64::from(x)))
+                        {
+                            found.push((
+                                Rule::DeclaredType,
+                                format!("start {x} is no item of '{}'", e.declared_type),
+                            ));
+                        }
+                    }
+                }
+            }
+            if let VariableKind::Real(r) = &v.kind {
+                if let Some(u) = &r.unit {
+                    if !units.contains(&u.as_str()) {
+                        found.push((Rule::UnitDeclared, format!("unit '{u}' is not declared")));
+                    }
+                }
+                if let Some(d) = &r.display_unit {
+                    let offered = r.unit.as_ref().is_some_and(|u| {
+                        self.md
+                            .unit_definitions
+                            .iter()
+                            .flat_map(|ud| &ud.units)
+                            .any(|unit| {
+                                &unit.name == u && unit.display_units.iter().any(|du| &du.name == d)
+                            })
+                    });
+                    if !offered {
+                        found.push((
+                            Rule::UnitDeclared,
+                            format!("display unit '{d}' is not a DisplayUnit of its unit"),
+                        ));
+                    }
                 }
             }
             for (rule, detail) in found {

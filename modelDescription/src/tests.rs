@@ -1,5 +1,21 @@
 use super::*;
 
+/// The items of the samples' enumeration `Mode` (both standards).
+pub(crate) fn mode_items() -> Vec<Item> {
+    vec![
+        Item {
+            name: "Off".into(),
+            value: 1,
+            description: None,
+        },
+        Item {
+            name: "On".into(),
+            value: 2,
+            description: Some("running".into()),
+        },
+    ]
+}
+
 fn real(name: &str, vr: u32, c: Causality, v: Variability, start: Option<f64>) -> ScalarVariable {
     ScalarVariable {
         name: name.into(),
@@ -48,7 +64,18 @@ fn sample() -> ModelDescription {
                 display_units: vec![DisplayUnit {
                     name: "mm".into(),
                     factor: 1000.0,
+                    offset: 0.0,
                 }],
+            }],
+        }),
+        type_definitions: Some(TypeDefinitions {
+            types: vec![SimpleType {
+                name: "Mode".into(),
+                description: Some("on or off".into()),
+                kind: SimpleTypeKind::Enumeration(EnumerationType {
+                    quantity: None,
+                    items: mode_items(),
+                }),
             }],
         }),
         log_categories: Some(LogCategories {
@@ -77,6 +104,19 @@ fn sample() -> ModelDescription {
                     variability: Some(Fixed),
                     initial: None,
                     kind: VariableKind::Boolean(BooleanAttributes { start: Some(false) }),
+                },
+                ScalarVariable {
+                    name: "mode".into(),
+                    value_reference: 1,
+                    description: None,
+                    causality: Some(Parameter),
+                    variability: Some(Fixed),
+                    initial: None,
+                    kind: VariableKind::Enumeration(EnumerationAttributes {
+                        declared_type: "Mode".into(),
+                        start: Some(2),
+                        ..Default::default()
+                    }),
                 },
             ],
         },
@@ -257,6 +297,33 @@ fn each_broken_rule_is_named() {
             },
             Rule::UnitDeclared,
             Some("p.k"),
+        ),
+        (
+            |md| {
+                if let VariableKind::Real(r) = &mut vars(md)[0].kind {
+                    r.display_unit = Some("km".into())
+                }
+            },
+            Rule::UnitDeclared,
+            Some("p.k"),
+        ),
+        (
+            |md| {
+                if let VariableKind::Enumeration(e) = &mut vars(md)[5].kind {
+                    e.start = Some(3)
+                }
+            },
+            Rule::DeclaredType,
+            Some("mode"),
+        ),
+        (
+            |md| {
+                if let VariableKind::Enumeration(e) = &mut vars(md)[5].kind {
+                    e.declared_type = "Gear".into()
+                }
+            },
+            Rule::DeclaredType,
+            Some("mode"),
         ),
         (
             |md| {

@@ -71,6 +71,13 @@ pub struct ModelDescription {
         skip_serializing_if = "Option::is_none"
     )]
     pub unit_definitions: Option<UnitDefinitions>,
+    /// Types the variables declare (`declaredType`): the enumerations.
+    #[serde(
+        rename = "TypeDefinitions",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub type_definitions: Option<TypeDefinitions>,
     /// Log categories accepted by fmi2SetDebugLogging.
     #[serde(
         rename = "LogCategories",
@@ -204,6 +211,9 @@ pub struct DisplayUnit {
     /// The factor from the unit to this one.
     #[serde(rename = "@factor", default = "one", skip_serializing_if = "is_one")]
     pub factor: f64,
+    /// The offset from the unit to this one (degC of K: -273.15).
+    #[serde(rename = "@offset", default, skip_serializing_if = "is_zero_f64")]
+    pub offset: f64,
 }
 
 fn one() -> f64 {
@@ -214,8 +224,9 @@ fn is_one(v: &f64) -> bool {
     *v == 1.0
 }
 
-/// SI base-unit exponents of a unit (zero exponents are left out).
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+/// SI base-unit exponents of a unit, with its factor and offset (zero exponents, a factor of 1
+/// and an offset of 0 are left out).
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
 pub struct BaseUnit {
     /// Kilogram exponent.
     #[serde(rename = "@kg", default, skip_serializing_if = "is_zero")]
@@ -226,13 +237,149 @@ pub struct BaseUnit {
     /// Second exponent.
     #[serde(rename = "@s", default, skip_serializing_if = "is_zero")]
     pub s: i32,
+    /// Ampere exponent.
+    #[serde(rename = "@A", default, skip_serializing_if = "is_zero")]
+    pub a: i32,
+    /// Kelvin exponent.
+    #[serde(rename = "@K", default, skip_serializing_if = "is_zero")]
+    pub k: i32,
+    /// Mole exponent.
+    #[serde(rename = "@mol", default, skip_serializing_if = "is_zero")]
+    pub mol: i32,
+    /// Candela exponent.
+    #[serde(rename = "@cd", default, skip_serializing_if = "is_zero")]
+    pub cd: i32,
     /// Radian exponent.
     #[serde(rename = "@rad", default, skip_serializing_if = "is_zero")]
     pub rad: i32,
+    /// Value in SI units = factor * value + offset.
+    #[serde(rename = "@factor", default = "one", skip_serializing_if = "is_one")]
+    pub factor: f64,
+    /// See `factor` (degC: 273.15).
+    #[serde(rename = "@offset", default, skip_serializing_if = "is_zero_f64")]
+    pub offset: f64,
+}
+
+impl Default for BaseUnit {
+    fn default() -> Self {
+        BaseUnit {
+            kg: 0,
+            m: 0,
+            s: 0,
+            a: 0,
+            k: 0,
+            mol: 0,
+            cd: 0,
+            rad: 0,
+            factor: 1.0,
+            offset: 0.0,
+        }
+    }
+}
+
+fn is_zero_f64(v: &f64) -> bool {
+    *v == 0.0
 }
 
 fn is_zero(v: &i32) -> bool {
     *v == 0
+}
+
+/// `TypeDefinitions` of FMI 2.0.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct TypeDefinitions {
+    /// Every type.
+    #[serde(rename = "SimpleType", default)]
+    pub types: Vec<SimpleType>,
+}
+
+/// One `SimpleType`: a name for a type with its attributes.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+pub struct SimpleType {
+    /// The name variables declare.
+    #[serde(rename = "@name")]
+    pub name: String,
+    /// What it is.
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub description: Option<String>,
+    /// The type element.
+    #[serde(rename = "$value")]
+    pub kind: SimpleTypeKind,
+}
+
+/// The element of a `SimpleType`.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+pub enum SimpleTypeKind {
+    /// `Real`, with the attributes its variables inherit.
+    Real(TypeAttributes),
+    /// `Integer`.
+    Integer(TypeAttributes),
+    /// `Boolean`.
+    Boolean(TypeAttributes),
+    /// `String`.
+    String(TypeAttributes),
+    /// `Enumeration`, with its items.
+    Enumeration(EnumerationType),
+}
+
+/// The attributes of a non-enumeration type definition, kept as written.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct TypeAttributes {
+    /// Physical quantity.
+    #[serde(rename = "@quantity", default, skip_serializing_if = "Option::is_none")]
+    pub quantity: Option<String>,
+    /// Unit.
+    #[serde(rename = "@unit", default, skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
+    /// Display unit.
+    #[serde(
+        rename = "@displayUnit",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub display_unit: Option<String>,
+    /// Lower bound, as written.
+    #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<String>,
+    /// Upper bound, as written.
+    #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<String>,
+    /// Nominal value, as written.
+    #[serde(rename = "@nominal", default, skip_serializing_if = "Option::is_none")]
+    pub nominal: Option<String>,
+}
+
+/// An enumeration's items (the same `Item` in FMI 2.0 and FMI 3.0).
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct EnumerationType {
+    /// Physical quantity.
+    #[serde(rename = "@quantity", default, skip_serializing_if = "Option::is_none")]
+    pub quantity: Option<String>,
+    /// The items, in declaration order.
+    #[serde(rename = "Item", default)]
+    pub items: Vec<Item>,
+}
+
+/// One `Item` of an enumeration.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+pub struct Item {
+    /// Its name.
+    #[serde(rename = "@name")]
+    pub name: String,
+    /// Its value (what fmi2GetInteger / fmi3GetInt64 pass).
+    #[serde(rename = "@value")]
+    pub value: i64,
+    /// What it means.
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub description: Option<String>,
 }
 
 /// `LogCategories`.
@@ -398,6 +545,8 @@ pub enum VariableKind {
     Boolean(BooleanAttributes),
     /// `String`.
     String(StringAttributes),
+    /// `Enumeration` (an Integer at the C ABI).
+    Enumeration(EnumerationAttributes),
 }
 
 impl VariableKind {
@@ -408,6 +557,7 @@ impl VariableKind {
             VariableKind::Integer(_) => "Integer",
             VariableKind::Boolean(_) => "Boolean",
             VariableKind::String(_) => "String",
+            VariableKind::Enumeration(_) => "Enumeration",
         }
     }
 
@@ -418,6 +568,7 @@ impl VariableKind {
             VariableKind::Integer(i) => i.start.is_some(),
             VariableKind::Boolean(b) => b.start.is_some(),
             VariableKind::String(s) => s.start.is_some(),
+            VariableKind::Enumeration(e) => e.start.is_some(),
         }
     }
 }
@@ -431,6 +582,13 @@ pub struct RealAttributes {
     /// Unit, declared in UnitDefinitions.
     #[serde(rename = "@unit", default, skip_serializing_if = "Option::is_none")]
     pub unit: Option<String>,
+    /// The unit a tool shows the value in by default: one of the unit's DisplayUnits.
+    #[serde(
+        rename = "@displayUnit",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub display_unit: Option<String>,
     /// Lower bound.
     #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
     pub min: Option<f64>,
@@ -455,6 +613,23 @@ pub struct RealAttributes {
 /// Attributes of `Integer`.
 #[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
 pub struct IntegerAttributes {
+    /// Lower bound.
+    #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<i32>,
+    /// Upper bound.
+    #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<i32>,
+    /// Start value.
+    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<i32>,
+}
+
+/// Attributes of `Enumeration`.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+pub struct EnumerationAttributes {
+    /// The `SimpleType` with the items.
+    #[serde(rename = "@declaredType")]
+    pub declared_type: String,
     /// Lower bound.
     #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
     pub min: Option<i32>,

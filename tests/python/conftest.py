@@ -1,5 +1,7 @@
+import os
 import ctypes
 import pathlib
+import subprocess
 import zipfile
 
 import pytest
@@ -7,6 +9,7 @@ from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, printLogMes
 from fmpy.logging import addLoggerProxy
 
 import reference as ref
+from author import ROOT, cargo
 
 FMU_DIR = pathlib.Path(__file__).resolve().parents[2] / "target" / "fmu"
 
@@ -110,3 +113,32 @@ def shipped_map(zqc):
     """The damper map inside ZenerQuarterCar.fmu, read by the tests' own parser."""
     with zipfile.ZipFile(zqc) as z:
         return ref.read_map(z.read("resources/damper_map.csv").decode())
+
+
+# An author outside this repository (author.py): cargo fmu installed, and one crate made by
+# `cargo fmu new` that the tests write their models into, built once with its dependencies.
+@pytest.fixture(scope="session")
+def cargo_fmu(tmp_path_factory):
+    """cargo fmu installed into a folder of its own, and an environment whose PATH finds it."""
+    root = tmp_path_factory.mktemp("install")
+    # Its own target folder under target/, so that a second run does not build it again.
+    env = dict(os.environ, CARGO_TARGET_DIR=str(ROOT / "target" / "cargo-fmu-install"))
+    subprocess.run(["cargo", "install", "--quiet", "--locked", "--path", str(ROOT / "cargo-fmu"),
+                    "--root", str(root)], check=True, env=env)
+    env = {k: v for k, v in os.environ.items() if not k.startswith("CARGO_TARGET_DIR")}
+    env["PATH"] = f"{root / 'bin'}{os.pathsep}{env['PATH']}"
+    return env
+
+
+@pytest.fixture(scope="session")
+def new_crate(cargo_fmu, tmp_path_factory):
+    """`cargo fmu new my-model` in an empty folder: one crate, built once with its dependencies, for
+    every model the tests write into it
+    (their own sources, as an author would; the template is kept beside it as template.rs)."""
+    folder = tmp_path_factory.mktemp("author")
+    code, out = cargo(cargo_fmu, folder, "fmu", "new", "my-model")
+    assert code == 0, out
+    crate = folder / "my-model"
+    # The model `cargo fmu new` wrote, for a test that builds it after others wrote theirs.
+    (folder / "template.rs").write_text((crate / "src" / "lib.rs").read_text())
+    return crate

@@ -2,16 +2,12 @@
 `cargo fmu new` in an empty folder, `cargo fmu build` offline, `cargo fmu check`, and the FMU through
 fmpy against the closed form; then, in the same crate, a two-state model of their own and a relay
 whose start contradicts its mode (settled alike at t = 0 in both interfaces and both standards)."""
-import os
-import pathlib
-import subprocess
-
 import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
+from author import ROOT, WINDOWS, build, cargo
 
 OSCILLATOR = '''//! A mass on a spring with viscous damping, written outside the fmu-export repository.
 
@@ -120,52 +116,10 @@ impl Continuous for Relay {
 export_fmu!(Relay);
 '''
 
-@pytest.fixture(scope="module")
-def cargo_fmu(tmp_path_factory):
-    """cargo fmu installed into a folder of its own, and an environment whose PATH finds it."""
-    root = tmp_path_factory.mktemp("install")
-    # Its own target folder under target/, so that a second run does not build it again.
-    env = dict(os.environ, CARGO_TARGET_DIR=str(ROOT / "target" / "cargo-fmu-install"))
-    subprocess.run(["cargo", "install", "--quiet", "--locked", "--path", str(ROOT / "cargo-fmu"),
-                    "--root", str(root)], check=True, env=env)
-    env = {k: v for k, v in os.environ.items() if not k.startswith("CARGO_TARGET_DIR")}
-    env["PATH"] = f"{root / 'bin'}{os.pathsep}{env['PATH']}"
-    return env
-
-
-@pytest.fixture(scope="module")
-def new_crate(cargo_fmu, tmp_path_factory):
-    """`cargo fmu new my-model` in an empty folder: one crate, built once with its dependencies, for
-    every model these tests write into it."""
-    folder = tmp_path_factory.mktemp("author")
-    code, out = cargo(cargo_fmu, folder, "fmu", "new", "my-model")
-    assert code == 0, out
-    return folder / "my-model"
-
-
-# CI insists on the win64 binaries here too (FMU_REQUIRE_WINDOWS=1), as for this repository's.
-WINDOWS = ["--require-windows"] if os.environ.get("FMU_REQUIRE_WINDOWS") == "1" else []
-
-
-def build(env, crate, source=None):
-    """Writes src/lib.rs (when given) and runs `cargo fmu build` offline: no registry is asked."""
-    lib = crate / "src" / "lib.rs"
-    if source is not None and lib.read_text() != source:  # the same source is not built again
-        lib.write_text(source)
-    code, out = cargo(dict(env, CARGO_NET_OFFLINE="true"), crate, "fmu", "build", *WINDOWS)
-    assert code == 0, out
-    return crate / "target" / "fmu" / "MyModel.fmu", crate / "target" / "fmu" / "fmi3" / "MyModel.fmu"
-
-
-def cargo(env, cwd, *args):
-    r = subprocess.run(["cargo", *args], cwd=cwd, env=env, capture_output=True, text=True)
-    return r.returncode, r.stdout + r.stderr
-
-
 def test_cargo_fmu_new_build_check_and_simulate_outside_the_repository(cargo_fmu, new_crate):
     crate = new_crate
     assert (crate / "Cargo.toml").is_file() and (crate / "src" / "lib.rs").is_file()
-    fmu, fmu3 = build(cargo_fmu, crate)
+    fmu, fmu3 = build(cargo_fmu, crate, (crate.parent / "template.rs").read_text())
     assert fmu.is_file()
     code, out = cargo(cargo_fmu, crate, "fmu", "check", str(fmu), str(fmu3))
     assert code == 0 and out.startswith(f"ok: {fmu}: FMI 2.0 MyModel"), out

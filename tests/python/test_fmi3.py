@@ -20,7 +20,7 @@ from test_zener import FREQUENCIES, check_frequency_response, step_input
 
 FMU_DIR = pathlib.Path(__file__).resolve().parents[2] / "target" / "fmu"
 NAMES = ["ZenerQuarterCar", "ZenerCorner", "VehicleBody", "IsoRoad", "ExactOscillator", "DampedOscillator",
-         "Dahlquist", "VanDerPol", "BouncingBall", "Robertson"]
+         "Dahlquist", "VanDerPol", "BouncingBall", "Robertson", "Room"]
 P = ref.TABLE_1
 
 

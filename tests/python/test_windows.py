@@ -21,7 +21,7 @@ import reference as ref
 from conftest import FMU_DIR
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-ALL = ["ZenerQuarterCar", "ZenerCorner", "VehicleBody", "IsoRoad", "DampedOscillator", "ExactOscillator", "Dahlquist", "VanDerPol", "BouncingBall", "Robertson"]
+ALL = ["ZenerQuarterCar", "ZenerCorner", "VehicleBody", "IsoRoad", "DampedOscillator", "ExactOscillator", "Dahlquist", "VanDerPol", "BouncingBall", "Robertson", "Room"]
 HEADERS = pathlib.Path(fmpy.__file__).parent / "c-code"
 MINGW = "x86_64-w64-mingw32-gcc"
 # Windows' own DLLs (and its api-ms-win-* API sets): what any Windows machine has.

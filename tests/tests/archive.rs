@@ -22,7 +22,7 @@ fn entries(name: &str) -> Vec<(String, Vec<u8>, zip::DateTime)> {
 }
 
 /// Every FMU the packager builds.
-const ALL: [&str; 10] = [
+const ALL: [&str; 11] = [
     "ZenerQuarterCar",
     "ZenerCorner",
     "VehicleBody",
@@ -33,6 +33,7 @@ const ALL: [&str; 10] = [
     "VanDerPol",
     "BouncingBall",
     "Robertson",
+    "Room",
 ];
 
 /// One archive member's bytes.

@@ -481,8 +481,65 @@ pub unsafe fn set_boolean<M: FmuModel>(
     }
 }
 
+/// fmi3GetInt64: the values of enumerations (FMI 3.0 reads an Enumeration as an Int64).
+///
+/// # Safety
+/// As for [`super::instance`]; `vr` NULL or `nvr` and `value` NULL or `n_values` elements.
+pub unsafe fn get_int64<M: FmuModel>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *mut i64,
+    n_values: usize,
+) -> Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        call_in::<M>(
+            Standard::Fmi3,
+            c,
+            Func::GetInt64,
+            || format!("nvr={nvr}"),
+            |inst| {
+                same_length(n_values, nvr, "nValues")?;
+                let vr = slice_in(vr, nvr, "valueReferences")?;
+                let out = slice_out(value, nvr, "values")?;
+                inst.get_enumeration(vr, out)?;
+                Ok(Status::Ok)
+            },
+        )
+    }
+}
+
+/// fmi3SetInt64: the values of enumerations, each refused unless it is an item.
+///
+/// # Safety
+/// As for [`super::instance`]; `vr` NULL or `nvr` and `value` NULL or `n_values` elements.
+pub unsafe fn set_int64<M: FmuModel>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *const i64,
+    n_values: usize,
+) -> Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        call_in::<M>(
+            Standard::Fmi3,
+            c,
+            Func::SetInt64,
+            || format!("nvr={nvr}"),
+            |inst| {
+                same_length(n_values, nvr, "nValues")?;
+                let vr = slice_in(vr, nvr, "valueReferences")?;
+                let values = slice_in(value, nvr, "values")?;
+                inst.set_enumeration(vr, values)
+            },
+        )
+    }
+}
+
 /// The getters and setters of the types this FMU has no variable of (Float32, the other
-/// integers, Binary): no reference is valid, so only an empty call succeeds.
+/// integers but Int64, Binary): no reference is valid, so only an empty call succeeds.
 ///
 /// # Safety
 /// As for [`super::instance`]; `vr` NULL or `nvr` elements.
@@ -507,7 +564,8 @@ pub unsafe fn no_variables<M: FmuModel>(
                     None => Ok(Status::Ok),
                     Some(first) => Err(format!(
                         "value reference {first}: this FMU has no variable of this type (its \
-                         variables are Float64, Int32, Boolean and String)"
+                         variables are Float64, Int32, Boolean, String and Enumeration, an \
+                         Int64)"
                     )),
                 }
             },

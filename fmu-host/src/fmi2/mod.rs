@@ -24,7 +24,8 @@ pub struct Fmu {
 fn type_index(kind: &VariableKind) -> usize {
     match kind {
         VariableKind::Real(_) => 0,
-        VariableKind::Integer(_) => 1,
+        // An enumeration is an fmi2Integer, read and set as one.
+        VariableKind::Integer(_) | VariableKind::Enumeration(_) => 1,
         VariableKind::Boolean(_) => 2,
         VariableKind::String(_) => 3,
     }

@@ -37,10 +37,12 @@ crate::table::function_table! {
         fmi3Reset: fn(fmi3Instance) -> fmi3Status;
         fmi3GetFloat64: fn(fmi3Instance, Vrs, usize, *mut f64, usize) -> fmi3Status;
         fmi3GetInt32: fn(fmi3Instance, Vrs, usize, *mut i32, usize) -> fmi3Status;
+        fmi3GetInt64: fn(fmi3Instance, Vrs, usize, *mut i64, usize) -> fmi3Status;
         fmi3GetBoolean: fn(fmi3Instance, Vrs, usize, *mut fmi3Boolean, usize) -> fmi3Status;
         fmi3GetString: fn(fmi3Instance, Vrs, usize, *mut *const c_char, usize) -> fmi3Status;
         fmi3SetFloat64: fn(fmi3Instance, Vrs, usize, *const f64, usize) -> fmi3Status;
         fmi3SetInt32: fn(fmi3Instance, Vrs, usize, *const i32, usize) -> fmi3Status;
+        fmi3SetInt64: fn(fmi3Instance, Vrs, usize, *const i64, usize) -> fmi3Status;
         fmi3SetBoolean: fn(fmi3Instance, Vrs, usize, *const fmi3Boolean, usize) -> fmi3Status;
         fmi3SetString: fn(fmi3Instance, Vrs, usize, *const *const c_char, usize) -> fmi3Status;
         fmi3UpdateDiscreteStates: fn(fmi3Instance, *mut fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut f64) -> fmi3Status;

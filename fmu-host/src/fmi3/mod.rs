@@ -1,6 +1,6 @@
 //! FMI 3.0: [`Fmu`] loads an archive, [`Instance`] drives one instance of it (Co-Simulation or
 //! Model Exchange), [`State`] is a saved FMU state. Variables of the types Float64, Int32,
-//! Boolean and String (what the model-description crate reads).
+//! Boolean, String and Enumeration (what the model-description crate reads).
 
 pub mod abi;
 
@@ -23,10 +23,12 @@ fn type_index(v: &Variable3) -> usize {
         Variable3::Int32(_) => 1,
         Variable3::Boolean(_) => 2,
         Variable3::String(_) => 3,
+        Variable3::Enumeration(_) => 4,
     }
 }
 
-const TYPE_NAMES: [&str; 4] = ["Float64", "Int32", "Boolean", "String"];
+// An Enumeration is read and set with fmi3GetInt64 and fmi3SetInt64.
+const TYPE_NAMES: [&str; 5] = ["Float64", "Int32", "Boolean", "String", "Enumeration"];
 
 /// An FMI 3.0 FMU, unpacked and loaded. The folder it was unpacked to is removed on drop.
 pub struct Fmu {
@@ -449,6 +451,38 @@ impl<'a> Instance<'a> {
         })
     }
 
+    /// fmi3SetInt64 by value reference, each checked to be an Enumeration's.
+    pub fn set_enumeration_refs(&self, refs: &[u32], values: &[i64]) -> Result<(), Error> {
+        lengths("fmi3SetInt64", refs.len(), values.len())?;
+        self.fmu.loaded.variables.check(refs, 4)?;
+        // SAFETY: a live instance; both arrays hold `refs.len()` elements.
+        self.check("fmi3SetInt64", || unsafe {
+            (self.api.fmi3SetInt64)(
+                self.core.component,
+                refs.as_ptr(),
+                refs.len(),
+                values.as_ptr(),
+                values.len(),
+            )
+        })
+    }
+
+    /// fmi3GetInt64 by value reference into `out`, each checked to be an Enumeration's.
+    pub fn get_enumeration_refs(&self, refs: &[u32], out: &mut [i64]) -> Result<(), Error> {
+        lengths("fmi3GetInt64", refs.len(), out.len())?;
+        self.fmu.loaded.variables.check(refs, 4)?;
+        // SAFETY: a live instance; both arrays hold `refs.len()` elements.
+        self.check("fmi3GetInt64", || unsafe {
+            (self.api.fmi3GetInt64)(
+                self.core.component,
+                refs.as_ptr(),
+                refs.len(),
+                out.as_mut_ptr(),
+                out.len(),
+            )
+        })
+    }
+
     /// fmi3SetBoolean by value reference, each checked to be a Boolean's.
     pub fn set_boolean_refs(&self, refs: &[u32], values: &[bool]) -> Result<(), Error> {
         lengths("fmi3SetBoolean", refs.len(), values.len())?;
@@ -554,6 +588,19 @@ impl<'a> Instance<'a> {
     pub fn int32(&self, name: &str) -> Result<i32, Error> {
         let mut out = [0];
         self.get_int32_refs(&[self.fmu.loaded.variables.typed(name, 1)?], &mut out)?;
+        Ok(out[0])
+    }
+
+    /// fmi3SetInt64 of named Enumeration variables (the items' values).
+    pub fn set_enumeration(&self, values: &[(&str, i64)]) -> Result<(), Error> {
+        let (refs, values) = split(&self.fmu.loaded.variables, values, 4)?;
+        self.set_enumeration_refs(&refs, &values)
+    }
+
+    /// One Enumeration by name: its item's value.
+    pub fn enumeration(&self, name: &str) -> Result<i64, Error> {
+        let mut out = [0];
+        self.get_enumeration_refs(&[self.fmu.loaded.variables.typed(name, 4)?], &mut out)?;
         Ok(out[0])
     }
 

@@ -575,6 +575,7 @@ fn quarter_car_rows<K: Kind>() -> Vec<Variable<Zener<K>>> {
             variability: Variability::Discrete,
             initial: None,
             value: Value::Integer {
+                enumeration: None,
                 start: Some(DEFAULT_SETTING),
                 min: Some(0),
                 max: Some(SETTINGS as i32 - 1),

@@ -1,0 +1,34 @@
+"""An author outside this repository: `cargo fmu` installed with `cargo install --path`, a crate
+made by `cargo fmu new`, and `cargo fmu build` run offline in it (the fixtures `cargo_fmu` and
+`new_crate` of conftest.py give the first two, once a session)."""
+import os
+import re
+import pathlib
+import subprocess
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+# CI insists on the win64 binaries here too (FMU_REQUIRE_WINDOWS=1), as for this repository's.
+WINDOWS = ["--require-windows"] if os.environ.get("FMU_REQUIRE_WINDOWS") == "1" else []
+
+
+def build(env, crate, source=None, identifier="MyModel"):
+    """Writes src/lib.rs (when given) and runs `cargo fmu build` offline: no registry is asked.
+    Returns the FMI 2.0 and FMI 3.0 archives of the model identifier."""
+    lib = crate / "src" / "lib.rs"
+    if source is not None and lib.read_text() != source:  # the same source is not built again
+        lib.write_text(source)
+    # The identifier the crate's metadata declares is the one the model's code gives.
+    manifest = crate / "Cargo.toml"
+    text = manifest.read_text()
+    declared = re.sub(r'model-identifier = "[^"]*"', f'model-identifier = "{identifier}"', text)
+    if declared != text:
+        manifest.write_text(declared)
+    code, out = cargo(dict(env, CARGO_NET_OFFLINE="true"), crate, "fmu", "build", *WINDOWS)
+    assert code == 0, out
+    return crate / "target" / "fmu" / f"{identifier}.fmu", crate / "target" / "fmu" / "fmi3" / f"{identifier}.fmu"
+
+
+def cargo(env, cwd, *args):
+    r = subprocess.run(["cargo", *args], cwd=cwd, env=env, capture_output=True, text=True)
+    return r.returncode, r.stdout + r.stderr

@@ -1,0 +1,196 @@
+"""Models of other engineering domains, as their authors meet the exporter: written into the crate
+`cargo fmu new` made outside this repository (conftest.py's `new_crate`), built with
+`cargo fmu build` offline, and run through fmpy in Co-Simulation and Model Exchange, FMI 2.0 and
+3.0, against closed forms. The units each archive declares are checked against this file's own
+SI exponents, written out from the SI definitions, not from the exporter's parser."""
+import xml.etree.ElementTree as ET
+import zipfile
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from fmpy.validation import validate_fmu
+
+from author import ROOT, build
+
+GUIDE = (ROOT / "docs" / "export-your-own-model.md").read_text()
+
+
+def guide_example(name):
+    """The Rust block of the guide that follows `<!-- example:NAME -->`: what the guide shows is
+    what is built."""
+    after = GUIDE[GUIDE.index(f"<!-- example:{name} -->"):]
+    return after[after.index("```rust\n") + len("```rust\n"):after.index("```\n\n")]
+
+
+ELECTROTHERMAL = guide_example("electrothermal")
+
+# Each unit as the SI defines it: exponents of kg, m, s, A, K, mol, cd, rad, the factor to SI and
+# the offset.
+SI = {
+    "V": (dict(kg=1, m=2, s=-3, A=-1), 1.0, 0.0),           # W/A
+    "K": (dict(K=1), 1.0, 0.0),
+    "kJ": (dict(kg=1, m=2, s=-2), 1e3, 0.0),                # 1000 N.m
+    "mA": (dict(A=1), 1e-3, 0.0),
+    "F": (dict(kg=-1, m=-2, s=4, A=2), 1.0, 0.0),           # C/V = A.s/(W/A)
+    "Ohm": (dict(kg=1, m=2, s=-3, A=-2), 1.0, 0.0),         # V/A
+    "J/K": (dict(kg=1, m=2, s=-2, K=-1), 1.0, 0.0),
+    "W/(m2.K)": (dict(kg=1, s=-3, K=-1), 1.0, 0.0),         # kg.m2.s-3 / (m2.K)
+    "m2": (dict(m=2), 1.0, 0.0),
+    "degC": (dict(K=1), 1.0, 273.15),                       # T/K = t/degC + 273.15
+    "V/s": (dict(kg=1, m=2, s=-4, A=-1), 1.0, 0.0),
+    "K/s": (dict(K=1, s=-1), 1.0, 0.0),
+    "kW": (dict(kg=1, m=2, s=-3), 1e3, 0.0),
+    "s": (dict(s=1), 1.0, 0.0),
+}
+BASE = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"]
+
+P = dict(v0=400.0, c=0.01, r=100.0, c_th=50.0, g=50.0 * 0.02, t_amb=293.15, t0=293.15)
+
+
+def electrothermal(t, p=P):
+    """v = v0 exp(-t/RC); the heat P(t) = v0^2/R exp(-2t/RC) through the first-order thermal mass,
+    theta' = -theta/tau_th + P(t)/c_th, solved for theta = T - t_amb."""
+    tau_e = p["r"] * p["c"]
+    tau_2, tau_th = tau_e / 2, p["c_th"] / p["g"]
+    p0 = p["v0"] ** 2 / p["r"]
+    v = p["v0"] * np.exp(-t / tau_e)
+    forced = p0 / p["c_th"] / (1 / tau_th - 1 / tau_2) * (np.exp(-t / tau_2) - np.exp(-t / tau_th))
+    theta = (p["t0"] - p["t_amb"]) * np.exp(-t / tau_th) + forced
+    heat = p["c"] * p["v0"] ** 2 / 2 * (1 - np.exp(-t / tau_2)) / 1e3
+    return dict(v=v, T=p["t_amb"] + theta, heat=heat, i=v / p["r"] * 1e3)
+
+
+def unit_definitions(fmu):
+    with zipfile.ZipFile(fmu) as z:
+        root = ET.fromstring(z.read("modelDescription.xml"))
+    return root, {u.get("name"): u for u in root.iter("Unit")}
+
+
+def test_an_electrothermal_model_declares_its_units_and_matches_its_closed_form(cargo_fmu, new_crate):
+    fmu, fmu3 = build(cargo_fmu, new_crate, ELECTROTHERMAL)
+    assert validate_fmu(str(fmu)) == [] and validate_fmu(str(fmu3)) == []
+    for path, time_unit in [(fmu, set()), (fmu3, {"s"})]:
+        root, units = unit_definitions(path)
+        used = {v.get("unit") for v in root.iter() if v.get("unit") is not None}
+        assert set(units) == used == set(SI) - {"s"} | time_unit, (path, sorted(units))
+        for name, unit in units.items():
+            exponents, factor, offset = SI[name]
+            base = unit.find("BaseUnit")
+            got = {b: int(base.get(b, "0")) for b in BASE}
+            assert got == {b: exponents.get(b, 0) for b in BASE}, (name, got)
+            assert float(base.get("factor", "1")) == pytest.approx(factor, rel=1e-15), name
+            assert float(base.get("offset", "0")) == offset, name
+        # T is shown in degC by default: a display unit of K, T/degC = T/K - 273.15.
+        [temperature] = [v for v in root.iter() if v.get("name") == "T"]
+        shown = temperature if temperature.get("displayUnit") else temperature.find("Real")
+        assert shown.get("displayUnit") == "degC"
+        [degc] = [d for d in units["K"].iter("DisplayUnit") if d.get("name") == "degC"]
+        assert float(degc.get("factor", "1")) == 1.0 and float(degc.get("offset")) == -273.15
+    for path in (fmu, fmu3):
+        for fmi_type, kwargs, rtol in [("CoSimulation", {}, 1e-9),
+                                       ("ModelExchange", {"relative_tolerance": 1e-10}, 1e-6)]:
+            r = simulate_fmu(str(path), fmi_type=fmi_type, output_interval=0.01,
+                             output=["v", "T", "heat", "i"], **kwargs)
+            exact = electrothermal(r["time"])
+            for name, x in exact.items():
+                scale = np.max(np.abs(x))
+                err = np.max(np.abs(r[name] - x)) / scale
+                assert err < rtol, (path.parent.name, fmi_type, name, err)
+    # fmpy converts a start given in a display unit with the factor and offset the archive
+    # declares: 30 degC is 303.15 K.
+    for path in (fmu, fmu3):
+        r = simulate_fmu(str(path), start_values={"T": (30.0, "degC")}, stop_time=1.0, output=["T"])
+        assert r["T"][0] == pytest.approx(303.15, abs=1e-12), path
+    # The air at 40 degC (313.15 K): the body starts colder than the air and warms towards it.
+    r = simulate_fmu(str(fmu), start_values={"t_amb": 40.0}, output_interval=0.01, output=["T"])
+    exact = electrothermal(r["time"], dict(P, t_amb=313.15))["T"]
+    assert np.max(np.abs(r["T"] - exact)) < 1e-7
+
+
+ROOM = guide_example("room")
+
+
+def test_the_guides_enumeration_example_is_examples_room():
+    assert ROOM == (ROOT / "examples" / "room" / "src" / "lib.rs").read_text()
+ROOM_P = dict(p_heat=2000.0, c=500e3, g=50.0, t_out=273.15, t_set=293.15, band=1.0, t0=288.15)
+MODES = {"Off": 1, "Boost": 2, "Thermostat": 3}
+HEATER = {"Idle": 10, "Heating": 20}
+
+
+def room(t, mode, p=ROOM_P):
+    """c T' = p_heat heating - g (T - t_out): exponentials towards t_out + p_heat/g (heating) or
+    t_out, the thermostat switching where one reaches its level (at t = 0 too)."""
+    tau, on, off = p["c"] / p["g"], p["t_set"] - p["band"] / 2, p["t_set"] + p["band"] / 2
+    heating = {"Off": False, "Boost": True, "Thermostat": p["t0"] <= on}[mode]
+    temperature, heater = np.empty_like(t), np.empty(len(t), dtype=int)
+    start, x, switches = 0.0, p["t0"], []
+    while True:
+        target = p["t_out"] + (p["p_heat"] / p["g"] if heating else 0.0)
+        end = np.inf
+        if mode == "Thermostat":
+            level = off if heating else on
+            end = start + tau * np.log((x - target) / (level - target))
+        piece = (t >= start) & (t < end)
+        temperature[piece] = target + (x - target) * np.exp(-(t[piece] - start) / tau)
+        heater[piece] = HEATER["Heating" if heating else "Idle"]
+        if end > t[-1]:
+            return temperature, heater, np.array(switches)
+        start, x, heating = end, level, not heating
+        switches.append(end)
+
+
+def test_an_enumeration_switched_model_in_every_mode_both_interfaces_and_standards(cargo_fmu, new_crate):
+    fmu, fmu3 = build(cargo_fmu, new_crate, ROOM, "Room")
+    assert validate_fmu(str(fmu)) == [] and validate_fmu(str(fmu3)) == []
+    # The types, their items (values and descriptions) and the variables that declare them.
+    items = {"Mode": [("Off", "1", "Never on"), ("Boost", "2", "On all the time"),
+                      ("Thermostat", "3", "On at or below t_set - band/2, off at or above t_set + band/2")],
+             "Heater": [("Idle", "10", "Not heating"), ("Heating", "20", "Heating at full power")]}
+    for path, type_element in [(fmu, "SimpleType"), (fmu3, "EnumerationType")]:
+        with zipfile.ZipFile(path) as z:
+            root = ET.fromstring(z.read("modelDescription.xml"))
+        types = {t.get("name"): t for t in root.find("TypeDefinitions").iter(type_element)}
+        assert set(types) == {"Mode", "Heater"}
+        assert types["Mode"].get("description") == "How the heater is run"
+        for name, expected in items.items():
+            got = [(i.get("name"), i.get("value"), i.get("description")) for i in types[name].iter("Item")]
+            assert got == expected, (path, got)
+        declared = {e.get("declaredType"): e.get("start") for e in root.iter("Enumeration")
+                    if e.get("declaredType")}
+        assert declared == {"Mode": "3", "Heater": "10"}, declared
+    for mode, value in MODES.items():
+        for path in (fmu, fmu3):
+            for fmi_type, kwargs, bound in [("CoSimulation", {}, 1e-8),
+                                            ("ModelExchange", {"relative_tolerance": 1e-10}, 1e-6)]:
+                r = simulate_fmu(str(path), fmi_type=fmi_type, output_interval=10.0, start_values={"mode": value},
+                                 output=["T", "heater"], **kwargs)
+                # Event instants appear twice in a Model Exchange result: the values after them count.
+                t, last = np.unique(r["time"][::-1], return_index=True)
+                last = len(r) - 1 - last
+                temperature, heater, switches = room(t, mode)
+                what = (mode, path.parent.name, fmi_type)
+                assert np.max(np.abs(r["T"][last] - temperature)) < bound, what
+                # The heater as the closed form has it, but at the instants a solver located a
+                # switch at (within 1 ms of the exact one: on either side of it).
+                away = np.all(np.abs(t[:, None] - switches[None, :]) > 1e-3, axis=1) if len(switches) else True
+                assert np.array_equal(r["heater"][last][away], heater[away]), what
+    # The thermostat switches: otherwise the run above could pass without the events.
+    _, heater, switches = room(np.arange(0.0, 6000.0, 10.0), "Thermostat")
+    assert np.count_nonzero(np.diff(heater)) >= 4 and len(switches) >= 4
+
+
+def test_a_value_that_is_no_item_is_refused_with_the_items(cargo_fmu, new_crate):
+    fmu, fmu3 = build(cargo_fmu, new_crate, ROOM, "Room")
+    for path, setter in [(fmu, "fmi2SetInteger"), (fmu3, "fmi3SetInt64")]:
+        lines = []
+
+        def logger(*args):
+            message = args[-1]
+            lines.append(message.decode() if isinstance(message, bytes) else message)
+        with pytest.raises(Exception):
+            simulate_fmu(str(path), start_values={"mode": 7}, stop_time=10.0, logger=logger)
+        refusal = [m for m in lines if "no item" in m]
+        assert refusal and refusal[0].startswith(setter), lines
+        assert ("'mode' = 7 is refused: it is no item of the enumeration Mode: Off = 1, Boost = 2, "
+                "Thermostat = 3") in refusal[0], refusal
