@@ -282,6 +282,41 @@ fn plain_path(ty: &Type) -> bool {
     }
 }
 
+/// The FMI type of a field and, for an array (`[f64; 8]`, `[[f64; 3]; 2]`), its dimensions.
+fn kind_and_dims(ty: &Type) -> Result<(Kind, Vec<usize>)> {
+    let Type::Array(array) = ty else {
+        return Ok((kind_of(ty)?, vec![]));
+    };
+    let len =
+        match &array.len {
+            Expr::Lit(syn::ExprLit {
+                lit: syn::Lit::Int(n),
+                ..
+            }) => n.base10_parse::<usize>()?,
+            other => return Err(Error::new(
+                other.span(),
+                "an array variable's length is an integer literal (`[f64; 8]`): the derive names \
+                 each element when it expands",
+            )),
+        };
+    if len == 0 {
+        return Err(Error::new(
+            array.len.span(),
+            "an array variable has at least one element",
+        ));
+    }
+    let (kind, mut dims) = kind_and_dims(&array.elem)?;
+    if dims.len() > 1 || !matches!(kind, Kind::Real | Kind::Integer | Kind::Boolean) {
+        return Err(Error::new(
+            array.elem.span(),
+            "an array variable is a vector or a matrix of f64, i32 or bool: `[f64; N]`, \
+             `[[f64; M]; N]`",
+        ));
+    }
+    dims.insert(0, len);
+    Ok((kind, dims))
+}
+
 fn kind_of(ty: &Type) -> Result<Kind> {
     let name = match ty {
         Type::Path(p) if p.qself.is_none() => p.path.segments.last().map(|s| s.ident.to_string()),
@@ -292,11 +327,6 @@ fn kind_of(ty: &Type) -> Result<Kind> {
         Some("i32") => Ok(Kind::Integer),
         Some("bool") => Ok(Kind::Boolean),
         Some("String") => Ok(Kind::String),
-        _ if matches!(ty, Type::Array(_)) => Err(Error::new(
-            ty.span(),
-            "an array field cannot be an FMU variable yet: declare one field per element, each \
-             f64 (Real), i32 (Integer), bool (Boolean) or String",
-        )),
         Some(other) if !PRIMITIVES.contains(&other) && plain_path(ty) => Ok(Kind::Enumeration),
         _ => Err(Error::new(
             ty.span(),
@@ -333,12 +363,17 @@ fn escape_html(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
-/// One `#[variable(...)]` field.
+/// One `#[variable(...)]` field, or one element of an array field.
+#[derive(Clone)]
 struct FieldSpec {
     ident: Ident,
     kind: Kind,
-    /// The field's Rust type.
+    /// The field's Rust type (an array's element type, for an element).
     ty: Type,
+    /// An array's dimensions (empty for a scalar).
+    dims: Vec<usize>,
+    /// How the value is reached from the model: `x`, or an array element `t[3]`, `a[0][1]`.
+    access: Tokens,
     name: String,
     description: String,
     causality: (String, Ident),
@@ -411,6 +446,39 @@ fn derivative_unit(unit: &str) -> String {
     format!("{numerator}/({inner}.s)")
 }
 
+/// The rows of a field: itself, or one per element of an array (row-major), each named by the
+/// FMI 2.0 convention with 1-based indices and reached by its Rust index.
+fn array_elements(f: &FieldSpec) -> Vec<FieldSpec> {
+    let ident = &f.ident;
+    let element_ty = |ty: &Type| match ty {
+        Type::Array(a) => (*a.elem).clone(),
+        other => other.clone(),
+    };
+    match f.dims[..] {
+        [] => vec![f.clone()],
+        [n] => (0..n)
+            .map(|i| FieldSpec {
+                name: format!("{}[{}]", f.name, i + 1),
+                access: quote!(#ident[#i]),
+                ty: element_ty(&f.ty),
+                dims: vec![],
+                ..f.clone()
+            })
+            .collect(),
+        [n, m] => (0..n)
+            .flat_map(|i| (0..m).map(move |j| (i, j)))
+            .map(|(i, j)| FieldSpec {
+                name: format!("{}[{},{}]", f.name, i + 1, j + 1),
+                access: quote!(#ident[#i][#j]),
+                ty: element_ty(&element_ty(&f.ty)),
+                dims: vec![],
+                ..f.clone()
+            })
+            .collect(),
+        _ => unreachable!("kind_and_dims takes vectors and matrices only"),
+    }
+}
+
 /// Sets `slot` once, or says the key is repeated.
 fn once<T>(slot: &mut Option<T>, value: T, key: &Ident) -> Result<()> {
     if slot.is_some() {
@@ -428,7 +496,7 @@ fn parse_field(field: &syn::Field) -> Result<Option<FieldSpec>> {
         .ident
         .clone()
         .ok_or_else(|| Error::new(field.span(), "FmuModel needs named fields"))?;
-    let kind = kind_of(&field.ty)?;
+    let (kind, dims) = kind_and_dims(&field.ty)?;
     let (mut causality, mut variability, mut initial) = (None, None, None);
     let (mut unit, mut der_unit, mut name) = (None::<LitStr>, None::<LitStr>, None::<LitStr>);
     let mut display_unit = None::<LitStr>;
@@ -665,9 +733,11 @@ fn parse_field(field: &syn::Field) -> Result<Option<FieldSpec>> {
     }
     Ok(Some(FieldSpec {
         name: name.map_or_else(|| ident.to_string(), |n| n.value()),
+        access: quote!(#ident),
         ident,
         kind,
         ty: field.ty.clone(),
+        dims,
         description,
         causality,
         variability,
@@ -800,6 +870,22 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
     }
     errors.finish()?;
     let spec = spec.expect("parsed without an error");
+    // An array field is one row per element, named as FMI 2.0 names them: `T[1]` ... `T[8]`,
+    // `A[1,2]`; a name in `depends_on` may stand for the whole array.
+    let mut arrays: Vec<(String, Vec<String>)> = vec![];
+    let fields: Vec<FieldSpec> = fields
+        .into_iter()
+        .flat_map(|f| {
+            let elements = array_elements(&f);
+            if !f.dims.is_empty() {
+                arrays.push((
+                    f.name.clone(),
+                    elements.iter().map(|e| e.name.clone()).collect(),
+                ));
+            }
+            elements
+        })
+        .collect();
     if fields.is_empty() {
         return Err(Error::new(
             ty.span(),
@@ -866,6 +952,10 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
             .split(',')
             .map(str::trim)
             .filter(|n| !n.is_empty())
+            .flat_map(|n| match arrays.iter().find(|a| a.0 == n) {
+                Some((_, elements)) => elements.iter().map(String::as_str).collect(),
+                None => vec![n],
+            })
             .collect();
         if let Some(bad) = names.iter().find(|n| !varying.contains(n)) {
             return Err(Error::new(
@@ -882,7 +972,7 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
     };
     let mut rows = vec![];
     for f in &fields {
-        let (ident, name, description) = (&f.ident, &f.name, &f.description);
+        let (access, name, description) = (&f.access, &f.name, &f.description);
         let (causality, variability) = (&f.causality.1, &f.variability.1);
         let initial = match &f.initial {
             Some(i) => quote!(::core::option::Option::Some(::fmu_export::Initial::#i)),
@@ -944,7 +1034,7 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
         // What the outputs are computed from changed: compute them.
         let set = if settable {
             quote!(::core::option::Option::Some(|m: &mut #ty, v: #value_type| {
-                m.#ident = #store;
+                m.#access = #store;
                 ::fmu_export::derive::Continuous::outputs(m);
                 ::core::result::Result::Ok(())
             }))
@@ -960,12 +1050,12 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                 quote!(::fmu_export::Value::Real {
                     unit: #unit,
                     display_unit: #display_unit,
-                    start: #start.then_some(defaults.#ident),
+                    start: #start.then_some(defaults.#access),
                     min: #min,
                     min_exclusive: #min_exclusive,
                     max: #max,
                     nominal: #nominal,
-                    get: |m: &#ty| m.#ident,
+                    get: |m: &#ty| m.#access,
                     set: #set,
                 })
             }
@@ -976,30 +1066,30 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                         <#field_ty as ::fmu_export::FmuEnum>::TYPE,
                     ),
                     start: #start.then(|| {
-                        <#field_ty as ::fmu_export::FmuEnum>::to_value(defaults.#ident)
+                        <#field_ty as ::fmu_export::FmuEnum>::to_value(defaults.#access)
                     }),
                     min: ::core::option::Option::None,
                     max: ::core::option::Option::None,
-                    get: |m: &#ty| <#field_ty as ::fmu_export::FmuEnum>::to_value(m.#ident),
+                    get: |m: &#ty| <#field_ty as ::fmu_export::FmuEnum>::to_value(m.#access),
                     set: #set,
                 })
             }
             Kind::Integer => quote!(::fmu_export::Value::Integer {
                 enumeration: ::core::option::Option::None,
-                start: #start.then_some(defaults.#ident),
+                start: #start.then_some(defaults.#access),
                 min: #min,
                 max: #max,
-                get: |m: &#ty| m.#ident,
+                get: |m: &#ty| m.#access,
                 set: #set,
             }),
             Kind::Boolean => quote!(::fmu_export::Value::Boolean {
-                start: #start.then_some(defaults.#ident),
-                get: |m: &#ty| m.#ident,
+                start: #start.then_some(defaults.#access),
+                get: |m: &#ty| m.#access,
                 set: #set,
             }),
             Kind::String => quote!(::fmu_export::Value::String {
-                start: #start.then(|| ::fmu_export::derive::static_text(&defaults.#ident)),
-                get: |m: &#ty| m.#ident.clone(),
+                start: #start.then(|| ::fmu_export::derive::static_text(&defaults.#access)),
+                get: |m: &#ty| m.#access.clone(),
                 set: #set,
             }),
         };
@@ -1050,7 +1140,7 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
         .map(|f| f.name.clone())
         .chain(states.iter().map(|f| format!("der({})", f.name)))
         .collect();
-    let state_idents: Vec<&Ident> = states.iter().map(|f| &f.ident).collect();
+    let state_idents: Vec<&Tokens> = states.iter().map(|f| &f.access).collect();
     let indices: Vec<usize> = (0..n_states).collect();
 
     let model_identifier = spec

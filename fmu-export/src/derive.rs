@@ -48,11 +48,15 @@
 //! local | independent` (required; `independent`: the time, which the exporter and the solver keep
 //! up to date); `variability`, `initial` (as FMI 2.0 allows; the standard's defaults);
 //! `start = ...` (with it on any field the derive writes `Default`); `unit = "..."` (required for
-//! f64); `min`, `max`, `min_exclusive`, `nominal`; `state` (a continuous f64 output or local; its
-//! `der(...)` row is made, in `der_unit`); `depends_on = "x, u"` (the states and inputs a computed
-//! output or a state's derivative depends on); `name = "..."`. A calculated parameter, and a
+//! f64: any unit of the Modelica/FMI syntax, `W/(m2.K)`, `kW.h`, `degC`, parsed at compile time
+//! by [`model_description::units::parse_unit`]); `display_unit = "..."` (the unit a tool shows
+//! the value in, convertible to the unit); `min`, `max`, `min_exclusive`, `nominal`; `state` (a
+//! continuous f64 output or local; its `der(...)` row is made, in `der_unit`);
+//! `depends_on = "x, u"` (the states and inputs a computed output or a state's derivative
+//! depends on); `name = "..."`. A calculated parameter, and a
 //! continuous output or local that is not a state, is computed by [`Continuous::outputs`]. The
-//! field's doc comment is the description. f64 is Real, i32 Integer, bool Boolean, String String.
+//! field's doc comment is the description. f64 is Real, i32 Integer, bool Boolean, String String,
+//! an enum with `#[derive(FmuEnum)]` ([`crate::FmuEnum`]) Enumeration.
 
 use crate::bytes::{Reader, Writer};
 use crate::model::{ModelError, ModelResult, SolverStatistics};

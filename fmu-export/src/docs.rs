@@ -62,16 +62,27 @@ fn range_text(d: &md::ModelDescription, kind: &md::VariableKind, min_exclusive: 
     }
 }
 
+/// A Real's unit, with the display unit it is shown in by default: `K (shown in degC)`.
+fn unit_text(kind: &md::VariableKind) -> String {
+    match kind {
+        md::VariableKind::Real(r) => {
+            let unit = r.unit.clone().unwrap_or_default();
+            match &r.display_unit {
+                Some(d) => format!("{unit} (shown in {d})"),
+                None => unit,
+            }
+        }
+        _ => String::new(),
+    }
+}
+
 /// The variable table in Markdown, for READMEs (the packager writes it beside each FMU).
 pub fn variable_table_markdown(d: &md::ModelDescription) -> String {
     let mut t = String::from(
         "| name | causality | variability | type | unit | start | description |\n|---|---|---|---|---|---|---|\n",
     );
     for v in &d.model_variables.variables {
-        let unit = match &v.kind {
-            md::VariableKind::Real(r) => r.unit.clone().unwrap_or_default(),
-            _ => String::new(),
-        };
+        let unit = unit_text(&v.kind);
         let _ = writeln!(
             t,
             "| `{}` | {:?} | {:?} | {} | {} | {} | {} |",
@@ -95,10 +106,7 @@ pub fn variable_table(d: &md::ModelDescription, min_exclusive: impl Fn(&str) -> 
          <th>start</th><th>range</th><th>value reference</th><th>description</th></tr>\n",
     );
     for v in &d.model_variables.variables {
-        let unit = match &v.kind {
-            md::VariableKind::Real(r) => r.unit.clone().unwrap_or_default(),
-            _ => String::new(),
-        };
+        let unit = unit_text(&v.kind);
         let _ = writeln!(
             t,
             "<tr><td><code>{}</code></td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td>\

@@ -1,5 +1,5 @@
 //! FMI 2.0 and FMI 3.0 modelDescription.xml ([`fmi3`] for the latter): the types ([`types`]), an XML writer and reader ([`xml`]), the
-//! standard's rules checked in code ([`rules`]), the units an exporter declares ([`units`]), and a GUID derived from the content ([`guid`]).
+//! standard's rules checked in code ([`rules`]), units in the Modelica/FMI syntax, parsed ([`units`]), and a GUID derived from the content ([`guid`]).
 //! No physics and no FFI.
 
 pub mod fmi3;

@@ -8,7 +8,8 @@ import zipfile
 
 import numpy as np
 import pytest
-from fmpy import simulate_fmu
+from fmpy import read_model_description, simulate_fmu
+from scipy.linalg import expm
 from fmpy.validation import validate_fmu
 
 from author import ROOT, build
@@ -194,3 +195,53 @@ def test_a_value_that_is_no_item_is_refused_with_the_items(cargo_fmu, new_crate)
         assert refusal and refusal[0].startswith(setter), lines
         assert ("'mode' = 7 is refused: it is no item of the enumeration Mode: Off = 1, Boost = 2, "
                 "Thermostat = 3") in refusal[0], refusal
+
+
+ROD = guide_example("rod")
+
+
+def rod_exact(t, c=(50.0,) * 4 + (80.0,) * 4, g=2.0, t_left=373.15, t0=np.full(8, 293.15)):
+    """The linear system c T' = g (L T + b): T(t) = T_ss + expm(A t) (T0 - T_ss) with T_ss = t_left
+    everywhere (the only steady state with an insulated right end)."""
+    n = len(c)
+    a = np.zeros((n, n))
+    for i in range(n):
+        a[i, i] = -2.0 if i < n - 1 else -1.0
+        if i > 0:
+            a[i, i - 1] = 1.0
+        if i < n - 1:
+            a[i, i + 1] = 1.0
+    a *= g / np.array(c)[:, None]
+    return np.array([t_left + expm(a * s) @ (np.asarray(t0) - t_left) for s in t])
+
+
+def test_an_array_state_is_a_row_per_element_and_matches_the_matrix_exponential(cargo_fmu, new_crate):
+    fmu, fmu3 = build(cargo_fmu, new_crate, ROD)
+    assert validate_fmu(str(fmu)) == [] and validate_fmu(str(fmu3)) == []
+    elements = [f"T[{i}]" for i in range(1, 9)]
+    for path in (fmu, fmu3):
+        md = read_model_description(str(path))
+        names = [v.name for v in md.modelVariables if v.name != "time"]
+        assert names == elements + ["t_mean"] + [f"c[{i}]" for i in range(1, 9)] + ["g", "t_left"] + \
+            [f"der({e})" for e in elements], names
+        starts = {v.name: v.start for v in md.modelVariables}
+        assert [float(starts[f"c[{i}]"]) for i in range(1, 9)] == [50.0] * 4 + [80.0] * 4
+        # t_mean depends on every element (depends_on = "T").
+        [mean] = [u for u in md.outputs if u.variable.name == "t_mean"]
+        assert {d.name for d in mean.dependencies} >= set(elements)
+    for path in (fmu, fmu3):
+        for fmi_type, kwargs, bound in [("CoSimulation", {}, 1e-7),
+                                        ("ModelExchange", {"relative_tolerance": 1e-10}, 1e-5)]:
+            r = simulate_fmu(str(path), fmi_type=fmi_type, output_interval=1.0, output=elements + ["t_mean"],
+                             **kwargs)
+            exact = rod_exact(r["time"])
+            got = np.column_stack([r[e] for e in elements])
+            err = np.max(np.abs(got - exact))
+            assert err < bound, (path.parent.name, fmi_type, err)
+            assert np.max(np.abs(r["t_mean"] - exact.mean(axis=1))) < bound
+    # Each element is a variable of its own: a hotter far end and a lighter last lump.
+    r = simulate_fmu(str(fmu), start_values={"T[8]": 303.15, "c[8]": 40.0}, output_interval=1.0, output=elements)
+    t0 = np.full(8, 293.15)
+    t0[7] = 303.15
+    exact = rod_exact(r["time"], c=(50.0,) * 4 + (80.0,) * 3 + (40.0,), t0=t0)
+    assert np.max(np.abs(np.column_stack([r[e] for e in elements]) - exact)) < 1e-7

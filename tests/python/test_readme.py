@@ -102,6 +102,15 @@ def test_the_guide_and_the_readme_show_the_oscillator_as_it_is_built_with_its_li
     assert f"ExactOscillator.fmu, {by_hand} lines" in README
 
 
+def test_the_readmes_line_counts_of_the_derived_examples_are_true():
+    counts = {name: int(n) for name, n in re.findall(r"(\w+)\.fmu(?: the same way)? \((\d+) lines", README)}
+    folders = {"Robertson": "robertson", "VanDerPol": "van-der-pol", "BouncingBall": "bouncing-ball",
+               "Room": "room"}
+    assert set(counts) == set(folders), counts
+    for name, folder in folders.items():
+        assert counts[name] == line_count(f"examples/{folder}/src/lib.rs"), name
+
+
 @pytest.mark.parametrize("name", ["ZenerQuarterCar", "ZenerCorner", "VehicleBody", "IsoRoad"])
 def test_readme_variable_tables_are_the_generated_ones(name, zqc):
     marker = f"<!-- variables:{name} -->\n"

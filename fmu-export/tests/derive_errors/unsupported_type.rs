@@ -9,9 +9,9 @@ pub struct M {
     /// A counter of the wrong width
     #[variable(causality = parameter)]
     n: u8,
-    /// An array, which the derive does not take yet
-    #[variable(causality = output, state, unit = "1")]
-    y: [f64; 2],
+    /// An array of strings, which the derive does not take
+    #[variable(causality = parameter)]
+    y: [String; 2],
 }
 
 export_fmu!(M);
