@@ -436,3 +436,58 @@ fn reader_reports_malformed_xml() {
     let e = from_xml("<other/>").unwrap_err();
     assert!(e.to_string().starts_with("modelDescription.xml:"), "{e}");
 }
+
+/// Type definitions as other tools write them (the Modelica Reference FMUs' shape): every kind of
+/// SimpleType in FMI 2.0, every *Type element in FMI 3.0, read and kept.
+#[test]
+fn foreign_type_definitions_are_read() {
+    let fmi2 = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="M" guid="{x}">
+  <CoSimulation modelIdentifier="M"/>
+  <TypeDefinitions>
+    <SimpleType name="Position"><Real quantity="Position" unit="m" relativeQuantity="false"/></SimpleType>
+    <SimpleType name="Count"><Integer min="0"/></SimpleType>
+    <SimpleType name="Flag"><Boolean/></SimpleType>
+    <SimpleType name="Text"><String/></SimpleType>
+    <SimpleType name="Mode" description="m"><Enumeration><Item name="A" value="1"/><Item name="B" value="2" description="b"/></Enumeration></SimpleType>
+  </TypeDefinitions>
+  <ModelVariables>
+    <ScalarVariable name="mode" valueReference="0" causality="parameter" variability="fixed"><Enumeration declaredType="Mode" start="2"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure/>
+</fmiModelDescription>"#;
+    let md = from_xml(fmi2).unwrap();
+    let types = &md.type_definitions.as_ref().unwrap().types;
+    assert_eq!(types.len(), 5);
+    assert!(matches!(&types[0].kind, SimpleTypeKind::Real(r) if r.unit.as_deref() == Some("m")));
+    assert!(matches!(&types[4].kind, SimpleTypeKind::Enumeration(e) if e.items.len() == 2));
+    assert_eq!(validate(&md), Ok(()));
+    let fmi3 = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="M" instantiationToken="{x}">
+  <CoSimulation modelIdentifier="M"/>
+  <TypeDefinitions>
+    <Float64Type name="Position" quantity="Position" unit="m"/>
+    <Int8Type name="Small" min="-3"/>
+    <UInt64Type name="Big"/>
+    <BinaryType name="Blob"/>
+    <ClockType name="Tick"/>
+    <EnumerationType name="Mode"><Item name="A" value="1"/><Item name="B" value="2"/></EnumerationType>
+  </TypeDefinitions>
+  <ModelVariables>
+    <Float64 name="time" valueReference="0" causality="independent" variability="continuous"/>
+    <Enumeration name="mode" valueReference="1" declaredType="Mode" causality="parameter" variability="fixed" start="1"/>
+  </ModelVariables>
+  <ModelStructure/>
+</fmiModelDescription>"#;
+    let md3 = crate::fmi3::from_xml3(fmi3).unwrap();
+    let types3 = &md3.type_definitions.as_ref().unwrap().types;
+    assert_eq!(types3.len(), 6);
+    assert!(
+        matches!(&types3[5], crate::fmi3::TypeDefinition3::EnumerationType(e) if e.items.len() == 2)
+    );
+    assert!(
+        crate::fmi3::check3(&md3).is_empty(),
+        "{:?}",
+        crate::fmi3::check3(&md3)
+    );
+}
