@@ -55,11 +55,13 @@ def test_the_fmi3_description_is_the_fmi2_table(name):
     assert (time.name, time.valueReference, time.causality, time.unit) == ("time", 1 - added, "independent", "s")
     # Rows keep their order; the FMI 3.0 reference of FMI 2.0 index i (from 1) is i.
     rows = v3[added:added + len(v2)]
-    types = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
+    types = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String",
+             "Enumeration": "Enumeration"}
     for i, (a, b) in enumerate(zip(v2, rows), start=1):
         assert (b.name, b.valueReference, b.type) == (a.name, i, types[a.type])
         assert (b.causality, b.variability, b.initial) == (a.causality, a.variability, a.initial), a.name
         assert b.description == a.description and b.unit == a.unit, a.name
+        assert b.declaredType == a.declaredType or b.declaredType.name == a.declaredType.name, a.name
         if a.start is not None:
             assert str(b.start).lower() == str(a.start).lower(), a.name
     assert len({v.valueReference for v in v3}) == len(v3), "references are unique"

@@ -204,7 +204,7 @@ def test_fmu_host_for_windows_passes_its_tests_and_drives_the_dlls_under_wine(tm
     env = dict(os.environ, WINEPREFIX=str(ROOT / "target" / "wineprefix"), WINEDEBUG="-all",
                WINEPATH=windows(shim))
     tests = cargo_executables("test", "--no-run", "--target", "x86_64-pc-windows-gnu", "-p", "fmu-host", tests=True)
-    assert len(tests) == 3, tests  # the unit tests, our_fmus, fmi3
+    assert len(tests) == 4, tests  # the unit tests, our_fmus, fmi3, enumerations
     for exe in tests:
         run = subprocess.run(["wine", exe], capture_output=True, text=True, timeout=600, env=env,
                              cwd=ROOT / "fmu-host")
