@@ -125,7 +125,12 @@ fn documentation_lists_every_variable_of(name: &str) {
         let row = &html[row_start..row_start + html[row_start..].find("</tr>").expect("row end")];
         if let model_description::VariableKind::Real(r) = &v.kind {
             let unit = r.unit.as_deref().expect("every Real has a unit");
-            assert!(row.contains(&format!("<td>{unit}</td>")), "{row}");
+            // With the display unit a tool shows it in by default, where it has one.
+            let shown = match &r.display_unit {
+                Some(d) => format!("<td>{unit} (shown in {d})</td>"),
+                None => format!("<td>{unit}</td>"),
+            };
+            assert!(row.contains(&shown), "{row}");
         }
         assert!(row.contains(
             v.description
