@@ -293,6 +293,13 @@ def contact_response(p, body_fixed, c, k, road, times, x0=None, rtol=1e-11):
                 events.append(event("damper", lambda v, s, load, knee=knee: v - knee))
         just = []   # the events that stopped the last run: not looked for again just after it
         while t0 < end:
+            if not np.any(f(t0, x)):
+                # At rest with the road held, the state stays where it is until the road changes;
+                # an event function resting on its zero (the damper's velocity at the knee v = 0)
+                # would otherwise be found again at every instant.
+                out[(times >= t0) & (times <= end)] = x
+                t0 = end
+                continue
             # A switch just found is a root at t0 itself: over the next microsecond (no law switches
             # back that fast) it is left out, so that it is not found again at once.
             t1 = min(end, t0 + 1e-6) if just else end
