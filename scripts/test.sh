@@ -58,10 +58,10 @@ stage "two builds give byte-identical FMUs"
 # build of its own, so all of them again would double the build's time): the flagship, on the
 # hand-written table, and Room, derived. The other archives are written again from their binaries.
 fmu_crates=(-p zener-quarter-car -p room)
-cargo clean --release "${fmu_crates[@]}"
+cargo clean --profile fmu-release "${fmu_crates[@]}"
 for target in x86_64-pc-windows-gnu aarch64-unknown-linux-gnu x86_64-apple-darwin aarch64-apple-darwin; do
     if [ -d "target/$target" ]; then
-        cargo clean --release --target "$target" "${fmu_crates[@]}"
+        cargo clean --profile fmu-release --target "$target" "${fmu_crates[@]}"
     fi
 done
 

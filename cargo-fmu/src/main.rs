@@ -95,7 +95,7 @@ fn build_command(mut it: std::slice::Iter<'_, String>) -> Result<(), String> {
     }
     let chosen = platforms::parse_list(list.as_deref().unwrap_or("all"))?;
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let (crates, target, systems) = discover(&cargo)?;
+    let (crates, binaries, systems) = discover(&cargo)?;
     if crates.is_empty() {
         return Err(
             "no crate here has [package.metadata.fmu] (model-identifier = \"...\"): \
@@ -105,13 +105,13 @@ fn build_command(mut it: std::slice::Iter<'_, String>) -> Result<(), String> {
     }
     let built = build_platforms(
         &cargo,
-        &target,
+        &binaries,
         &crates,
         &chosen,
         require_all,
         require_windows,
     )?;
-    let out = out.unwrap_or_else(|| target.join("fmu"));
+    let out = out.unwrap_or_else(|| binaries.target_dir.join("fmu"));
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
     use fmu_export::state_machine::{call_matrix_markdown, Standard};
     for (file, standard) in [
@@ -124,7 +124,7 @@ fn build_command(mut it: std::slice::Iter<'_, String>) -> Result<(), String> {
     }
     let mut packaged = vec![];
     for c in &crates {
-        let p = package(c, &target, &out, &built).map_err(|e| format!("{}: {e}", c.package))?;
+        let p = package(c, &binaries, &out, &built).map_err(|e| format!("{}: {e}", c.package))?;
         println!("{}", summary(&p));
         packaged.push(p);
     }
@@ -158,7 +158,7 @@ fn build_command(mut it: std::slice::Iter<'_, String>) -> Result<(), String> {
 /// required (`--require-platforms`: every chosen one; `--require-windows`: x86_64-windows).
 fn build_platforms(
     cargo: &str,
-    target: &std::path::Path,
+    binaries: &platforms::Binaries,
     crates: &[package::FmuCrate],
     chosen: &[&'static Platform],
     require_all: bool,
@@ -171,7 +171,7 @@ fn build_platforms(
             .filter(|p| p.linker == linker)
             .collect()
     };
-    build(cargo, crates, None)?;
+    build(cargo, crates, binaries, None)?;
     let mut built = of(Linker::Host);
     let skipped = |what: &[&Platform], missing: String, required: bool| {
         let names = platforms::names(what.iter().copied());
@@ -189,7 +189,7 @@ fn build_platforms(
     if !windows.is_empty() {
         match windows_toolchain() {
             Ok(()) => {
-                build(cargo, crates, Some(WINDOWS_TARGET))?;
+                build(cargo, crates, binaries, Some(WINDOWS_TARGET))?;
                 built.extend(&windows);
             }
             Err(missing) => skipped(&windows, missing, require_all || require_windows)?,
@@ -208,7 +208,7 @@ fn build_platforms(
                     toolchain.program.display()
                 );
                 run_build(
-                    platforms::zig_build_command(&toolchain, cargo, &zig, target)?,
+                    platforms::zig_build_command(&toolchain, cargo, &zig, binaries)?,
                     crates,
                 )?;
                 built.extend(&zig);

@@ -42,7 +42,10 @@ model-identifier = "{identifier}"
 fmu-export = {{ path = {path:?} }}
 serde = {{ version = "1", features = ["derive"] }}
 
-[profile.release]
+# `cargo fmu build` builds the FMU's binaries with this profile (`cargo build --release` keeps
+# Cargo's defaults, for the crate's other programs).
+[profile.fmu-release]
+inherits = "release"
 # A panic must unwind to the FMU's panic boundary (fmi2Fatal), never abort the host.
 panic = "unwind"
 strip = "symbols"

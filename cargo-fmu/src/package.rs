@@ -3,7 +3,7 @@
 //! archive. Archives are byte-identical across builds of the same sources: entries in a fixed order,
 //! fixed timestamps and permissions.
 
-use crate::platforms::{fmi2_folders, Platform};
+use crate::platforms::{fmi2_folders, Binaries, Platform};
 use model_description as md;
 use std::ffi::{c_char, CStr};
 use std::io::Write;
@@ -62,9 +62,9 @@ pub fn windows_toolchain() -> PackageResult<()> {
     }
 }
 
-/// The FMU crates listed by `cargo metadata`, the target directory, and the systems the workspace
-/// lists (`[workspace.metadata.fmu] systems`).
-pub fn discover(cargo: &str) -> PackageResult<(Vec<FmuCrate>, PathBuf, Vec<PathBuf>)> {
+/// The FMU crates listed by `cargo metadata`, where their binaries are built, and the systems the
+/// workspace lists (`[workspace.metadata.fmu] systems`).
+pub fn discover(cargo: &str) -> PackageResult<(Vec<FmuCrate>, Binaries, Vec<PathBuf>)> {
     let out = Command::new(cargo)
         .args(["metadata", "--format-version", "1", "--no-deps"])
         .output()
@@ -134,13 +134,22 @@ pub fn discover(cargo: &str) -> PackageResult<(Vec<FmuCrate>, PathBuf, Vec<PathB
     } else {
         crate::ssp::listed(&meta)?
     };
-    Ok((crates, PathBuf::from(target), systems))
+    let manifest = root
+        .ok_or("cargo metadata has no workspace_root")?
+        .join("Cargo.toml");
+    let binaries = Binaries::of_workspace(&manifest, PathBuf::from(target))?;
+    Ok((crates, binaries, systems))
 }
 
-/// Builds the crates' libraries in release mode, for this machine or (`target`) another.
-pub fn build(cargo: &str, crates: &[FmuCrate], target: Option<&str>) -> PackageResult<()> {
+/// Builds the crates' libraries with the FMUs' profile, for this machine or (`target`) another.
+pub fn build(
+    cargo: &str,
+    crates: &[FmuCrate],
+    binaries: &Binaries,
+    target: Option<&str>,
+) -> PackageResult<()> {
     let mut cmd = Command::new(cargo);
-    cmd.args(["build", "--release", "--lib"]);
+    cmd.args(["build", "--profile", &binaries.profile, "--lib"]);
     if let Some(t) = target {
         cmd.args(["--target", t]);
     }
@@ -310,12 +319,13 @@ pub struct Packaged {
 /// GUID is kept.
 pub fn package(
     c: &FmuCrate,
-    target_dir: &Path,
+    binaries: &Binaries,
     out_dir: &Path,
     built: &[&Platform],
 ) -> PackageResult<Packaged> {
-    let binary = target_dir
-        .join("release")
+    let binary = binaries
+        .target_dir
+        .join(&binaries.profile)
         .join(format!("lib{}.so", c.lib_name));
     let described = self_description(&binary)?;
     let cs = described
@@ -332,12 +342,12 @@ pub fn package(
     let read = |path: &Path| std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()));
     // (platform folder, file extension, bytes) of each binary, each standard's folders.
     let mut binaries2 = vec![];
-    for f in fmi2_folders(built, target_dir, &c.lib_name) {
+    for f in fmi2_folders(built, binaries, &c.lib_name) {
         binaries2.push((f.name.to_string(), f.extension, f.binary()?));
     }
     let mut binaries3 = vec![];
     for p in built {
-        let path = p.built(target_dir, &c.lib_name);
+        let path = p.built(binaries, &c.lib_name);
         binaries3.push((p.name.to_string(), p.extension, read(&path)?));
     }
     let platforms: Vec<String> = binaries2.iter().map(|b| b.0.clone()).collect();

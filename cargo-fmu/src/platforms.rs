@@ -44,14 +44,49 @@ pub struct Platform {
     pub architecture: Architecture,
 }
 
+/// The profile `cargo fmu build` builds the FMUs' binaries with where the workspace's manifest
+/// declares it (this repository and every crate `cargo fmu new` writes do): whole-program LTO for
+/// the FMUs, while `--release` keeps Cargo's defaults for the host's programs.
+pub const FMU_PROFILE: &str = "fmu-release";
+
+/// Where cargo writes the FMUs' binaries: its target directory, and the profile they are built
+/// with, whose name is also its folder there.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Binaries {
+    /// cargo's target directory.
+    pub target_dir: PathBuf,
+    /// [`FMU_PROFILE`], or `release` in a workspace that does not declare it.
+    pub profile: String,
+}
+
+impl Binaries {
+    /// The binaries of the workspace whose root manifest is `manifest`, below `target_dir`.
+    pub fn of_workspace(manifest: &Path, target_dir: PathBuf) -> Result<Binaries, String> {
+        let text = std::fs::read_to_string(manifest)
+            .map_err(|e| format!("{}: {e}", manifest.display()))?;
+        let table: toml::Table =
+            toml::from_str(&text).map_err(|e| format!("{}: {e}", manifest.display()))?;
+        let declared = table
+            .get("profile")
+            .and_then(|p| p.get(FMU_PROFILE))
+            .is_some();
+        let profile = if declared { FMU_PROFILE } else { "release" };
+        Ok(Binaries {
+            target_dir,
+            profile: profile.into(),
+        })
+    }
+}
+
 impl Platform {
-    /// The built library of crate `lib_name` below the target directory.
-    pub fn built(&self, target_dir: &Path, lib_name: &str) -> PathBuf {
-        let dir = match self.linker {
-            Linker::Host => target_dir.join("release"),
-            _ => target_dir.join(self.target_folder()).join("release"),
-        };
-        dir.join(library_file(self.extension, lib_name))
+    /// The built library of crate `lib_name`.
+    pub fn built(&self, binaries: &Binaries, lib_name: &str) -> PathBuf {
+        let mut dir = binaries.target_dir.clone();
+        if self.linker != Linker::Host {
+            dir.push(self.target_folder());
+        }
+        dir.join(&binaries.profile)
+            .join(library_file(self.extension, lib_name))
     }
 
     /// The folder cargo writes this target's build into (the target without a glibc version).
@@ -221,14 +256,14 @@ pub fn folder_platforms(folder: &str, fmi3: bool) -> Vec<&'static Platform> {
 /// FMI 2.0's folders for the chosen platforms: linux64, win64, and darwin64, which holds the
 /// universal binary when both macOS architectures are built (the one built otherwise). FMI 2.0
 /// names no folder for aarch64 Linux: those binaries are in the FMI 3.0 archive only.
-pub fn fmi2_folders(chosen: &[&Platform], target_dir: &Path, lib_name: &str) -> Vec<Fmi2Folder> {
+pub fn fmi2_folders(chosen: &[&Platform], binaries: &Binaries, lib_name: &str) -> Vec<Fmi2Folder> {
     let mut folders = vec![];
     for (name, _) in FMI2_FOLDERS {
         let holds = folder_platforms(name, false);
         let built: Vec<PathBuf> = chosen
             .iter()
             .filter(|p| holds.contains(p))
-            .map(|p| p.built(target_dir, lib_name))
+            .map(|p| p.built(binaries, lib_name))
             .collect();
         if !built.is_empty() {
             folders.push(Fmi2Folder {
@@ -350,8 +385,8 @@ pub fn zig_toolchain(platforms: &[&Platform]) -> Result<ZigToolchain, String> {
     }
 }
 
-/// The command that builds the zig platforms among `platforms` (release, libraries only): one
-/// cargo-zigbuild run for all of them.
+/// The command that builds the zig platforms among `platforms` (the FMUs' profile, libraries
+/// only): one cargo-zigbuild run for all of them.
 ///
 /// zig links macOS binaries against its own stubs of the system libraries; rustc still asks
 /// `xcrun` for an SDK and, finding none on Linux, warns twice per crate. An empty folder as
@@ -360,15 +395,15 @@ pub fn zig_build_command(
     zig: &ZigToolchain,
     cargo: &str,
     platforms: &[&Platform],
-    target_dir: &Path,
+    binaries: &Binaries,
 ) -> Result<Command, String> {
     let mut cmd = Command::new(&zig.program);
-    cmd.args(["zigbuild", "--release", "--lib"])
+    cmd.args(["zigbuild", "--profile", &binaries.profile, "--lib"])
         .env("PATH", &zig.path)
         .env("CARGO", cargo)
         .env("MACOSX_DEPLOYMENT_TARGET", MACOS_MINIMUM);
     if std::env::var_os("SDKROOT").is_none() {
-        let stand_in = target_dir.join("fmu-no-macos-sdk");
+        let stand_in = binaries.target_dir.join("fmu-no-macos-sdk");
         std::fs::create_dir_all(&stand_in).map_err(|e| format!("{}: {e}", stand_in.display()))?;
         cmd.env("SDKROOT", stand_in);
     }
@@ -710,7 +745,10 @@ mod tests {
 
     #[test]
     fn darwin64_is_universal_only_when_both_macs_are_built() {
-        let t = Path::new("/t");
+        let t = &Binaries {
+            target_dir: "/t".into(),
+            profile: FMU_PROFILE.into(),
+        };
         let both = parse_list("all").unwrap();
         let f = fmi2_folders(&both, t, "m");
         let names: Vec<&str> = f.iter().map(|f| f.name).collect();
@@ -718,24 +756,52 @@ mod tests {
         assert_eq!(
             f[2].built,
             [
-                Path::new("/t/x86_64-apple-darwin/release/libm.dylib"),
-                Path::new("/t/aarch64-apple-darwin/release/libm.dylib")
+                Path::new("/t/x86_64-apple-darwin/fmu-release/libm.dylib"),
+                Path::new("/t/aarch64-apple-darwin/fmu-release/libm.dylib")
             ]
         );
         let one = parse_list("x86_64-linux,aarch64-darwin").unwrap();
         let f = fmi2_folders(&one, t, "m");
         assert_eq!(
             f[1].built,
-            [Path::new("/t/aarch64-apple-darwin/release/libm.dylib")]
+            [Path::new("/t/aarch64-apple-darwin/fmu-release/libm.dylib")]
         );
         assert_eq!(
             PLATFORMS[1].built(t, "m"),
-            Path::new("/t/aarch64-unknown-linux-gnu/release/libm.so")
+            Path::new("/t/aarch64-unknown-linux-gnu/fmu-release/libm.so")
         );
         assert_eq!(
             PLATFORMS[2].built(t, "m"),
-            Path::new("/t/x86_64-pc-windows-gnu/release/m.dll")
+            Path::new("/t/x86_64-pc-windows-gnu/fmu-release/m.dll")
         );
+    }
+
+    #[test]
+    fn the_fmus_profile_is_the_workspaces_fmu_release_where_it_declares_one() {
+        let dir = tempfile::tempdir().unwrap();
+        let manifest = dir.path().join("Cargo.toml");
+        let profile = |text: &str| {
+            std::fs::write(&manifest, text).unwrap();
+            Binaries::of_workspace(&manifest, "/t".into()).map(|b| b.profile)
+        };
+        let package = "[package]\nname = \"m\"\nversion = \"0.1.0\"\n";
+        assert_eq!(
+            profile(&format!(
+                "{package}[profile.fmu-release]\ninherits = \"release\"\nlto = \"fat\"\n"
+            )),
+            Ok(FMU_PROFILE.to_string())
+        );
+        // A crate written before the template declared the profile keeps `release`.
+        assert_eq!(
+            profile(&format!("{package}[profile.release]\nlto = \"fat\"\n")),
+            Ok("release".to_string())
+        );
+        assert_eq!(profile(package), Ok("release".to_string()));
+        let e = profile("[package\n").unwrap_err();
+        assert!(e.starts_with(&manifest.display().to_string()), "{e}");
+        let missing = dir.path().join("none").join("Cargo.toml");
+        let e = Binaries::of_workspace(&missing, "/t".into()).unwrap_err();
+        assert!(e.contains("none"), "{e}");
     }
 
     #[test]

@@ -162,7 +162,9 @@ def test_every_fmu_runs_on_aarch64_as_on_x86_64(hosts):
     aarch64 and may round the other way in the last bit. (Rust neither fuses a*b+c into one
     instruction nor reorders floating-point arithmetic, so nothing else differs.)"""
     import numpy as np
-    p = subprocess.run([ZIGBUILD, "build", "--release", "--target", TARGET,
+    # The dev profile, whose dependencies the test above built for aarch64 already (one build of
+    # them for this platform per run); the FMUs' code, which does the work, is the archives'.
+    p = subprocess.run([ZIGBUILD, "build", "--target", TARGET,
                         "-p", "fmu-host", "--example", "simulate", "--message-format=json"],
                        cwd=ROOT, capture_output=True, text=True, env=zig_env())
     assert p.returncode == 0, p.stderr[-3000:]

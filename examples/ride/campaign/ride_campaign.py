@@ -31,6 +31,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 import zipfile
 from pathlib import Path
@@ -370,6 +371,18 @@ def client_for(scheduler, workers):
     return Client(cluster), cluster
 
 
+# Ctrl-C, or a batch system's SIGTERM, while main() runs. The handler raises KeyboardInterrupt in the
+# main thread wherever it is; when that is code of distributed's or tornado's (a finalizer, a
+# callback) that swallows it, the run would go on to the end. So it is remembered too, and the loop
+# over the results ends the run at the next one.
+INTERRUPTED = threading.Event()
+
+
+def _interrupt(signum, frame):
+    INTERRUPTED.set()
+    raise KeyboardInterrupt
+
+
 def run_campaign(campaign, out, scheduler=None, workers=None, resume=False, ride=DEFAULT_RIDE,
                  fmus=DEFAULT_FMUS, progress=True):
     """Runs the tasks results.csv lacks; returns (rows of the whole table, failures)."""
@@ -418,6 +431,10 @@ def run_campaign(campaign, out, scheduler=None, workers=None, resume=False, ride
                     table.append(row)
                 bar.update(1)
                 future.release()
+                if INTERRUPTED.is_set():
+                    raise KeyboardInterrupt
+            if INTERRUPTED.is_set():
+                raise KeyboardInterrupt
         except KeyboardInterrupt:
             bar.close()
             table.close()
@@ -573,7 +590,8 @@ def main(argv=None):
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
     # A batch system's stop is an interrupt like Ctrl-C: what finished is in the table.
-    signal.signal(signal.SIGTERM, signal.default_int_handler)
+    signal.signal(signal.SIGINT, _interrupt)
+    signal.signal(signal.SIGTERM, _interrupt)
     try:
         if args.workers is not None and args.workers < 1:
             raise CampaignError(f"--workers {args.workers}: must be at least 1")
