@@ -82,7 +82,9 @@ stage "the full-vehicle ride study (every damper setting)"
 cargo run --release --example ride
 
 stage "fmpy tests"
-"$python" -m pytest -q tests/python
+# On every core (pytest-xdist): the tests that share a costly fixture stay on one worker
+# (tests/python/conftest.py), the others go one at a time to whichever worker is free.
+"$python" -m pytest -q -n logical --dist loadgroup tests/python
 
 stage "fuzzing the C ABI"
 bash scripts/fuzz.sh "${FUZZ_SECONDS:-60}"

@@ -32,6 +32,30 @@ def _logger_proxy_points_at_a_live_logger():
     addLoggerProxy(ctypes.byref(_SESSION_CALLBACKS))
 
 
+# The tests run on pytest-xdist's workers (scripts/test.sh: -n logical --dist loadgroup), one test at a
+# time to whichever worker is free, except where tests share a fixture that is costly to make: the
+# tests of these files stay together on one worker, so it is made once. The author's crate (made by
+# `cargo fmu new`, whose every-platform build alone takes minutes) serves two files; the Wine prefix
+# is set up once; the aarch64 hosts and pythonfmu's FMUs are built once.
+_TOGETHER = {
+    "test_cargo_fmu.py": "author",
+    "test_domains.py": "author",
+    "test_windows.py": "wine",
+    "test_aarch64.py": "aarch64",
+    "test_fmu_host.py": "foreign",
+}
+
+
+def pytest_collection_modifyitems(items):
+    for item in items:
+        group = _TOGETHER.get(item.path.name)
+        if group is not None:
+            item.add_marker(pytest.mark.xdist_group(group))
+    # The author's tests first: the longest group starts on the first worker while the others share
+    # out the rest.
+    items.sort(key=lambda item: _TOGETHER.get(item.path.name) != "author")
+
+
 def _fmu(name):
     path = FMU_DIR / f"{name}.fmu"
     if not path.exists():

@@ -180,3 +180,17 @@ def test_readme_ssp_recipes_print_the_same_run_in_fmpy_and_libcosim(full_vehicle
         want = (f"t = {k * 0.25:.2f} s  heave = {float(r['heave.z']) * 1e3:7.3f} mm  pitch = "
                 f"{float(r['pitch.angle']) * 1e3:7.3f} mrad  fl.hub.z = {float(r['fl.hub.z']) * 1e3:7.3f} mm")
         assert line == want
+
+
+def test_a_crate_whose_library_has_no_test_harness_has_no_unit_tests():
+    """`test = false` in a crate's [lib] saves CI an empty test build; a unit test written there
+    later would never run, so none may be."""
+    import tomllib
+    workspace = tomllib.loads((ROOT / "Cargo.toml").read_text())["workspace"]["members"]
+    unharnessed = [m for m in workspace
+                   if tomllib.loads((ROOT / m / "Cargo.toml").read_text()).get("lib", {}).get("test") is False]
+    assert len(unharnessed) == 10, unharnessed
+    for member in unharnessed:
+        for source in (ROOT / member / "src").rglob("*.rs"):
+            found = re.findall(r"#\[(?:test|cfg\(test\))\]", source.read_text())
+            assert not found, f"{source.relative_to(ROOT)} has {found}, but its crate's [lib] says test = false"
