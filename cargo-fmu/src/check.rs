@@ -1,7 +1,7 @@
 //! `cargo fmu check FILE.fmu`: an archive (FMI 2.0 or FMI 3.0) against the exporter's own rules.
 
 use crate::package::{self_description, PLATFORM};
-use crate::platforms::{check_binary, folder_platforms, read_binary, PLATFORMS};
+use crate::platforms::{check_binary, folder_platforms, read_binary, HOST};
 use model_description as md;
 use std::io::Read;
 use std::path::Path;
@@ -95,7 +95,7 @@ fn check(path: &Path) -> Result<String, Vec<String>> {
         platforms.push((platform.to_string(), n.to_string()));
     }
     // The binary of this machine's platform must describe itself as the archive does.
-    let platform = if fmi3 { PLATFORMS[0].name } else { PLATFORM };
+    let platform = if fmi3 { HOST.name } else { PLATFORM };
     let binary = format!("binaries/{platform}/{identifier}.so");
     // Every platform folder's binary against what the folder promises, the Linux binary's
     // exports the measure of the others'.

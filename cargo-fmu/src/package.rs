@@ -3,7 +3,7 @@
 //! archive. Archives are byte-identical across builds of the same sources: entries in a fixed order,
 //! fixed timestamps and permissions.
 
-use crate::platforms::{fmi2_folders, Binaries, Platform, PLATFORMS};
+use crate::platforms::{fmi2_folders, Binaries, Platform, HOST};
 use model_description as md;
 use std::ffi::{c_char, CStr};
 use std::io::Write;
@@ -323,8 +323,7 @@ pub fn package(
     out_dir: &Path,
     built: &[&Platform],
 ) -> PackageResult<Packaged> {
-    // This machine's binary (x86_64 Linux, always built): the one the packager loads.
-    let binary = PLATFORMS[0].built(binaries, &c.lib_name);
+    let binary = HOST.built(binaries, &c.lib_name);
     let described = self_description(&binary)?;
     let cs = described
         .description

@@ -110,6 +110,10 @@ pub const MACOS_MINIMUM: &str = "11.0";
 /// `ziglang` and `cargo-zigbuild`).
 pub const ZIG_PINS: &str = "ziglang==0.17.0 cargo-zigbuild==0.24.0";
 
+/// The platform of the machine the packager runs on (x86_64 Linux), always built: its binary is
+/// the one the packager and `cargo fmu check` load.
+pub const HOST: &Platform = &PLATFORMS[0];
+
 /// Every platform, in the order the archives list them.
 pub const PLATFORMS: [Platform; 5] = [
     Platform {
