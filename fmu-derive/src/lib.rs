@@ -1356,6 +1356,10 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                     ::core::result::Result::Ok(changed)
                 }
 
+                fn next_time_event(&self, time: f64) -> ::core::option::Option<f64> {
+                    ::fmu_export::derive::Continuous::next_time_event(self, time)
+                }
+
                 fn save(&self, out: &mut ::fmu_export::bytes::Writer) {
                     ::fmu_export::derive::save_serde(self, out)
                 }

@@ -97,6 +97,16 @@ pub trait Continuous {
         false
     }
 
+    /// The instant of the model's next time event after `time`, if it has one: a sampling
+    /// instant, a scheduled switch. In Co-Simulation the built-in solver stops there and calls
+    /// [`Continuous::on_event`] with that very instant; a Model Exchange host is told it
+    /// (nextEventTime) and calls `on_event` when it gets there. It must be later than `time`, and
+    /// `on_event` at it must move it on: an instant not later than `time` is refused with a
+    /// message. None (no time events) by default.
+    fn next_time_event(&self, _time: f64) -> Option<f64> {
+        None
+    }
+
     /// Computes the calculated parameters and the continuous outputs that are not states (their
     /// fields) from the states, inputs and parameters. Called after anything of those changed: a
     /// set, a step, an event, the time. Nothing by default.
@@ -170,7 +180,8 @@ fn crossed(before: &[f64], after: &[f64]) -> bool {
         .any(|(&b, &a)| (b > 0.0 && a <= 0.0) || (b < 0.0 && a >= 0.0))
 }
 
-/// The most events one communication step may hold (more is taken as chattering).
+/// The most state events one communication step may hold (more is taken as chattering). Time
+/// events need no limit: each is later than the one before.
 const MAX_EVENTS_PER_STEP: usize = 1000;
 
 /// The right-hand side for the solver: a copy of the model whose states it sets.
@@ -328,13 +339,20 @@ fn integrate<M: Continuous + States + Clone, const N: usize>(
     Ok((end, watch.crossing))
 }
 
+/// A time event this close to the end of a communication step (relative to the larger of the
+/// end and 1 s) is handled at the end: the model's instants (`k * period`, sums of periods) and
+/// the host's communication points (`t + h`, `t0 + n h`) are the same instant rounded apart.
+const SAME_INSTANT: f64 = 1e-12;
+
 /// Advances `m` from `time` by `step` with the built-in solver ([`States::METHOD`], from the crate
 /// differential-equations) at relative tolerance `tolerance`, absolute tolerance a hundredth of
-/// it. A zero crossing of an event indicator is located inside the step by bisection
-/// (re-integrating from the last accepted point, to about 1e-13 relative in time); there the
-/// model's [`Continuous::on_event`] may reset the states, and the step goes on. Returns what the
-/// solver did; the states are kept when the step fails. `N` is [`States::COUNT`] (the derive
-/// writes both): the solver's states live on the stack.
+/// it. The step stops at each of the model's time events ([`Continuous::next_time_event`]) and
+/// the model handles it there ([`Continuous::on_event`]); one at the step's end is handled before
+/// the step returns. A zero crossing of an event indicator is located inside the step by bisection
+/// (re-integrating from the last accepted point, to about 1e-13 relative in time); there
+/// `on_event` may reset the states, and the step goes on. Returns what the solver did; the states
+/// are kept when the step fails. `N` is [`States::COUNT`] (the derive writes both): the solver's
+/// states live on the stack.
 pub fn solve<M: Continuous + States + Clone, const N: usize>(
     m: &mut M,
     time: f64,
@@ -343,55 +361,77 @@ pub fn solve<M: Continuous + States + Clone, const N: usize>(
 ) -> ModelResult<SolverStatistics> {
     let mut work = SolverStatistics::default();
     let end = time + step;
+    let same_instant = SAME_INSTANT * end.abs().max(1.0);
     let mut t = time;
     let mut y = [0.0; N];
     m.states(&mut y);
     let mut next = m.clone();
-    for _ in 0..MAX_EVENTS_PER_STEP {
-        let (y_end, crossing) = integrate(&next, t, &y, end, true, tolerance, &mut work)?;
-        let Some((mut lo, mut y_lo, mut hi, mut y_hi)) = crossing else {
-            next.set_time(end);
-            next.set_states(&y_end);
-            next.outputs();
-            *m = next;
-            return Ok(work);
+    let mut state_events = 0;
+    loop {
+        let timed = crate::model::next_time_event(t, next.next_time_event(t))?
+            .filter(|&at| at <= end + same_instant);
+        // Up to the time event, or to the end when the event is at the end.
+        let until = match timed {
+            Some(at) if at < end - same_instant => at,
+            _ => end,
         };
-        let indicators = |time: f64, state: &[f64; N], model: &mut M| {
-            let mut z = vec![0.0; M::INDICATORS];
-            model.set_time(time);
-            model.set_states(state);
-            model.event_indicators(&mut z);
-            z
+        let (y_end, crossing) = if until - t > same_instant {
+            integrate(&next, t, &y, until, true, tolerance, &mut work)?
+        } else {
+            // A time event at the present instant, rounding apart.
+            (y, None)
         };
-        let mut z_lo = indicators(lo, &y_lo, &mut next);
-        while hi - lo > 1e-13 * hi.abs().max(1.0) {
-            let mid = 0.5 * (lo + hi);
-            let (y_mid, _) = integrate(&next, lo, &y_lo, mid, false, tolerance, &mut work)?;
-            let z_mid = indicators(mid, &y_mid, &mut next);
-            if crossed(&z_lo, &z_mid) {
-                (hi, y_hi) = (mid, y_mid);
-            } else {
-                (lo, y_lo, z_lo) = (mid, y_mid, z_mid);
+        if let Some((mut lo, mut y_lo, mut hi, mut y_hi)) = crossing {
+            state_events += 1;
+            if state_events > MAX_EVENTS_PER_STEP {
+                return Err(ModelError(format!(
+                    "more than {MAX_EVENTS_PER_STEP} state events in the step from t = {time} \
+                     over {step} s: the model chatters (a Zeno behaviour?); the states are kept"
+                )));
             }
+            let indicators = |time: f64, state: &[f64; N], model: &mut M| {
+                let mut z = vec![0.0; M::INDICATORS];
+                model.set_time(time);
+                model.set_states(state);
+                model.event_indicators(&mut z);
+                z
+            };
+            let mut z_lo = indicators(lo, &y_lo, &mut next);
+            while hi - lo > 1e-13 * hi.abs().max(1.0) {
+                let mid = 0.5 * (lo + hi);
+                let (y_mid, _) = integrate(&next, lo, &y_lo, mid, false, tolerance, &mut work)?;
+                let z_mid = indicators(mid, &y_mid, &mut next);
+                if crossed(&z_lo, &z_mid) {
+                    (hi, y_hi) = (mid, y_mid);
+                } else {
+                    (lo, y_lo, z_lo) = (mid, y_mid, z_mid);
+                }
+            }
+            // Just past the crossing: the model handles its event there.
+            next.set_time(hi);
+            next.set_states(&y_hi);
+            crate::model::settle_events(hi, || Ok(next.on_event(hi)))?;
+            work.events += 1;
+            next.states(&mut y);
+            t = hi;
+        } else {
+            next.set_states(&y_end);
+            if let Some(at) = timed {
+                // The model sees the instant it asked for, the step's end being the same one.
+                next.set_time(at);
+                crate::model::settle_events(at, || Ok(next.on_event(at)))?;
+                work.events += 1;
+                next.states(&mut y);
+            }
+            t = until;
         }
-        // Just past the crossing: the model handles its event there.
-        next.set_time(hi);
-        next.set_states(&y_hi);
-        crate::model::settle_events(hi, || Ok(next.on_event(hi)))?;
-        work.events += 1;
-        next.states(&mut y);
-        t = hi;
-        if t >= end {
+        if t >= end - same_instant {
             next.set_time(end);
             next.outputs();
             *m = next;
             return Ok(work);
         }
     }
-    Err(ModelError(format!(
-        "more than {MAX_EVENTS_PER_STEP} events in the step from t = {time} over {step} s: the \
-         model chatters (a Zeno behaviour?); the states are kept"
-    )))
 }
 
 /// Writes `m` with serde (postcard), as the payload of the serialized FMU state.

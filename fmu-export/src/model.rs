@@ -54,6 +54,20 @@ pub fn settle_events(
     )))
 }
 
+/// The instant a model gave as its next time event at `time` ([`FmuModel::next_time_event`]),
+/// checked: a finite instant later than `time`. One at or before it would hold the host (or the
+/// built-in solver) at the present instant for ever: the model's event handling did not move it on.
+pub fn next_time_event(time: f64, next: Option<f64>) -> ModelResult<Option<f64>> {
+    match next {
+        Some(at) if !(at.is_finite() && at > time) => Err(ModelError(format!(
+            "the model's next time event is at t = {at}, given at t = {time}: a time event must be \
+             a finite instant later than the present one (the model's event handling must move it \
+             on past each time event it handled; None when there is none)"
+        ))),
+        next => Ok(next),
+    }
+}
+
 /// How a variable's value is read and written. The setter, where there is one, validates the value
 /// and may refuse it; the exporter has already checked that the variable may be set now.
 pub enum Value<M> {
@@ -613,6 +627,15 @@ pub trait FmuModel: Clone + Sized + 'static {
     /// without events keep the default: nothing changes.
     fn event_update(&mut self, _time: f64) -> ModelResult<bool> {
         Ok(false)
+    }
+
+    /// The instant of the model's next time event after `time`, if it has one: a Model Exchange
+    /// host is told it when an event iteration ends (nextEventTime) and calls
+    /// [`FmuModel::event_update`] there; a model stepped by the built-in solver lands on it inside
+    /// a Co-Simulation step. It must be later than `time`, and `event_update` at it must move it on
+    /// (an instant not later than `time` is refused). None by default.
+    fn next_time_event(&self, _time: f64) -> Option<f64> {
+        None
     }
 
     /// The exact partial derivative of the variable in table row `unknown` (an output or a state

@@ -187,3 +187,91 @@ fn fmi3_keeps_the_tables_own_independent_variable() {
         .unwrap_err()
         .contains("unknown Int32 value reference 0"));
 }
+
+/// der(x) = 1 with a time event at `at`, where the model notes the instant it was called at and
+/// x there; `stuck`: its event handling forgets to move the instant on (an author's bug).
+#[derive(Clone, Debug, Serialize, Deserialize, FmuModel)]
+#[fmu(tolerance = 1e-10)]
+pub struct Scheduled {
+    /// The state
+    #[variable(causality = output, state, unit = "s")]
+    x: f64,
+    /// The instant of the time event
+    #[variable(causality = parameter, unit = "s", start = 0.3)]
+    at: f64,
+    /// Its event handling does not move the instant on.
+    #[variable(causality = parameter)]
+    stuck: bool,
+    /// The instant `on_event` was called at for the time event, and x there
+    seen: Option<(f64, f64)>,
+}
+
+impl Continuous for Scheduled {
+    fn derivatives(&self, der: &mut [f64]) {
+        der[0] = 1.0;
+    }
+    fn next_time_event(&self, _time: f64) -> Option<f64> {
+        (self.seen.is_none() || self.stuck).then_some(self.at)
+    }
+    fn on_event(&mut self, time: f64) -> bool {
+        let due = time >= self.at && self.seen.is_none();
+        if due {
+            self.seen = Some((time, self.x));
+        }
+        due
+    }
+}
+
+fn scheduled(interface: Interface, stuck: bool) -> Instance<Scheduled> {
+    let mut i = Instance::new(Logger::new(Box::new(Quiet), false), None, interface).unwrap();
+    i.setup_experiment(None, 0.0, None).unwrap();
+    i.enter_initialization().unwrap();
+    i.set_boolean(&[0], &[stuck]).unwrap();
+    i.exit_initialization().unwrap();
+    i
+}
+
+#[test]
+fn co_simulation_lands_on_a_time_event_inside_a_step() {
+    let mut i = scheduled(Interface::CoSimulation, false);
+    i.do_step(0.0, 0.25).unwrap();
+    assert_eq!(i.model().seen, None);
+    i.do_step(0.25, 0.25).unwrap();
+    // At the instant itself, not at the step's end or a solver's point near it: x = t there.
+    let (time, x) = i.model().seen.unwrap();
+    assert_eq!(time, 0.3);
+    assert!((x - 0.3).abs() < 1e-15, "{x}");
+}
+
+#[test]
+fn model_exchange_reports_the_next_time_event() {
+    let mut i = scheduled(Interface::ModelExchange, false);
+    assert_eq!(i.new_discrete_states().unwrap().next_event_time, Some(0.3));
+    i.enter_continuous_time_mode().unwrap();
+    i.set_time(0.3).unwrap();
+    i.enter_event_mode().unwrap();
+    let after = i.new_discrete_states().unwrap();
+    assert_eq!(after.next_event_time, None);
+    assert!(after.values_changed);
+    assert_eq!(i.model().seen.map(|s| s.0), Some(0.3));
+}
+
+#[test]
+fn a_time_event_that_is_not_moved_on_is_refused_in_both_interfaces() {
+    let rule = "a time event must be a finite instant later than the present one";
+    let mut i = scheduled(Interface::CoSimulation, true);
+    let e = i.do_step(0.0, 0.5).unwrap_err();
+    assert!(
+        e.contains("the model's next time event is at t = 0.3, given at t = 0.3")
+            && e.contains(rule),
+        "{e}"
+    );
+    let mut i = scheduled(Interface::ModelExchange, true);
+    i.new_discrete_states().unwrap();
+    i.enter_continuous_time_mode().unwrap();
+    i.set_time(0.3).unwrap();
+    i.enter_event_mode().unwrap();
+    let e = i.new_discrete_states().unwrap_err();
+    assert!(e.contains(rule) && e.contains("state Error"), "{e}");
+    assert_eq!(i.state, fmu_export::state_machine::State::Error);
+}

@@ -284,3 +284,62 @@ def test_the_rust_host_reads_and_sets_an_fmi3_array_whole(cargo_fmu, new_crate, 
     assert p.returncode == 1 and "c[8]" in p.stderr and "fmi3SetFloat64" in p.stderr, p.stderr
     p = subprocess.run([simulate, str(fmu3), "--set", "T=300"], capture_output=True, text=True)
     assert p.returncode == 1 and "1 value reference stands for 8 values" in p.stderr, p.stderr
+
+
+SAMPLED = guide_example("sampled")
+SAMPLED_P = dict(tau=0.05, gain=4.0, set_point=1.0, period=0.01, load_time=0.255, load_size=-2.0)
+
+
+def sampled(t, p=SAMPLED_P, stop=0.5):
+    """The plant tau x' = u + load - x is linear with an input constant between events, so from an
+    event at t_a, x = c + (x_a - c) exp(-(t - t_a)/tau) with c = u + load. The events: a sample at
+    each n * period (u = gain (set_point - x) there, from n = 0) and the load at load_time. Returns
+    x, u, load and the sample count at each t, as they are after any event at t."""
+    events = sorted([(n * p["period"], "sample") for n in range(int(round(stop / p["period"])) + 1)]
+                    + [(p["load_time"], "load")])
+    x, u, load, samples, at = 0.0, 0.0, 0.0, 0, 0.0
+    after = []  # (instant, x, u, load, samples) after each event
+    for instant, what in events:
+        c = u + load
+        x = c + (x - c) * np.exp(-(instant - at) / p["tau"])
+        at = instant
+        if what == "sample":
+            u, samples = p["gain"] * (p["set_point"] - x), samples + 1
+        else:
+            load = p["load_size"]
+        after.append((instant, x, u, load, samples))
+    out = {k: np.empty(len(t)) for k in ("x", "u", "load", "samples")}
+    for i, ti in enumerate(t):
+        # The last event at or before ti (an instant within 1e-12 s of ti is ti's).
+        instant, xa, ua, la, na = [e for e in after if e[0] <= ti + 1e-12][-1]
+        c = ua + la
+        out["x"][i] = c + (xa - c) * np.exp(-(ti - instant) / p["tau"])
+        out["u"][i], out["load"][i], out["samples"][i] = ua, la, na
+    return out
+
+
+def test_a_sampled_controller_and_a_scheduled_load_are_time_events_in_both_interfaces_and_standards(
+        cargo_fmu, new_crate):
+    fmu, fmu3 = build(cargo_fmu, new_crate, SAMPLED)
+    assert validate_fmu(str(fmu)) == [] and validate_fmu(str(fmu3)) == []
+    names = ["x", "u", "load", "samples"]
+    for path in (fmu, fmu3):
+        # Communication steps of one period (each sample at a step's end), of 0.025 s (samples and
+        # the load inside the steps) and of 0.1 s.
+        for fmi_type, interval, kwargs, bound in [
+                ("CoSimulation", 0.01, {}, 1e-9), ("CoSimulation", 0.025, {}, 1e-9),
+                ("CoSimulation", 0.1, {}, 1e-9),
+                ("ModelExchange", 0.01, {"relative_tolerance": 1e-10}, 1e-6)]:
+            r = simulate_fmu(str(path), fmi_type=fmi_type, output_interval=interval, output=names, **kwargs)
+            # Event instants appear twice in a Model Exchange result: the values after them count.
+            t, last = np.unique(r["time"][::-1], return_index=True)
+            last = len(r) - 1 - last
+            exact = sampled(t)
+            what = (path.parent.name, fmi_type, interval)
+            assert np.max(np.abs(r["x"][last] - exact["x"])) < bound, what
+            for name in ("u", "load", "samples"):
+                assert np.allclose(r[name][last], exact[name], rtol=0, atol=bound * 10), (what, name)
+            assert r["samples"][-1] == 51, what  # one at each n * 10 ms, from 0 to 0.5 s
+    # The load matters between two samples: the run above could not pass with it at a sample.
+    late = sampled(np.array([0.26]), dict(SAMPLED_P, load_time=0.26))["x"]
+    assert abs(late[0] - sampled(np.array([0.26]))["x"][0]) > 0.1

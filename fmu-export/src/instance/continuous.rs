@@ -40,7 +40,7 @@ impl<M: FmuModel> Instance<M> {
     /// model handles the event (it may reset its states: `valuesOfContinuousStatesChanged`). The
     /// whole event iteration runs inside this call, as at the end of a Co-Simulation
     /// initialization, so one call settles an event; one that does not settle leaves the instance
-    /// in state Error.
+    /// in state Error. The model's next time event, when it has one, is the nextEventTime.
     pub fn new_discrete_states(&mut self) -> CallResult<EventInfo> {
         self.refresh()?;
         let changed = self.settle_events().map_err(|e| {
@@ -51,8 +51,14 @@ impl<M: FmuModel> Instance<M> {
                 self.time
             )
         })?;
+        let next = crate::model::next_time_event(self.time, self.model.next_time_event(self.time))
+            .map_err(|e| {
+                self.state = State::Error;
+                format!("{e}; the instance is in state Error (Reset, SetFMUState or FreeInstance)")
+            })?;
         Ok(EventInfo {
             values_changed: changed,
+            next_event_time: next,
             ..EventInfo::default()
         })
     }
