@@ -1138,6 +1138,29 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
         .collect();
     let state_idents: Vec<&Tokens> = states.iter().map(|f| &f.access).collect();
     let indices: Vec<usize> = (0..n_states).collect();
+    // The rows of the states and of the continuous Real inputs (each element of an array its
+    // own), in table order: the order the exporter gives the input rates in.
+    let state_rows: Vec<usize> = (0..fields.len()).filter(|&i| fields[i].state).collect();
+    let is_input = |f: &FieldSpec| {
+        f.causality.0 == "input" && f.kind == Kind::Real && f.variability.0 == "continuous"
+    };
+    let input_rows: Vec<usize> = (0..fields.len())
+        .filter(|&i| is_input(&fields[i]))
+        .collect();
+    let input_idents: Vec<&Tokens> = input_rows.iter().map(|&i| &fields[i].access).collect();
+    let n_inputs = input_rows.len();
+    let input_indices: Vec<usize> = (0..n_inputs).collect();
+    let is_continuous_output = |f: &FieldSpec| {
+        f.causality.0 == "output" && f.kind == Kind::Real && f.variability.0 == "continuous"
+    };
+    // Output derivatives where every continuous output has an exact one: a state's derivative,
+    // or a computed output's through the author's exact partial derivatives.
+    let output_derivatives = fields.iter().any(is_continuous_output)
+        && (spec.directional_derivatives.unwrap_or(false)
+            || fields
+                .iter()
+                .filter(|f| is_continuous_output(f))
+                .all(|f| f.state));
 
     let model_identifier = spec
         .model_identifier
@@ -1218,11 +1241,17 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                     &mut self,
                     time: f64,
                     step: f64,
-                    _input_rates: &[f64],
+                    input_rates: &[f64],
                     tolerance: ::core::option::Option<f64>,
                 ) -> ::fmu_export::ModelResult<::fmu_export::SolverStatistics> {
                     let tolerance = tolerance.unwrap_or(#tolerance);
-                    ::fmu_export::derive::solve::<Self, #n_states>(self, time, step, tolerance)
+                    ::fmu_export::derive::solve::<Self, #n_states, #n_inputs>(
+                        self,
+                        time,
+                        step,
+                        input_rates,
+                        tolerance,
+                    )
                 }
             ),
             quote!(::core::option::Option::Some(#tolerance)),
@@ -1279,6 +1308,12 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                 fn set_states(&mut self, x: &[f64]) {
                     #(self.#state_idents = x[#indices];)*
                 }
+                fn inputs(&self, out: &mut [f64]) {
+                    #(out[#input_indices] = self.#input_idents;)*
+                }
+                fn set_inputs(&mut self, u: &[f64]) {
+                    #(self.#input_idents = u[#input_indices];)*
+                }
                 #set_time_field
             }
 
@@ -1304,6 +1339,10 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                                 event_indicators: #indicators,
                                 directional_derivatives: #directional_derivatives,
                                 solver_statistics: !#own_stepper,
+                                // The built-in solver ramps them; an own stepper is given the
+                                // rates, but whether it uses them is the author's.
+                                interpolates_inputs: !#own_stepper && #n_inputs > 0,
+                                output_derivatives: #output_derivatives,
                                 ..::core::default::Default::default()
                             },
                             derived: ::core::default::Default::default(),
@@ -1343,6 +1382,18 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                         self,
                         NAMES[unknown],
                         NAMES[known],
+                    )
+                }
+
+                fn output_rate(&self, output: usize, input_rates: &[f64]) -> f64 {
+                    const NAMES: &[&str] = &[#(#row_names),*];
+                    ::fmu_export::derive::output_rate::<Self, #n_states>(
+                        self,
+                        output,
+                        NAMES,
+                        &[#(#state_rows),*],
+                        &[#(#input_rows),*],
+                        input_rates,
                     )
                 }
 

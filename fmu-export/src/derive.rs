@@ -135,6 +135,52 @@ pub trait States {
     fn set_states(&mut self, x: &[f64]);
     /// Sets the field of causality independent, the time, if the model has one.
     fn set_time(&mut self, _time: f64) {}
+    /// Writes the continuous Real inputs (their elements), in table order, into `out`.
+    fn inputs(&self, _out: &mut [f64]) {}
+    /// Sets the continuous Real inputs from `u`, in table order.
+    fn set_inputs(&mut self, _u: &[f64]) {}
+}
+
+/// The continuous inputs over one communication step as the host gave them: each its value at
+/// the step's start plus its rate times the time since (FMI 2.0 canInterpolateInputs, first
+/// order). `I` is the number of continuous Real inputs.
+#[derive(Clone, Copy)]
+struct Ramp<const I: usize> {
+    from: f64,
+    base: [f64; I],
+    rates: [f64; I],
+    /// Some rate is not zero: otherwise the inputs are held, and never written.
+    ramped: bool,
+}
+
+impl<const I: usize> Ramp<I> {
+    fn new<M: States>(m: &M, from: f64, rates: &[f64]) -> Self {
+        let mut ramp = Ramp {
+            from,
+            base: [0.0; I],
+            rates: [0.0; I],
+            ramped: rates.iter().any(|&r| r != 0.0),
+        };
+        if ramp.ramped {
+            m.inputs(&mut ramp.base);
+            for (slot, &rate) in ramp.rates.iter_mut().zip(rates) {
+                *slot = rate;
+            }
+        }
+        ramp
+    }
+
+    /// Puts `m` at the time `t`: its time field, and its inputs where they ramp.
+    fn at<M: States>(&self, m: &mut M, t: f64) {
+        m.set_time(t);
+        if self.ramped {
+            let mut u = self.base;
+            for (u, &rate) in u.iter_mut().zip(&self.rates) {
+                *u += rate * (t - self.from);
+            }
+            m.set_inputs(&u);
+        }
+    }
 }
 
 /// A model that steps itself (`#[fmu(stepper = own)]`), such as one with an exact solution.
@@ -185,14 +231,17 @@ fn crossed(before: &[f64], after: &[f64]) -> bool {
 const MAX_EVENTS_PER_STEP: usize = 1000;
 
 /// The right-hand side for the solver: a copy of the model whose states it sets.
-struct RightHandSide<M> {
+struct RightHandSide<M, const I: usize> {
     model: RefCell<M>,
+    ramp: Ramp<I>,
 }
 
-impl<M: Continuous + States, const N: usize> ODE<f64, [f64; N]> for RightHandSide<M> {
+impl<M: Continuous + States, const N: usize, const I: usize> ODE<f64, [f64; N]>
+    for RightHandSide<M, I>
+{
     fn diff(&self, t: f64, y: &[f64; N], dydt: &mut [f64; N]) {
         let mut m = self.model.borrow_mut();
-        m.set_time(t);
+        self.ramp.at(&mut *m, t);
         m.set_states(y);
         m.derivatives(dydt);
     }
@@ -200,8 +249,9 @@ impl<M: Continuous + States, const N: usize> ODE<f64, [f64; N]> for RightHandSid
 
 /// Sees every accepted step: keeps its end, and, watching the event indicators, stops the
 /// integration at the first step across which one of them crossed zero.
-struct Watch<M, const N: usize> {
+struct Watch<M, const N: usize, const I: usize> {
     model: M,
+    ramp: Ramp<I>,
     /// The indicators at the last accepted point (empty: not watching).
     before: Vec<f64>,
     z: Vec<f64>,
@@ -214,21 +264,23 @@ struct Watch<M, const N: usize> {
 /// indicator crossed zero.
 type Crossing<const N: usize> = (f64, [f64; N], f64, [f64; N]);
 
-impl<M: Continuous + States, const N: usize> Solout<f64, [f64; N]> for Watch<M, N> {
-    fn solout<I>(
+impl<M: Continuous + States, const N: usize, const I: usize> Solout<f64, [f64; N]>
+    for Watch<M, N, I>
+{
+    fn solout<Interp>(
         &mut self,
         t: f64,
         _t_prev: f64,
         y: &[f64; N],
         _y_prev: &[f64; N],
-        _interpolator: &mut I,
+        _interpolator: &mut Interp,
         _solution: &mut Solution<f64, [f64; N]>,
     ) -> ControlFlag<f64, [f64; N]>
     where
-        I: Interpolation<f64, [f64; N]> + ?Sized,
+        Interp: Interpolation<f64, [f64; N]> + ?Sized,
     {
         if !self.before.is_empty() {
-            self.model.set_time(t);
+            self.ramp.at(&mut self.model, t);
             self.model.set_states(y);
             self.model.event_indicators(&mut self.z);
             if crossed(&self.before, &self.z) {
@@ -266,8 +318,9 @@ impl Method {
 /// Integrates `m`'s equations from (`t0`, `y0`) to `t1`: the state at `t1`, or, watching the
 /// event indicators, the first accepted step that crossed.
 #[allow(clippy::too_many_arguments)]
-fn integrate<M: Continuous + States + Clone, const N: usize>(
+fn integrate<M: Continuous + States + Clone, const N: usize, const I: usize>(
     m: &M,
+    ramp: &Ramp<I>,
     t0: f64,
     y0: &[f64; N],
     t1: f64,
@@ -276,7 +329,7 @@ fn integrate<M: Continuous + States + Clone, const N: usize>(
     work: &mut SolverStatistics,
 ) -> ModelResult<([f64; N], Option<Crossing<N>>)> {
     let mut model = m.clone();
-    model.set_time(t0);
+    ramp.at(&mut model, t0);
     model.set_states(y0);
     // Not watching events: no indicators (the author's function is only ever given all of them).
     let n = if watch_events { M::INDICATORS } else { 0 };
@@ -286,9 +339,11 @@ fn integrate<M: Continuous + States + Clone, const N: usize>(
     }
     let rhs = RightHandSide {
         model: RefCell::new(model.clone()),
+        ramp: *ramp,
     };
     let mut watch = Watch {
         model,
+        ramp: *ramp,
         z: before.clone(),
         before,
         last: (t0, *y0),
@@ -351,14 +406,19 @@ const SAME_INSTANT: f64 = 1e-12;
 /// the step returns. A zero crossing of an event indicator is located inside the step by bisection
 /// (re-integrating from the last accepted point, to about 1e-13 relative in time); there
 /// `on_event` may reset the states, and the step goes on. Returns what the solver did; the states
-/// are kept when the step fails. `N` is [`States::COUNT`] (the derive writes both): the solver's
-/// states live on the stack.
-pub fn solve<M: Continuous + States + Clone, const N: usize>(
+/// are kept when the step fails. The continuous inputs ramp at `input_rates` (in table order,
+/// as [`crate::FmuModel::do_step`] gives them) wherever the model is evaluated inside the step;
+/// the step leaves them at their values at its start, for the exporter to ramp (the outputs are
+/// computed with the ramped values). `N` is [`States::COUNT`] and `I` the number of continuous
+/// Real inputs (the derive writes both): the solver's states live on the stack.
+pub fn solve<M: Continuous + States + Clone, const N: usize, const I: usize>(
     m: &mut M,
     time: f64,
     step: f64,
+    input_rates: &[f64],
     tolerance: f64,
 ) -> ModelResult<SolverStatistics> {
+    let ramp = Ramp::<I>::new(m, time, input_rates);
     let mut work = SolverStatistics::default();
     let end = time + step;
     let same_instant = SAME_INSTANT * end.abs().max(1.0);
@@ -376,7 +436,7 @@ pub fn solve<M: Continuous + States + Clone, const N: usize>(
             _ => end,
         };
         let (y_end, crossing) = if until - t > same_instant {
-            integrate(&next, t, &y, until, true, tolerance, &mut work)?
+            integrate(&next, &ramp, t, &y, until, true, tolerance, &mut work)?
         } else {
             // A time event at the present instant, rounding apart.
             (y, None)
@@ -391,7 +451,7 @@ pub fn solve<M: Continuous + States + Clone, const N: usize>(
             }
             let indicators = |time: f64, state: &[f64; N], model: &mut M| {
                 let mut z = vec![0.0; M::INDICATORS];
-                model.set_time(time);
+                ramp.at(model, time);
                 model.set_states(state);
                 model.event_indicators(&mut z);
                 z
@@ -399,7 +459,8 @@ pub fn solve<M: Continuous + States + Clone, const N: usize>(
             let mut z_lo = indicators(lo, &y_lo, &mut next);
             while hi - lo > 1e-13 * hi.abs().max(1.0) {
                 let mid = 0.5 * (lo + hi);
-                let (y_mid, _) = integrate(&next, lo, &y_lo, mid, false, tolerance, &mut work)?;
+                let (y_mid, _) =
+                    integrate(&next, &ramp, lo, &y_lo, mid, false, tolerance, &mut work)?;
                 let z_mid = indicators(mid, &y_mid, &mut next);
                 if crossed(&z_lo, &z_mid) {
                     (hi, y_hi) = (mid, y_mid);
@@ -408,7 +469,7 @@ pub fn solve<M: Continuous + States + Clone, const N: usize>(
                 }
             }
             // Just past the crossing: the model handles its event there.
-            next.set_time(hi);
+            ramp.at(&mut next, hi);
             next.set_states(&y_hi);
             crate::model::settle_events(hi, || Ok(next.on_event(hi)))?;
             work.events += 1;
@@ -418,7 +479,7 @@ pub fn solve<M: Continuous + States + Clone, const N: usize>(
             next.set_states(&y_end);
             if let Some(at) = timed {
                 // The model sees the instant it asked for, the step's end being the same one.
-                next.set_time(at);
+                ramp.at(&mut next, at);
                 crate::model::settle_events(at, || Ok(next.on_event(at)))?;
                 work.events += 1;
                 next.states(&mut y);
@@ -426,12 +487,49 @@ pub fn solve<M: Continuous + States + Clone, const N: usize>(
             t = until;
         }
         if t >= end - same_instant {
-            next.set_time(end);
+            ramp.at(&mut next, end);
             next.outputs();
+            if ramp.ramped {
+                next.set_inputs(&ramp.base);
+            }
             *m = next;
             return Ok(work);
         }
     }
+}
+
+/// The first time derivative of the output in table row `output` (see
+/// [`crate::FmuModel::output_rate`]): a state's is its derivative; a computed output's is built
+/// from the author's exact partial derivatives ([`Continuous::partial_derivative`]),
+/// dy/dt = sum of dy/dx der(x) over the states plus dy/du du/dt over the continuous inputs, whose
+/// rates are `input_rates`. `names` are the table's rows, `states` and `inputs` the rows of the
+/// states and of the continuous Real inputs, in table order.
+pub fn output_rate<M: Continuous, const N: usize>(
+    m: &M,
+    output: usize,
+    names: &[&str],
+    states: &[usize],
+    inputs: &[usize],
+    input_rates: &[f64],
+) -> f64 {
+    let mut der = [0.0; N];
+    m.derivatives(&mut der);
+    if let Some(k) = states.iter().position(|&row| row == output) {
+        return der[k];
+    }
+    let y = names[output];
+    let through_states: f64 = states
+        .iter()
+        .zip(&der)
+        .map(|(&x, &rate)| m.partial_derivative(y, names[x]) * rate)
+        .sum();
+    let through_inputs: f64 = inputs
+        .iter()
+        .zip(input_rates)
+        .filter(|(_, &rate)| rate != 0.0)
+        .map(|(&u, &rate)| m.partial_derivative(y, names[u]) * rate)
+        .sum();
+    through_states + through_inputs
 }
 
 /// Writes `m` with serde (postcard), as the payload of the serialized FMU state.
@@ -533,7 +631,7 @@ mod tests {
             };
             let mut t = 0.0;
             while t < 1.0 {
-                solve::<_, 2>(&mut m, t, h, 1e-10).unwrap();
+                solve::<_, 2, 0>(&mut m, t, h, &[], 1e-10).unwrap();
                 t += h;
             }
             let landed = m.landed_at.expect("it landed");
@@ -579,7 +677,7 @@ mod tests {
         let mut m = Stiff::<RADAU> { y: [1.0, 0.0] };
         let mut work = SolverStatistics::default();
         for k in 0..10 {
-            let w = solve::<_, 2>(&mut m, k as f64 * 0.1, 0.1, 1e-8)?;
+            let w = solve::<_, 2, 0>(&mut m, k as f64 * 0.1, 0.1, &[], 1e-8)?;
             work.accepted_steps += w.accepted_steps;
             work.evaluations += w.evaluations;
         }
@@ -609,7 +707,7 @@ mod tests {
     fn one_step_of_the_built_in_solver_meets_its_tolerance() {
         for (k, h) in [(1.0, 0.1), (3.5, 0.1), (3.5, 1.0), (50.0, 0.1)] {
             let mut m = Decay { x: 1.0, k };
-            solve::<_, 1>(&mut m, 0.0, h, 1e-8).unwrap();
+            solve::<_, 1, 0>(&mut m, 0.0, h, &[], 1e-8).unwrap();
             let exact = (-k * h).exp();
             assert!(
                 (m.x - exact).abs() < 1e-8,

@@ -343,3 +343,64 @@ def test_a_sampled_controller_and_a_scheduled_load_are_time_events_in_both_inter
     # The load matters between two samples: the run above could not pass with it at a sample.
     late = sampled(np.array([0.26]), dict(SAMPLED_P, load_time=0.26))["x"]
     assert abs(late[0] - sampled(np.array([0.26]))["x"][0]) > 0.1
+
+
+LAG = guide_example("lag")
+
+
+def test_a_derived_model_ramps_its_inputs_and_gives_output_derivatives_as_the_closed_form(
+        cargo_fmu, new_crate):
+    """u = r t from rest: tau x' = r t - x gives x = r (t - tau) + r tau exp(-t/tau),
+    x' = r (1 - exp(-t/tau)), and y = x + gain r t, y' = x' + gain r."""
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave
+    from fmpy.fmi3 import FMU3Slave
+    fmu, fmu3 = build(cargo_fmu, new_crate, LAG)
+    assert validate_fmu(str(fmu)) == [] and validate_fmu(str(fmu3)) == []
+    tau, gain, r, h = 0.2, 0.5, 3.0, 0.1
+    x = lambda t: r * (t - tau) + r * tau * np.exp(-t / tau)  # noqa: E731
+    dx = lambda t: r * (1 - np.exp(-t / tau))  # noqa: E731
+    for path, slave in [(fmu, FMU2Slave), (fmu3, FMU3Slave)]:
+        md = read_model_description(str(path))
+        cs = md.coSimulation
+        assert cs.maxOutputDerivativeOrder == 1, path
+        if slave is FMU2Slave:
+            assert cs.canInterpolateInputs, path
+        vr = {v.name: v.valueReference for v in md.modelVariables}
+        unzipped = extract(str(path))
+        s = slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=cs.modelIdentifier)
+        s.instantiate()
+        if slave is FMU2Slave:
+            s.setupExperiment(tolerance=1e-10, startTime=0.0)
+            s.enterInitializationMode()
+            get, derivatives = s.getReal, s.getRealOutputDerivatives
+        else:
+            s.enterInitializationMode(tolerance=1e-10, startTime=0.0)
+            get, derivatives = s.getFloat64, s.getOutputDerivatives
+        s.exitInitializationMode()
+        set_real = s.setReal if slave is FMU2Slave else s.setFloat64
+        for k in range(10):
+            t = k * h
+            set_real([vr["u"]], [r * t])
+            if slave is FMU2Slave:
+                # The FMU ramps u over the step: the solver sees r t all along, as the closed form.
+                s.setRealInputDerivatives([vr["u"]], [1], [r])
+                d = derivatives([vr["x"], vr["y"]], [1, 1])
+                assert abs(d[0] - dx(t)) < 1e-9 and abs(d[1] - (dx(t) + gain * r)) < 1e-9, (k, d)
+            else:
+                # FMI 3.0 has no input derivatives: u held over the step, so y' is x' alone.
+                d = derivatives([vr["x"], vr["y"]], [1, 1])
+                held = (r * t - get([vr["x"]])[0]) / tau
+                assert abs(d[0] - held) < 1e-12 and abs(d[1] - held) < 1e-12, (k, d)
+            s.doStep(t, h)
+            if slave is FMU2Slave:
+                got = get([vr["x"], vr["y"], vr["u"]])
+                end = t + h
+                assert abs(got[0] - x(end)) < 1e-9, (k, got[0] - x(end))
+                # The step ends with u at its ramped value, and y computed from it.
+                assert abs(got[2] - r * end) < 1e-12 and abs(got[1] - (got[0] + gain * r * end)) < 1e-12
+        s.terminate()
+        s.freeInstance()
+    # Held instead of ramped, the first step alone would be r h^2/(2 tau)-ish off: far above 1e-9.
+    held_x = 0.0  # u = 0 held over [0, h] leaves x at 0
+    assert abs(held_x - x(h)) > 1e-3
