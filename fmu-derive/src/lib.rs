@@ -1343,7 +1343,6 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                                 // rates, but whether it uses them is the author's.
                                 interpolates_inputs: !#own_stepper && #n_inputs > 0,
                                 output_derivatives: #output_derivatives,
-                                ..::core::default::Default::default()
                             },
                             derived: ::core::default::Default::default(),
                         }
