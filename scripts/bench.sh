@@ -50,9 +50,11 @@ for round in $(seq "$rounds"); do
         "$python" - "$tree" "$side" >> "$results" <<'PY'
 import json, pathlib, sys
 tree, side = sys.argv[1:]
-for est in sorted(pathlib.Path(tree, "target/criterion").glob("*/new/estimates.json")):
+root = pathlib.Path(tree, "target/criterion")
+# A benchmark of a group is named by its path: vanderpol_20s/fmu/0.001.
+for est in sorted(root.glob("**/new/estimates.json")):
     median = json.loads(est.read_text())["median"]["point_estimate"]
-    print(side, est.parent.parent.name, median)
+    print(side, est.parent.parent.relative_to(root).as_posix(), median)
 PY
         seconds=$("$tree/target/release/examples/ride" | sed -n 's/^23 settings in \([0-9.]*\) s.*/\1/p')
         echo "$side ride_sweep_23_settings $seconds" >> "$results"
@@ -106,5 +108,21 @@ for name, what, unit, target in rows:
     ratio = f"{after / statistics.median(before):.2f}" if before else "-"
     goal = f"<= {target} {unit}: {'met' if after <= target else 'not met'}" if target else ""
     print(f"| {what} (`{name}`) | {b} | {fmt(after)} | {ratio} | {goal} |")
+# The derived models against their floor (tests/benches/derived.rs), this tree's medians.
+after = {name: statistics.median(v) for (name, side), v in runs.items() if side == "after"}
+runs_of = sorted({name.rsplit("/", 2)[0] + "/" + name.rsplit("/", 1)[1]
+                  for name in after if name.count("/") == 2})
+if runs_of:
+    print()
+    print("| whole run, communication step | the FMU | the solver crate alone | textbook | FMU / crate | FMU / textbook (target <= 1.2) |")
+    print("|---|---|---|---|---|---|")
+    for key in runs_of:
+        group, h = key.split("/")
+        fmu, crate, book = (after.get(f"{group}/{w}/{h}") for w in ("fmu", "crate", "textbook"))
+        if fmu is None:
+            continue
+        ms = lambda v: f"{v / 1e6:.3f} ms" if v is not None else "-"
+        ratio = lambda v: f"{fmu / v:.2f}" if v else "-"
+        print(f"| {group} at {h} s | {ms(fmu)} | {ms(crate)} | {ms(book)} | {ratio(crate)} | {ratio(book)} |")
 PY
 "$python" scripts/bench_fmpy.py

@@ -1233,9 +1233,15 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
     } else {
         (
             // One call of the solver: the step without a host's tolerance is solve_step's.
-            quote!(
-                ::fmu_export::FmuModel::solve_step(self, time, step, input_rates, None).map(|_| ())
-            ),
+            quote!(::fmu_export::FmuModel::solve_step(
+                self,
+                time,
+                step,
+                input_rates,
+                None,
+                &mut ::fmu_export::SolverMemory::default(),
+            )
+            .map(|_| ())),
             quote!(
                 fn solve_step(
                     &mut self,
@@ -1243,6 +1249,7 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                     step: f64,
                     input_rates: &[f64],
                     tolerance: ::core::option::Option<f64>,
+                    memory: &mut ::fmu_export::SolverMemory,
                 ) -> ::fmu_export::ModelResult<::fmu_export::SolverStatistics> {
                     let tolerance = tolerance.unwrap_or(#tolerance);
                     ::fmu_export::derive::solve::<Self, #n_states, #n_inputs>(
@@ -1251,6 +1258,7 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                         step,
                         input_rates,
                         tolerance,
+                        memory,
                     )
                 }
             ),

@@ -59,9 +59,9 @@
 //! an enum with `#[derive(FmuEnum)]` ([`crate::FmuEnum`]) Enumeration.
 
 use crate::bytes::{Reader, Writer};
-use crate::model::{ModelError, ModelResult, SolverStatistics};
+use crate::model::{ModelError, ModelResult, SolverMemory, SolverStatistics};
 use differential_equations::interpolate::Interpolation;
-use differential_equations::methods::{ExplicitRungeKutta, ImplicitRungeKutta};
+use differential_equations::methods::ImplicitRungeKutta;
 use differential_equations::ode::{solve_ode, ODE};
 use differential_equations::solout::Solout;
 use differential_equations::{
@@ -69,6 +69,8 @@ use differential_equations::{
 };
 use model_description::{Causality, Initial, Variability};
 use std::cell::RefCell;
+
+mod dopri5;
 
 /// A model given by the time derivatives of its states.
 pub trait Continuous {
@@ -230,18 +232,19 @@ fn crossed(before: &[f64], after: &[f64]) -> bool {
 /// events need no limit: each is later than the one before.
 const MAX_EVENTS_PER_STEP: usize = 1000;
 
-/// The right-hand side for the solver: a copy of the model whose states it sets.
-struct RightHandSide<M, const I: usize> {
-    model: RefCell<M>,
+/// The right-hand side for the implicit solver: the working model, whose time, inputs and states
+/// it sets before each evaluation (shared with [`Watch`], which never runs at the same time).
+struct RightHandSide<'a, 'm, M, const I: usize> {
+    model: &'a RefCell<&'m mut M>,
     ramp: Ramp<I>,
 }
 
 impl<M: Continuous + States, const N: usize, const I: usize> ODE<f64, [f64; N]>
-    for RightHandSide<M, I>
+    for RightHandSide<'_, '_, M, I>
 {
     fn diff(&self, t: f64, y: &[f64; N], dydt: &mut [f64; N]) {
         let mut m = self.model.borrow_mut();
-        self.ramp.at(&mut *m, t);
+        self.ramp.at(&mut **m, t);
         m.set_states(y);
         m.derivatives(dydt);
     }
@@ -249,9 +252,7 @@ impl<M: Continuous + States, const N: usize, const I: usize> ODE<f64, [f64; N]>
 
 /// Sees every accepted step: keeps its end, and, watching the event indicators, stops the
 /// integration at the first step across which one of them crossed zero.
-struct Watch<M, const N: usize, const I: usize> {
-    model: M,
-    ramp: Ramp<I>,
+struct Watch<const N: usize> {
     /// The indicators at the last accepted point (empty: not watching).
     before: Vec<f64>,
     z: Vec<f64>,
@@ -264,8 +265,40 @@ struct Watch<M, const N: usize, const I: usize> {
 /// indicator crossed zero.
 type Crossing<const N: usize> = (f64, [f64; N], f64, [f64; N]);
 
+impl<const N: usize> Watch<N> {
+    /// The step to (`t`, `y`) was accepted: whether an indicator crossed zero across it (the
+    /// integration stops there).
+    fn accepted<M: Continuous + States, const I: usize>(
+        &mut self,
+        model: &mut M,
+        ramp: &Ramp<I>,
+        t: f64,
+        y: &[f64; N],
+    ) -> bool {
+        if !self.before.is_empty() {
+            ramp.at(model, t);
+            model.set_states(y);
+            model.event_indicators(&mut self.z);
+            if crossed(&self.before, &self.z) {
+                self.crossing = Some((self.last.0, self.last.1, t, *y));
+                return true;
+            }
+            self.before.copy_from_slice(&self.z);
+        }
+        self.last = (t, *y);
+        false
+    }
+}
+
+/// [`Watch`] as the implicit solver's output hook.
+struct WatchSolout<'a, 'm, M, const N: usize, const I: usize> {
+    model: &'a RefCell<&'m mut M>,
+    ramp: Ramp<I>,
+    watch: Watch<N>,
+}
+
 impl<M: Continuous + States, const N: usize, const I: usize> Solout<f64, [f64; N]>
-    for Watch<M, N, I>
+    for WatchSolout<'_, '_, M, N, I>
 {
     fn solout<Interp>(
         &mut self,
@@ -279,18 +312,12 @@ impl<M: Continuous + States, const N: usize, const I: usize> Solout<f64, [f64; N
     where
         Interp: Interpolation<f64, [f64; N]> + ?Sized,
     {
-        if !self.before.is_empty() {
-            self.ramp.at(&mut self.model, t);
-            self.model.set_states(y);
-            self.model.event_indicators(&mut self.z);
-            if crossed(&self.before, &self.z) {
-                self.crossing = Some((self.last.0, self.last.1, t, *y));
-                return ControlFlag::Terminate;
-            }
-            self.before.copy_from_slice(&self.z);
+        let mut m = self.model.borrow_mut();
+        if self.watch.accepted(&mut **m, &self.ramp, t, y) {
+            ControlFlag::Terminate
+        } else {
+            ControlFlag::Continue
         }
-        self.last = (t, *y);
-        ControlFlag::Continue
     }
 }
 
@@ -315,83 +342,161 @@ impl Method {
     }
 }
 
-/// Integrates `m`'s equations from (`t0`, `y0`) to `t1`: the state at `t1`, or, watching the
-/// event indicators, the first accepted step that crossed.
+/// What one integration starts from beyond its initial point: the step size to try first (0: the
+/// solver's own guess) and the derivative at the initial point, when it is known.
+struct Start<const N: usize> {
+    first_step: f64,
+    derivative: Option<[f64; N]>,
+}
+
+impl<const N: usize> Start<N> {
+    const AFRESH: Start<N> = Start {
+        first_step: 0.0,
+        derivative: None,
+    };
+}
+
+/// Where one integration got to: the state at its end (or at the first accepted step an
+/// indicator crossed zero across), and, from Dormand-Prince, the derivative there and the step
+/// size its controller proposed from there.
+struct Segment<const N: usize> {
+    y: [f64; N],
+    crossing: Option<Crossing<N>>,
+    derivative: Option<[f64; N]>,
+    next_step: f64,
+}
+
+/// Integrates the working model `m`'s equations from (`t0`, `y0`) to `t1`: the state at `t1`, or,
+/// watching the event indicators, the first accepted step that crossed. `m`'s time, inputs and
+/// states are those of the last evaluation afterwards.
 #[allow(clippy::too_many_arguments)]
-fn integrate<M: Continuous + States + Clone, const N: usize, const I: usize>(
-    m: &M,
+fn integrate<M: Continuous + States, const N: usize, const I: usize>(
+    m: &mut M,
     ramp: &Ramp<I>,
     t0: f64,
     y0: &[f64; N],
     t1: f64,
     watch_events: bool,
     tolerance: f64,
+    start: Start<N>,
     work: &mut SolverStatistics,
-) -> ModelResult<([f64; N], Option<Crossing<N>>)> {
-    let mut model = m.clone();
-    ramp.at(&mut model, t0);
-    model.set_states(y0);
+) -> ModelResult<Segment<N>> {
     // Not watching events: no indicators (the author's function is only ever given all of them).
     let n = if watch_events { M::INDICATORS } else { 0 };
-    let mut before = vec![0.0; n];
-    if n > 0 {
-        model.event_indicators(&mut before);
-    }
-    let rhs = RightHandSide {
-        model: RefCell::new(model.clone()),
-        ramp: *ramp,
-    };
     let mut watch = Watch {
-        model,
-        ramp: *ramp,
-        z: before.clone(),
-        before,
+        before: vec![0.0; n],
+        z: vec![0.0; n],
         last: (t0, *y0),
         crossing: None,
     };
+    if n > 0 {
+        ramp.at(m, t0);
+        m.set_states(y0);
+        m.event_indicators(&mut watch.before);
+    }
     let (rtol, atol) = (tolerance, tolerance * 1e-2);
-    let solved = match M::METHOD {
-        Method::Dopri5 => {
-            let mut method = ExplicitRungeKutta::dopri5().rtol(rtol).atol(atol);
-            solve_ode(&mut method, &rhs, t0, t1, y0, &mut watch)
-        }
-        Method::Radau5 => {
-            // Each communication step starts the method afresh. Its own guess of the first step
-            // is large on a stiff model, and the first step's error estimate misses what that
-            // costs (Robertson's kinetics, 0.4 s steps at 1e-8: 1.4e-5 off, 7e-10 with this);
-            // Hairer's RADAU5 starts at 1e-6 for the same reason.
-            let first = (t1 - t0) * 1e-6;
-            let mut method = ImplicitRungeKutta::radau5().rtol(rtol).atol(atol).h0(first);
-            solve_ode(&mut method, &rhs, t0, t1, y0, &mut watch)
-        }
-    };
-    let solution = solved.map_err(|e| {
-        let why = match e {
-            SolverError::MaxSteps { t, .. } => format!("too many steps (stopped at t = {t})"),
-            SolverError::StepSize { t, .. } => format!("the step size fell to nothing at t = {t}"),
-            SolverError::Stiffness { t, .. } => format!(
-                "the model is stiff at t = {t}: #[fmu(solver = radau5)] is the solver for it"
-            ),
-            SolverError::LinearAlgebra { t, msg, .. } => format!("{msg} at t = {t}"),
-            SolverError::BadInput { msg } => msg,
-            other => format!("{other:?}"),
-        };
+    let failed = |why: String| {
         ModelError(format!(
             "the built-in solver ({}, relative tolerance {tolerance}) failed from t = {t0} to \
              {t1}: {why}",
             M::METHOD.name()
         ))
-    })?;
-    work.accepted_steps += solution.steps.accepted as u32;
-    work.rejected_steps += solution.steps.rejected as u32;
-    work.evaluations += solution.evals.function as u32;
-    let end = watch.last.1;
+    };
+    let (end, derivative, next_step, crossing) = match M::METHOD {
+        Method::Dopri5 => {
+            let model = RefCell::new(m);
+            let mut f = |t: f64, y: &[f64; N], d: &mut [f64; N]| {
+                let mut m = model.borrow_mut();
+                ramp.at(&mut **m, t);
+                m.set_states(y);
+                m.derivatives(d);
+            };
+            let mut accepted = |t: f64, y: &[f64; N]| {
+                let mut m = model.borrow_mut();
+                watch.accepted(&mut **m, ramp, t, y)
+            };
+            let reached = dopri5::integrate(
+                &mut f,
+                t0,
+                y0,
+                start.derivative.as_ref(),
+                t1,
+                start.first_step,
+                (rtol, atol),
+                &mut accepted,
+            )
+            .map_err(|e| {
+                failed(match e {
+                    dopri5::Failure::TooManySteps(t) => {
+                        format!("too many steps (stopped at t = {t})")
+                    }
+                    dopri5::Failure::StepSize(t) => {
+                        format!("the step size fell to nothing at t = {t}")
+                    }
+                    dopri5::Failure::Stiff(t) => format!(
+                        "the model is stiff at t = {t}: #[fmu(solver = radau5)] is the solver \
+                         for it"
+                    ),
+                })
+            })?;
+            work.accepted_steps += reached.accepted;
+            work.rejected_steps += reached.rejected;
+            work.evaluations += reached.evaluations;
+            (
+                reached.y,
+                Some(reached.f),
+                reached.next_step,
+                watch.crossing,
+            )
+        }
+        Method::Radau5 => {
+            // Each communication step starts the method afresh. Its own guess of the first step
+            // is large on a stiff model, and the first step's error estimate misses what that
+            // costs (Robertson's kinetics, 0.4 s steps at 1e-8: 1.4e-5 off, 7e-10 with this);
+            // Hairer's RADAU5 starts at 1e-6 for the same reason. Started from the step size it
+            // ended the last step with, it stops on Robertson ("step size became too small").
+            let first = (t1 - t0) * 1e-6;
+            let model = RefCell::new(m);
+            let rhs = RightHandSide {
+                model: &model,
+                ramp: *ramp,
+            };
+            let mut solout = WatchSolout {
+                model: &model,
+                ramp: *ramp,
+                watch,
+            };
+            let mut method = ImplicitRungeKutta::radau5().rtol(rtol).atol(atol).h0(first);
+            let solution = solve_ode(&mut method, &rhs, t0, t1, y0, &mut solout).map_err(|e| {
+                failed(match e {
+                    SolverError::MaxSteps { t, .. } => {
+                        format!("too many steps (stopped at t = {t})")
+                    }
+                    SolverError::StepSize { t, .. } => {
+                        format!("the step size fell to nothing at t = {t}")
+                    }
+                    SolverError::LinearAlgebra { t, msg, .. } => format!("{msg} at t = {t}"),
+                    SolverError::BadInput { msg } => msg,
+                    other => format!("{other:?}"),
+                })
+            })?;
+            work.accepted_steps += solution.steps.accepted as u32;
+            work.rejected_steps += solution.steps.rejected as u32;
+            work.evaluations += solution.evals.function as u32;
+            (solout.watch.last.1, None, 0.0, solout.watch.crossing)
+        }
+    };
     if let Some(bad) = end.iter().position(|v| !v.is_finite()) {
         return Err(ModelError(format!(
             "the built-in solver reached a non-finite state {bad} after t = {t0}; the states are kept"
         )));
     }
-    Ok((end, watch.crossing))
+    Ok(Segment {
+        y: end,
+        crossing,
+        derivative,
+        next_step,
+    })
 }
 
 /// A time event this close to the end of a communication step (relative to the larger of the
@@ -399,24 +504,30 @@ fn integrate<M: Continuous + States + Clone, const N: usize, const I: usize>(
 /// the host's communication points (`t + h`, `t0 + n h`) are the same instant rounded apart.
 const SAME_INSTANT: f64 = 1e-12;
 
-/// Advances `m` from `time` by `step` with the built-in solver ([`States::METHOD`], from the crate
-/// differential-equations) at relative tolerance `tolerance`, absolute tolerance a hundredth of
-/// it. The step stops at each of the model's time events ([`Continuous::next_time_event`]) and
-/// the model handles it there ([`Continuous::on_event`]); one at the step's end is handled before
-/// the step returns. A zero crossing of an event indicator is located inside the step by bisection
-/// (re-integrating from the last accepted point, to about 1e-13 relative in time); there
-/// `on_event` may reset the states, and the step goes on. Returns what the solver did; the states
-/// are kept when the step fails. The continuous inputs ramp at `input_rates` (in table order,
-/// as [`crate::FmuModel::do_step`] gives them) wherever the model is evaluated inside the step;
-/// the step leaves them at their values at its start, for the exporter to ramp (the outputs are
-/// computed with the ramped values). `N` is [`States::COUNT`] and `I` the number of continuous
-/// Real inputs (the derive writes both): the solver's states live on the stack.
+/// Advances `m` from `time` by `step` with the built-in solver ([`States::METHOD`]: our
+/// Dormand-Prince 5(4), or Radau IIA 5 from the crate differential-equations) at relative
+/// tolerance `tolerance`, absolute tolerance a hundredth of it. The step stops at each of the
+/// model's time events ([`Continuous::next_time_event`]) and the model handles it there
+/// ([`Continuous::on_event`]); one at the step's end is handled before the step returns. A zero
+/// crossing of an event indicator is located inside the step by bisection (re-integrating from
+/// the last accepted point, to about 1e-13 relative in time); there `on_event` may reset the
+/// states, and the step goes on. The continuous inputs ramp at `input_rates` (in table order, as
+/// [`crate::FmuModel::do_step`] gives them) wherever the model is evaluated inside the step; the
+/// step leaves them at their values at its start, for the exporter to ramp (the outputs are
+/// computed with the ramped values). Dormand-Prince starts from what `memory` carried from the
+/// last step (the controller's step size, the derivative at the point) and leaves there what the
+/// next one needs; after an event it starts afresh, with Hairer's initial step. Returns what the
+/// solver did; the states are kept when the step fails. `N` is [`States::COUNT`] and `I` the
+/// number of continuous Real inputs (the derive writes both): the solver's states live on the
+/// stack, and the model is copied once per step (to keep it when the step fails), never per
+/// evaluation.
 pub fn solve<M: Continuous + States + Clone, const N: usize, const I: usize>(
     m: &mut M,
     time: f64,
     step: f64,
     input_rates: &[f64],
     tolerance: f64,
+    memory: &mut SolverMemory,
 ) -> ModelResult<SolverStatistics> {
     let ramp = Ramp::<I>::new(m, time, input_rates);
     let mut work = SolverStatistics::default();
@@ -425,8 +536,19 @@ pub fn solve<M: Continuous + States + Clone, const N: usize, const I: usize>(
     let mut t = time;
     let mut y = [0.0; N];
     m.states(&mut y);
+    let mut start = Start {
+        first_step: memory.next_step,
+        derivative: (memory.derivative_valid && memory.derivative.len() == N).then(|| {
+            let mut d = [0.0; N];
+            d.copy_from_slice(&memory.derivative);
+            d
+        }),
+    };
+    // Until this step has ended well, nothing is carried to the next.
+    memory.forget();
     let mut next = m.clone();
     let mut state_events = 0;
+    let mut carry: Start<N>;
     loop {
         let timed = crate::model::next_time_event(t, next.next_time_event(t))?
             .filter(|&at| at <= end + same_instant);
@@ -435,13 +557,21 @@ pub fn solve<M: Continuous + States + Clone, const N: usize, const I: usize>(
             Some(at) if at < end - same_instant => at,
             _ => end,
         };
-        let (y_end, crossing) = if until - t > same_instant {
-            integrate(&next, &ramp, t, &y, until, true, tolerance, &mut work)?
+        let segment = if until - t > same_instant {
+            let from = std::mem::replace(&mut start, Start::AFRESH);
+            integrate(
+                &mut next, &ramp, t, &y, until, true, tolerance, from, &mut work,
+            )?
         } else {
             // A time event at the present instant, rounding apart.
-            (y, None)
+            Segment {
+                y,
+                crossing: None,
+                derivative: None,
+                next_step: 0.0,
+            }
         };
-        if let Some((mut lo, mut y_lo, mut hi, mut y_hi)) = crossing {
+        if let Some((mut lo, mut y_lo, mut hi, mut y_hi)) = segment.crossing {
             state_events += 1;
             if state_events > MAX_EVENTS_PER_STEP {
                 return Err(ModelError(format!(
@@ -459,13 +589,15 @@ pub fn solve<M: Continuous + States + Clone, const N: usize, const I: usize>(
             let mut z_lo = indicators(lo, &y_lo, &mut next);
             while hi - lo > 1e-13 * hi.abs().max(1.0) {
                 let mid = 0.5 * (lo + hi);
-                let (y_mid, _) =
-                    integrate(&next, &ramp, lo, &y_lo, mid, false, tolerance, &mut work)?;
-                let z_mid = indicators(mid, &y_mid, &mut next);
+                let fresh = Start::AFRESH;
+                let half = integrate(
+                    &mut next, &ramp, lo, &y_lo, mid, false, tolerance, fresh, &mut work,
+                )?;
+                let z_mid = indicators(mid, &half.y, &mut next);
                 if crossed(&z_lo, &z_mid) {
-                    (hi, y_hi) = (mid, y_mid);
+                    (hi, y_hi) = (mid, half.y);
                 } else {
-                    (lo, y_lo, z_lo) = (mid, y_mid, z_mid);
+                    (lo, y_lo, z_lo) = (mid, half.y, z_mid);
                 }
             }
             // Just past the crossing: the model handles its event there.
@@ -475,14 +607,21 @@ pub fn solve<M: Continuous + States + Clone, const N: usize, const I: usize>(
             work.events += 1;
             next.states(&mut y);
             t = hi;
+            carry = Start::AFRESH;
         } else {
-            next.set_states(&y_end);
+            y = segment.y;
+            next.set_states(&y);
+            carry = Start {
+                first_step: segment.next_step,
+                derivative: segment.derivative,
+            };
             if let Some(at) = timed {
                 // The model sees the instant it asked for, the step's end being the same one.
                 ramp.at(&mut next, at);
                 crate::model::settle_events(at, || Ok(next.on_event(at)))?;
                 work.events += 1;
                 next.states(&mut y);
+                carry = Start::AFRESH;
             }
             t = until;
         }
@@ -493,6 +632,13 @@ pub fn solve<M: Continuous + States + Clone, const N: usize, const I: usize>(
                 next.set_inputs(&ramp.base);
             }
             *m = next;
+            // The derivative at the end was the ramped inputs'; the exporter sets them again.
+            memory.next_step = carry.first_step;
+            if let (Some(d), false) = (carry.derivative, ramp.ramped) {
+                memory.derivative.clear();
+                memory.derivative.extend_from_slice(&d);
+                memory.derivative_valid = true;
+            }
             return Ok(work);
         }
     }
@@ -631,7 +777,7 @@ mod tests {
             };
             let mut t = 0.0;
             while t < 1.0 {
-                solve::<_, 2, 0>(&mut m, t, h, &[], 1e-10).unwrap();
+                solve::<_, 2, 0>(&mut m, t, h, &[], 1e-10, &mut SolverMemory::default()).unwrap();
                 t += h;
             }
             let landed = m.landed_at.expect("it landed");
@@ -677,7 +823,14 @@ mod tests {
         let mut m = Stiff::<RADAU> { y: [1.0, 0.0] };
         let mut work = SolverStatistics::default();
         for k in 0..10 {
-            let w = solve::<_, 2, 0>(&mut m, k as f64 * 0.1, 0.1, &[], 1e-8)?;
+            let w = solve::<_, 2, 0>(
+                &mut m,
+                k as f64 * 0.1,
+                0.1,
+                &[],
+                1e-8,
+                &mut SolverMemory::default(),
+            )?;
             work.accepted_steps += w.accepted_steps;
             work.evaluations += w.evaluations;
         }
@@ -707,7 +860,7 @@ mod tests {
     fn one_step_of_the_built_in_solver_meets_its_tolerance() {
         for (k, h) in [(1.0, 0.1), (3.5, 0.1), (3.5, 1.0), (50.0, 0.1)] {
             let mut m = Decay { x: 1.0, k };
-            solve::<_, 1, 0>(&mut m, 0.0, h, &[], 1e-8).unwrap();
+            solve::<_, 1, 0>(&mut m, 0.0, h, &[], 1e-8, &mut SolverMemory::default()).unwrap();
             let exact = (-k * h).exp();
             assert!(
                 (m.x - exact).abs() < 1e-8,

@@ -5,7 +5,7 @@
 use crate::bytes::{Reader, Writer};
 use crate::describe::{derived, Derived};
 use crate::logging::{Category, Logger, Status};
-use crate::model::{BaseType, FmuModel, Value, Variable};
+use crate::model::{BaseType, FmuModel, SolverMemory, Value, Variable};
 use crate::state_machine::{Func, Interface, Standard, State};
 use model_description::{Causality, Initial, Variability};
 use std::ffi::CString;
@@ -21,7 +21,7 @@ pub type CallResult<T = ()> = Result<T, String>;
 /// Tag at the start of every serialized FMU state.
 pub const STATE_MAGIC: &[u8; 8] = b"RSFMUST\0";
 /// Version of the serialized format.
-pub const STATE_FORMAT_VERSION: u32 = 2;
+pub const STATE_FORMAT_VERSION: u32 = 3;
 
 /// What fmi2NewDiscreteStates reports (fmi2EventInfo).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -95,6 +95,7 @@ pub struct Snapshot<M> {
     state: State,
     dirty: bool,
     input_rates: Vec<f64>,
+    solver: SolverMemory,
 }
 
 /// FNV-1a, 64 bit: detects corruption of a serialized state (not an integrity guarantee against
@@ -135,6 +136,8 @@ pub struct Instance<M: FmuModel> {
     /// The time derivatives of the continuous Real inputs (in table order) for the next step, as
     /// set by fmi2SetRealInputDerivatives; zero after each step.
     input_rates: Vec<f64>,
+    /// What the model's solver carries from one Co-Simulation step to the next.
+    solver: SolverMemory,
     /// Room for the states while fmi2SetContinuousStates applies new ones (no allocation there).
     saved_states: Vec<f64>,
     /// Model Exchange: the discrete inputs and tunable parameters that event mode changed at the
@@ -184,6 +187,7 @@ impl<M: FmuModel> Instance<M> {
             snapshots: vec![],
             derived,
             input_rates: vec![0.0; derived.continuous_inputs.len()],
+            solver: SolverMemory::default(),
             saved_states: vec![0.0; derived.states.len()],
             before_event: vec![],
             event_time: 0.0,
@@ -398,6 +402,7 @@ impl<M: FmuModel> Instance<M> {
         self.model.set_time(start);
         self.stop_time = stop;
         self.tolerance = tolerance;
+        self.solver.forget();
         Ok(())
     }
 
@@ -413,6 +418,7 @@ impl<M: FmuModel> Instance<M> {
     /// the same way in both interfaces before the first step.
     pub fn exit_initialization(&mut self) -> CallResult {
         self.dirty = true;
+        self.solver.forget();
         let start = self.refresh().and_then(|()| match self.interface {
             Interface::CoSimulation => self.settle_events().map(drop),
             Interface::ModelExchange => Ok(()),
@@ -455,6 +461,7 @@ impl<M: FmuModel> Instance<M> {
         self.tolerance = None;
         self.dirty = true;
         self.input_rates.fill(0.0);
+        self.solver.forget();
         self.before_event.clear();
         Ok(())
     }
@@ -481,10 +488,13 @@ impl<M: FmuModel> Instance<M> {
             }
         }
         self.refresh()?;
-        match self
-            .model
-            .solve_step(self.time, h, &self.input_rates, self.tolerance)
-        {
+        match self.model.solve_step(
+            self.time,
+            h,
+            &self.input_rates,
+            self.tolerance,
+            &mut self.solver,
+        ) {
             Ok(work) => {
                 if self.logger.logs(Category::Solver) && M::info().capabilities.solver_statistics {
                     self.logger.debug(Category::Solver, || {
@@ -641,7 +651,10 @@ impl<M: FmuModel> Instance<M> {
             {
                 let v = &Self::variables()[row];
                 check(v, *value)?;
-                return apply(v, &mut self.model, *value).map(|()| Status::Ok);
+                apply(v, &mut self.model, *value)?;
+                // The derivative the solver carried was the one at the old input.
+                self.solver.derivative_valid = false;
+                return Ok(Status::Ok);
             }
         }
         // What the call does with each row: in continuous-time mode a discrete value that it has,
@@ -767,6 +780,12 @@ impl<M: FmuModel> Instance<M> {
             }
         }
         self.dirty |= needs_update;
+        // What the solver carried was the derivative at the old values; a parameter or discrete
+        // input may change the problem itself.
+        self.solver.derivative_valid = false;
+        if needs_update {
+            self.solver.forget();
+        }
         if check_now {
             if let Err(e) = self.refresh() {
                 restore(self, backup);
@@ -1003,6 +1022,7 @@ impl<M: FmuModel> Instance<M> {
             state: self.state,
             dirty: self.dirty,
             input_rates: self.input_rates.clone(),
+            solver: self.solver.clone(),
         }
     }
 
@@ -1012,6 +1032,7 @@ impl<M: FmuModel> Instance<M> {
         self.state = s.state;
         self.dirty = s.dirty;
         self.input_rates.copy_from_slice(&s.input_rates);
+        self.solver.clone_from(&s.solver);
         self.before_event.clear();
     }
 
@@ -1079,6 +1100,16 @@ impl<M: FmuModel> Instance<M> {
         payload.u32(state_code(s.state));
         for &r in &s.input_rates {
             payload.f64(r);
+        }
+        payload.f64(s.solver.next_step);
+        let carried = if s.solver.derivative_valid {
+            &s.solver.derivative[..]
+        } else {
+            &[]
+        };
+        payload.u64(carried.len() as u64);
+        for &d in carried {
+            payload.f64(d);
         }
         s.model.save(&mut payload);
         let payload = payload.into_bytes();
@@ -1153,6 +1184,32 @@ impl<M: FmuModel> Instance<M> {
                 return Err(format!("input derivative {r} is not finite"));
             }
         }
+        let next_step = p.f64().map_err(e)?;
+        if !(next_step.is_finite() && next_step >= 0.0) {
+            return Err(format!(
+                "the solver's next step {next_step} is not a step size (finite, >= 0)"
+            ));
+        }
+        let states = self.derived.states.len();
+        let carried = p.u64().map_err(e)?;
+        if carried != 0 && carried != states as u64 {
+            return Err(format!(
+                "{carried} carried state derivatives for a model of {states} states"
+            ));
+        }
+        let mut derivative = Vec::with_capacity(states);
+        for _ in 0..carried {
+            let d = p.f64().map_err(e)?;
+            if !d.is_finite() {
+                return Err(format!("carried state derivative {d} is not finite"));
+            }
+            derivative.push(d);
+        }
+        let solver = SolverMemory {
+            next_step,
+            derivative_valid: carried != 0,
+            derivative,
+        };
         let model = M::restore(&mut p, self.resources.as_deref()).map_err(e)?;
         p.finish().map_err(e)?;
         Ok(Snapshot {
@@ -1161,6 +1218,7 @@ impl<M: FmuModel> Instance<M> {
             state,
             dirty: true,
             input_rates,
+            solver,
         })
     }
 }

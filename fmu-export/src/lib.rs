@@ -25,6 +25,6 @@ pub use fmu_derive::FmuEnum;
 pub use fmu_derive::FmuModel;
 pub use model::{
     BaseType, Capabilities, EnumItem, EnumType, Experiment, FmuEnum, FmuModel, Lower, ModelError,
-    ModelInfo, ModelResult, Once, SolverStatistics, Value, Variable,
+    ModelInfo, ModelResult, Once, SolverMemory, SolverStatistics, Value, Variable,
 };
 pub use model_description::{Causality, DependencyKind, Initial, Variability};

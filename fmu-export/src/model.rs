@@ -548,6 +548,31 @@ impl fmt::Display for SolverStatistics {
     }
 }
 
+/// What a model's solver carries from one Co-Simulation step to the next: kept by the instance
+/// (and in its FMU states, so that a restored state continues bit for bit), not by the model. The
+/// instance forgets it where the integration must start afresh: a parameter, discrete input or
+/// state set, a reset, the end of initialization; a continuous input set leaves the step size
+/// (the error control still holds it to the tolerance) but not the derivative, which it changed.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SolverMemory {
+    /// The step size the controller proposed at the end of the last step; 0: none (start afresh).
+    pub next_step: f64,
+    /// The state derivatives at the point the last step reached (Dormand-Prince's first stage of
+    /// the next step: first same as last), when `derivative_valid`. Its buffer is kept, so that
+    /// carrying it allocates nothing after the first step.
+    pub derivative: Vec<f64>,
+    /// `derivative` is the one at the present point.
+    pub derivative_valid: bool,
+}
+
+impl SolverMemory {
+    /// Starts the next step afresh.
+    pub fn forget(&mut self) {
+        self.next_step = 0.0;
+        self.derivative_valid = false;
+    }
+}
+
 /// A value built once per loaded binary, such as a model's [`ModelInfo`], and freed when the
 /// binary is unloaded (see [`crate::abi::keep_until_unload`]).
 pub struct Once<T: 'static>(std::sync::OnceLock<&'static T>);
@@ -593,16 +618,18 @@ pub trait FmuModel: Clone + Sized + 'static {
 
     /// [`FmuModel::do_step`] for a model stepped by a solver: `tolerance` is the relative
     /// tolerance fmi2SetupExperiment defined, if it did, and the result what the solver did
-    /// (logged under logSolver when [`Capabilities::solver_statistics`] is declared). The
-    /// exporter steps through this; the default is `do_step`, for models with no solver.
+    /// (logged under logSolver when [`Capabilities::solver_statistics`] is declared). `memory` is
+    /// what the solver keeps from the last step ([`SolverMemory`]). The exporter steps through
+    /// this; the default is `do_step`, for models with no solver.
     fn solve_step(
         &mut self,
         time: f64,
         step: f64,
         input_rates: &[f64],
         tolerance: Option<f64>,
+        memory: &mut SolverMemory,
     ) -> ModelResult<SolverStatistics> {
-        let _ = tolerance;
+        let _ = (tolerance, memory);
         self.do_step(time, step, input_rates)
             .map(|()| SolverStatistics::default())
     }

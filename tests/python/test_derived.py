@@ -155,9 +155,10 @@ def test_the_derived_oscillator_validates_and_declares_what_its_author_gave(damp
     assert all(s.unit for s in md.modelVariables if s.type == "Real")
     assert v["a"].initial == "calculated" and v["a"].start is None
     assert v["note"].type == "String" and v["note"].start == "mass-spring-damper"
-    # Exact Jacobians declared (the author gave them); no ramped inputs, no output derivatives.
+    # Exact Jacobians declared (the author gave them), and with them output derivatives (x and v
+    # are states, a has the exact partials); F is a continuous input, ramped by the solver.
     assert md.coSimulation.providesDirectionalDerivative and md.modelExchange.providesDirectionalDerivative
-    assert not md.coSimulation.canInterpolateInputs and md.coSimulation.maxOutputDerivativeOrder == 0
+    assert md.coSimulation.canInterpolateInputs and md.coSimulation.maxOutputDerivativeOrder == 1
     # The tolerance the author chose is the default experiment's, and the solver has its category.
     assert float(md.defaultExperiment.tolerance) == 1e-10
     assert "logSolver" in [c.name for c in md.logCategories]
@@ -191,6 +192,42 @@ def test_the_derived_and_the_hand_written_oscillator_agree(damped, oscillator):
                      output=["x", "a"])
     assert np.max(np.abs(a["x"] - b["x"])) < 1e-9
     assert np.max(np.abs(a["a"] - b["a"])) < 1e-8
+
+
+def test_the_derived_and_the_hand_written_oscillator_ramp_inputs_and_differentiate_outputs_alike(
+        damped, oscillator):
+    """A force ramped by fmi2SetRealInputDerivatives in each step, and the output derivatives at
+    each point: the derived oscillator (the built-in solver, the author's partial derivatives)
+    against the hand-written one (an exact stepper for a ramped force, its own output_rate)."""
+    runs = []
+    for path, identifier in [(damped, "DampedOscillator"), (oscillator, "ExactOscillator")]:
+        md = read_model_description(path)
+        vr = {v.name: v.valueReference for v in md.modelVariables}
+        unzipped = extract(path)
+        try:
+            fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=identifier)
+            fmu.instantiate()
+            fmu.setupExperiment(tolerance=1e-10, startTime=0.0)
+            fmu.enterInitializationMode()
+            fmu.exitInitializationMode()
+            h, rows = 0.05, []
+            outputs = [vr["x"], vr["v"], vr["a"]]
+            for k in range(100):
+                t = k * h
+                fmu.setReal([vr["F"]], [np.sin(t)])
+                fmu.setRealInputDerivatives([vr["F"]], [1], [(np.sin(t + h) - np.sin(t)) / h])
+                rows.append(list(fmu.getRealOutputDerivatives(outputs, [1, 1, 1])))
+                fmu.doStep(t, h)
+                rows[-1] += fmu.getReal(outputs)
+            fmu.terminate()
+            fmu.freeInstance()
+        finally:
+            shutil.rmtree(unzipped, ignore_errors=True)
+        runs.append(np.array(rows))
+    derived, exact = runs
+    assert np.max(np.abs(derived - exact)) < 1e-8, np.max(np.abs(derived - exact), axis=0)
+    # The force's ramp matters: held over each step, x would be far off.
+    assert np.max(np.abs(exact[:, 5])) > 0.1
 
 
 def test_the_derived_oscillators_directional_derivatives_are_the_authors_exact_ones(damped):
@@ -298,3 +335,54 @@ def test_the_implicit_solver_takes_the_stiff_model_in_few_steps(robertson):
     # mode (|lambda| from 2.2e3 to 3.4e3 1/s after the transient, from the Jacobian along scipy's
     # solution): about 3.5e4 steps over 40 s. Radau IIA takes a few per 0.4 s step (seen: 805 in all).
     assert steps.sum() < 2000, steps.sum()
+
+
+def solver_work(lines):
+    """(accepted, rejected, evaluations) of each communication step's logSolver line."""
+    out = []
+    for c, m in lines:
+        if c == "logSolver":
+            words = m.split(": ")[1].split(", ")
+            out.append([int(w.split(" ")[0]) for w in words[:3]])
+    return np.array(out)
+
+
+@pytest.mark.parametrize("h", [1e-4, 1e-3, 1e-2, 0.1, 1.0])
+def test_the_solver_carries_its_step_and_derivative_across_communication_points(vanderpol, h):
+    """At every communication step from 1e-4 to 1 s, the run stays an error-controlled integration
+    at the tolerance (against scipy's DOP853 at 1e-13), each step after the first starts from the
+    derivative the last one ended with (six evaluations a Dormand-Prince step, none to restart),
+    and a host that reads the outputs after every step gets the same bits as one that does not."""
+    stop = 2.0 if h < 1e-3 else 20.0
+    r, lines = solver_run(vanderpol, stop_time=stop, output_interval=h)
+    x = van_der_pol_reference(r["time"])
+    assert np.max(np.abs(r["x0"] - x[0])) < 1e-6 and np.max(np.abs(r["x1"] - x[1])) < 1e-6
+    work = solver_work(lines)
+    assert len(work) == round(stop / h)
+    accepted, rejected, evaluations = work[1:].T
+    assert np.array_equal(evaluations, 6 * (accepted + rejected)), work[:5]
+    # Two first-step evaluations only at the start: the derivative there and HINIT's second one.
+    assert work[0][2] == 6 * (work[0][0] + work[0][1]) + 2
+    # Read after every step or only at the end: the same bits.
+    md = read_model_description(vanderpol)
+    vr = [v.valueReference for v in md.modelVariables if v.name in ("x0", "x1")]
+    unzipped = extract(vanderpol)
+    try:
+        ends = []
+        for read_every_step in (True, False):
+            fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="VanDerPol")
+            fmu.instantiate()
+            fmu.setupExperiment(startTime=0.0)
+            fmu.enterInitializationMode()
+            fmu.exitInitializationMode()
+            for k in range(round(stop / h)):
+                fmu.doStep(k * h, h)
+                if read_every_step:
+                    fmu.getReal(vr)
+            ends.append(fmu.getReal(vr))
+            fmu.terminate()
+            fmu.freeInstance()
+        assert ends[0] == ends[1]
+        assert np.max(np.abs(np.array(ends[0]) - x[:, -1])) < 1e-6
+    finally:
+        shutil.rmtree(unzipped, ignore_errors=True)

@@ -98,6 +98,7 @@ impl<M: FmuModel> Instance<M> {
                 ));
             }
         }
+        self.solver.forget();
         for (slot, &row) in self.saved_states.iter_mut().zip(rows) {
             *slot = real_get(&vars[row])(&self.model);
         }

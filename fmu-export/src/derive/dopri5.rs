@@ -1,0 +1,321 @@
+//! Dormand-Prince 5(4) as Hairer, Norsett and Wanner give it (Solving Ordinary Differential
+//! Equations I, II.4 and II.5, their code DOPRI5): first same as last, their initial step
+//! (HINIT), their step-size control (without its PI stabilization: one power a step, not two)
+//! and stiffness test, each step cut to land on the end of the
+//! interval. Written here rather than taken from the crate differential-equations, which the
+//! implicit method still comes from: a Co-Simulation step is one short integration, and that
+//! crate starts each afresh (its first evaluation, its set-up, the step size and the last
+//! derivative forgotten): the derived VanDerPol.fmu cost 2.5 to 4.9 times this code for the same
+//! run (tests/benches/derived.rs). The states live on the stack; nothing allocates.
+
+/// The tableau's nodes and coefficients (Dormand and Prince 1980, as in DOPRI5).
+const C2: f64 = 1.0 / 5.0;
+const C3: f64 = 3.0 / 10.0;
+const C4: f64 = 4.0 / 5.0;
+const C5: f64 = 8.0 / 9.0;
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const A71: f64 = 35.0 / 384.0;
+const A73: f64 = 500.0 / 1113.0;
+const A74: f64 = 125.0 / 192.0;
+const A75: f64 = -2187.0 / 6784.0;
+const A76: f64 = 11.0 / 84.0;
+/// The error estimate's weights: the fifth-order solution less the fourth-order one.
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+
+/// DOPRI5's step-size control: safety factor, the bounds of the change of step, the exponent
+/// (1/5, the error estimate being of order 4 + 1).
+const SAFETY: f64 = 0.9;
+const SHRINK_AT_MOST: f64 = 0.2;
+const GROW_AT_MOST: f64 = 10.0;
+const EXPONENT: f64 = 0.2;
+/// More accepted steps than this in one call is taken as a failure.
+const MAX_STEPS: u32 = 100_000;
+
+/// Why an integration stopped short.
+#[derive(Debug)]
+pub enum Failure {
+    /// More than [`MAX_STEPS`] steps.
+    TooManySteps(f64),
+    /// The step size fell below the time's resolution.
+    StepSize(f64),
+    /// The stiffness test (DOPRI5's: h times the estimated dominant eigenvalue above 3.25 for 15
+    /// accepted steps) held.
+    Stiff(f64),
+}
+
+/// Where an integration got to.
+pub struct Reached<const N: usize> {
+    /// The state at the end of the interval, or at the end of the step `accepted` stopped at.
+    pub y: [f64; N],
+    /// The derivative there (the first stage of a next step from it).
+    pub f: [f64; N],
+    /// The step size the controller proposes from there.
+    pub next_step: f64,
+    /// Steps accepted and rejected, evaluations of `f`.
+    pub accepted: u32,
+    pub rejected: u32,
+    pub evaluations: u32,
+}
+
+/// The weighted RMS norm of `v` with the scales `sc` (DOPRI5's error norm).
+fn norm<const N: usize>(v: &[f64; N], sc: &[f64; N]) -> f64 {
+    if N == 0 {
+        return 0.0;
+    }
+    let sum: f64 = v.iter().zip(sc).map(|(v, s)| (v / s) * (v / s)).sum();
+    (sum / N as f64).sqrt()
+}
+
+/// `y + h sum(a_i k_i)`.
+#[inline(always)]
+fn stage<const N: usize>(y: &[f64; N], h: f64, terms: &[(f64, &[f64; N])]) -> [f64; N] {
+    let mut out = *y;
+    for (i, slot) in out.iter_mut().enumerate() {
+        let mut sum = 0.0;
+        for (a, k) in terms {
+            sum += a * k[i];
+        }
+        *slot += h * sum;
+    }
+    out
+}
+
+/// Integrates y' = f(t, y) from (`t0`, `y0`) to `t1` at relative tolerance `rtol` and absolute
+/// tolerance `atol`. `f0` is the derivative at (`t0`, `y0`) when the caller has it (the last
+/// step's end: nothing it depends on changed); `first_step`, when above zero, the step to start
+/// with (the controller's last proposal), else HINIT's guess. After each accepted step,
+/// `accepted(t, y)` may stop the integration there (returning true).
+#[allow(clippy::too_many_arguments)]
+pub fn integrate<const N: usize>(
+    f: &mut impl FnMut(f64, &[f64; N], &mut [f64; N]),
+    t0: f64,
+    y0: &[f64; N],
+    f0: Option<&[f64; N]>,
+    t1: f64,
+    first_step: f64,
+    (rtol, atol): (f64, f64),
+    accepted: &mut impl FnMut(f64, &[f64; N]) -> bool,
+) -> Result<Reached<N>, Failure> {
+    let mut evaluations = 0;
+    let mut eval = |t: f64, y: &[f64; N], evaluations: &mut u32| {
+        let mut d = [0.0; N];
+        f(t, y, &mut d);
+        *evaluations += 1;
+        d
+    };
+    let scale = |y: &[f64; N], z: &[f64; N]| {
+        let mut sc = [0.0; N];
+        for i in 0..N {
+            sc[i] = atol + rtol * y[i].abs().max(z[i].abs());
+        }
+        sc
+    };
+    let span = t1 - t0;
+    let mut k1 = match f0 {
+        Some(d) => *d,
+        None => eval(t0, y0, &mut evaluations),
+    };
+    let mut h = if first_step > 0.0 {
+        first_step
+    } else {
+        // HINIT: a first step whose Euler error is about the tolerance, checked against a second
+        // derivative from one more evaluation.
+        let sc = scale(y0, y0);
+        let (d0, d1) = (norm(y0, &sc), norm(&k1, &sc));
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        }
+        .min(span);
+        let y1 = stage(y0, h0, &[(1.0, &k1)]);
+        let f1 = eval(t0 + h0, &y1, &mut evaluations);
+        let mut diff = [0.0; N];
+        for i in 0..N {
+            diff[i] = f1[i] - k1[i];
+        }
+        let d2 = norm(&diff, &sc) / h0;
+        let h1 = if d1.max(d2) <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / d1.max(d2)).powf(0.2)
+        };
+        (100.0 * h0).min(h1).min(span)
+    };
+    let (mut t, mut y) = (t0, *y0);
+    let (mut accepted_steps, mut rejected_steps) = (0, 0);
+    let mut last_rejected = false;
+    let (mut stiff_steps, mut nonstiff_steps) = (0, 0);
+    loop {
+        if accepted_steps >= MAX_STEPS {
+            return Err(Failure::TooManySteps(t));
+        }
+        if h.abs() <= 10.0 * f64::EPSILON * t.abs().max(1.0) {
+            return Err(Failure::StepSize(t));
+        }
+        // The step that lands on t1 is cut to it (and one within rounding of it reaches it).
+        let last = t + 1.01 * h >= t1;
+        let step = if last { t1 - t } else { h };
+        let k2 = eval(
+            t + C2 * step,
+            &stage(&y, step, &[(A21, &k1)]),
+            &mut evaluations,
+        );
+        let k3 = eval(
+            t + C3 * step,
+            &stage(&y, step, &[(A31, &k1), (A32, &k2)]),
+            &mut evaluations,
+        );
+        let k4 = eval(
+            t + C4 * step,
+            &stage(&y, step, &[(A41, &k1), (A42, &k2), (A43, &k3)]),
+            &mut evaluations,
+        );
+        let k5 = eval(
+            t + C5 * step,
+            &stage(&y, step, &[(A51, &k1), (A52, &k2), (A53, &k3), (A54, &k4)]),
+            &mut evaluations,
+        );
+        let y6 = stage(
+            &y,
+            step,
+            &[(A61, &k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)],
+        );
+        let t_new = if last { t1 } else { t + step };
+        let k6 = eval(t_new, &y6, &mut evaluations);
+        let y_new = stage(
+            &y,
+            step,
+            &[(A71, &k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)],
+        );
+        let k7 = eval(t_new, &y_new, &mut evaluations);
+        let mut e = [0.0; N];
+        for i in 0..N {
+            e[i] = step
+                * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+        }
+        let err = norm(&e, &scale(&y, &y_new));
+        // The new step from this one's error: h / fac, fac = err^(1/5) / safety within bounds.
+        let fac11 = err.powf(EXPONENT);
+        let fac = (fac11 / SAFETY).clamp(1.0 / GROW_AT_MOST, 1.0 / SHRINK_AT_MOST);
+        if err <= 1.0 && err.is_finite() {
+            accepted_steps += 1;
+            // The stiffness test, every step: h times the eigenvalue the last stages estimate.
+            let (mut num, mut den) = (0.0, 0.0);
+            for i in 0..N {
+                num += (k7[i] - k6[i]) * (k7[i] - k6[i]);
+                den += (y_new[i] - y6[i]) * (y_new[i] - y6[i]);
+            }
+            if den > 0.0 && step * step * num / den > 3.25 * 3.25 {
+                nonstiff_steps = 0;
+                stiff_steps += 1;
+                if stiff_steps == 15 {
+                    return Err(Failure::Stiff(t));
+                }
+            } else if stiff_steps > 0 {
+                nonstiff_steps += 1;
+                if nonstiff_steps == 6 {
+                    stiff_steps = 0;
+                }
+            }
+            h = step / fac;
+            if last_rejected {
+                h = h.min(step);
+            }
+            last_rejected = false;
+            (t, y, k1) = (t_new, y_new, k7);
+            if accepted(t, &y) || last {
+                return Ok(Reached {
+                    y,
+                    f: k1,
+                    next_step: h,
+                    accepted: accepted_steps,
+                    rejected: rejected_steps,
+                    evaluations,
+                });
+            }
+        } else {
+            rejected_steps += 1;
+            last_rejected = true;
+            h = if err.is_finite() {
+                step / (fac11 / SAFETY).min(1.0 / SHRINK_AT_MOST)
+            } else {
+                step * SHRINK_AT_MOST
+            };
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// y' = -y from 1: exp(-t), to the tolerance, in one call and in many with the step size and
+    /// the derivative carried from one to the next (the same points, the same result to rounding).
+    #[test]
+    fn it_meets_its_tolerance_and_carries_over() {
+        let mut f = |_t: f64, y: &[f64; 1], d: &mut [f64; 1]| d[0] = -y[0];
+        let tol = (1e-10, 1e-12);
+        let once = integrate(&mut f, 0.0, &[1.0], None, 5.0, 0.0, tol, &mut |_, _| false)
+            .unwrap_or_else(|_| panic!("integrates"));
+        assert!((once.y[0] - (-5.0f64).exp()).abs() < 1e-10);
+        let (mut y, mut d, mut h) = ([1.0], None, 0.0);
+        let (mut evaluations, mut steps) = (0, 0);
+        for k in 0..50 {
+            let r = integrate(
+                &mut f,
+                k as f64 * 0.1,
+                &y,
+                d.as_ref(),
+                (k + 1) as f64 * 0.1,
+                h,
+                tol,
+                &mut |_, _| false,
+            )
+            .unwrap_or_else(|_| panic!("integrates"));
+            (y, d, h) = (r.y, Some(r.f), r.next_step);
+            evaluations += r.evaluations;
+            steps += r.accepted + r.rejected;
+        }
+        assert!((y[0] - (-5.0f64).exp()).abs() < 1e-10, "{}", y[0]);
+        // Six evaluations a step, and two more for the first (its derivative, HINIT's second):
+        // nothing restarts at the communication points.
+        assert_eq!(evaluations, 6 * steps + 2);
+    }
+
+    /// A stiff problem is refused by the stiffness test rather than crawled through.
+    #[test]
+    fn a_stiff_problem_is_found_stiff() {
+        let mut f = |t: f64, y: &[f64; 1], d: &mut [f64; 1]| d[0] = -1e6 * (y[0] - t.cos());
+        let r = integrate(
+            &mut f,
+            0.0,
+            &[0.0],
+            None,
+            10.0,
+            0.0,
+            (1e-6, 1e-8),
+            &mut |_, _| false,
+        );
+        assert!(matches!(r, Err(Failure::Stiff(_))));
+    }
+}

@@ -1,0 +1,286 @@
+//! The derived models' Co-Simulation against its floor: a whole run of the packaged VanDerPol.fmu
+//! (Dormand-Prince 5(4)) and Robertson.fmu (Radau IIA 5) through fmi2DoStep, in process
+//! (libloading), at three communication steps each, beside the same equations integrated outside
+//! any FMU, landing on the same communication points at the same tolerances: by the solver crate
+//! the FMUs use (differential-equations, one call per communication step with the step size
+//! carried over for Dormand-Prince, the best its API allows), and, for VanDerPol, by a plain textbook Dormand-Prince
+//! written here (FSAL, Hairer's initial step and step-size control, the step cut to land on each
+//! point and the controller's proposal kept). scripts/bench.sh prints the ratios.
+#![allow(missing_docs)] // criterion_group! generates undocumented public functions.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use differential_equations::control::ControlFlag;
+use differential_equations::interpolate::Interpolation;
+use differential_equations::methods::{ExplicitRungeKutta, ImplicitRungeKutta};
+use differential_equations::ode::{solve_ode, OrdinaryNumericalMethod, ODE};
+use differential_equations::solout::Solout;
+use differential_equations::solution::Solution;
+use fmu_host_tests::{Fmu, OK};
+use std::hint::black_box;
+
+/// The derived models' default tolerance, and the absolute tolerance their solver pairs with it.
+const RTOL: f64 = 1e-8;
+const ATOL: f64 = RTOL * 1e-2;
+
+/// A whole run of `fmu` from 0 to `stop` in steps of `h`: instantiate, initialize, step, read the
+/// states, free.
+fn fmu_run(fmu: &Fmu, states: &[&str], stop: f64, h: f64) -> Vec<f64> {
+    let inst = fmu.instantiate("bench", false);
+    inst.initialize();
+    let n = (stop / h).round() as usize;
+    for k in 0..n {
+        assert_eq!(inst.do_step(k as f64 * h, h), OK);
+    }
+    inst.get_real(states)
+}
+
+struct VanDerPol {
+    mu: f64,
+}
+
+impl ODE<f64, [f64; 2]> for VanDerPol {
+    fn diff(&self, _t: f64, y: &[f64; 2], dydt: &mut [f64; 2]) {
+        dydt[0] = y[1];
+        dydt[1] = self.mu * (1.0 - y[0] * y[0]) * y[1] - y[0];
+    }
+}
+
+struct Robertson;
+
+impl ODE<f64, [f64; 3]> for Robertson {
+    fn diff(&self, _t: f64, y: &[f64; 3], dydt: &mut [f64; 3]) {
+        let (slow, fast, back) = (0.04 * y[0], 3e7 * y[1] * y[1], 1e4 * y[1] * y[2]);
+        dydt[0] = -slow + back;
+        dydt[1] = slow - back - fast;
+        dydt[2] = fast;
+    }
+}
+
+/// Records nothing: the end is read from the method, as the FMU reads it from its own solout.
+struct Nothing;
+
+impl<const N: usize> Solout<f64, [f64; N]> for Nothing {
+    fn solout<I>(
+        &mut self,
+        _t: f64,
+        _t_prev: f64,
+        _y: &[f64; N],
+        _y_prev: &[f64; N],
+        _interpolator: &mut I,
+        _solution: &mut Solution<f64, [f64; N]>,
+    ) -> ControlFlag<f64, [f64; N]>
+    where
+        I: Interpolation<f64, [f64; N]> + ?Sized,
+    {
+        ControlFlag::Continue
+    }
+}
+
+/// The solver crate alone: one `solve_ode` per communication step; Dormand-Prince starts from the
+/// step size the last one ended with (the crate refuses a first step longer than the interval).
+fn crate_run<const N: usize, F: ODE<f64, [f64; N]>>(
+    ode: &F,
+    y0: [f64; N],
+    stop: f64,
+    h: f64,
+    radau: bool,
+) -> [f64; N] {
+    let mut y = y0;
+    let mut next_step: f64 = 0.0;
+    let n = (stop / h).round() as usize;
+    for k in 0..n {
+        let (t0, t1) = (k as f64 * h, (k + 1) as f64 * h);
+        if radau {
+            // Radau starts afresh at each point, at a millionth of the interval as Hairer's
+            // RADAU5: started from the step size it ended with, this crate's Radau5 stops on
+            // Robertson ("step size became too small" at t = 16.08 s).
+            let first = (t1 - t0) * 1e-6;
+            let mut m = ImplicitRungeKutta::radau5().rtol(RTOL).atol(ATOL).h0(first);
+            solve_ode(&mut m, ode, t0, t1, &y, &mut Nothing).expect("the crate solves it");
+            (y, next_step) = (*m.y(), m.h());
+        } else {
+            let mut m = ExplicitRungeKutta::dopri5()
+                .rtol(RTOL)
+                .atol(ATOL)
+                .h0(next_step.min(t1 - t0));
+            solve_ode(&mut m, ode, t0, t1, &y, &mut Nothing).expect("the crate solves it");
+            (y, next_step) = (*m.y(), m.h());
+        }
+    }
+    y
+}
+
+/// A textbook Dormand-Prince 5(4) (Hairer, Norsett and Wanner, Solving ODEs I, II.4 and II.5):
+/// FSAL, the initial step of their HINIT, the step-size control of their DOPRI5 without its PI
+/// stabilization, each step cut to land on the next communication point, the proposal kept.
+fn textbook_run(mu: f64, y0: [f64; 2], stop: f64, h_comm: f64) -> [f64; 2] {
+    let f = |y: &[f64; 2]| [y[1], mu * (1.0 - y[0] * y[0]) * y[1] - y[0]];
+    let scale = |y: &[f64; 2], z: &[f64; 2], i: usize| ATOL + RTOL * y[i].abs().max(z[i].abs());
+    let norm = |v: &[f64; 2], y: &[f64; 2]| {
+        ((0..2).map(|i| (v[i] / scale(y, y, i)).powi(2)).sum::<f64>() / 2.0).sqrt()
+    };
+    let axpy = |y: &[f64; 2], h: f64, k: &[(f64, &[f64; 2])]| {
+        let mut out = *y;
+        for (a, ki) in k {
+            out[0] += h * a * ki[0];
+            out[1] += h * a * ki[1];
+        }
+        out
+    };
+    let mut y = y0;
+    let mut k1 = f(&y);
+    // HINIT.
+    let (d0, d1) = (norm(&y, &y), norm(&k1, &y));
+    let h0 = if d0 < 1e-5 || d1 < 1e-5 {
+        1e-6
+    } else {
+        0.01 * d0 / d1
+    };
+    let y1 = axpy(&y, h0, &[(1.0, &k1)]);
+    let f1 = f(&y1);
+    let d2 = norm(&[f1[0] - k1[0], f1[1] - k1[1]], &y) / h0;
+    let h1 = if d1.max(d2) <= 1e-15 {
+        (h0 * 1e-3).max(1e-6)
+    } else {
+        (0.01 / d1.max(d2)).powf(0.2)
+    };
+    let mut h = (100.0 * h0).min(h1);
+    let mut t = 0.0;
+    let n = (stop / h_comm).round() as usize;
+    for k in 0..n {
+        let end = (k + 1) as f64 * h_comm;
+        while t < end {
+            let last = t + h >= end;
+            let step = if last { end - t } else { h };
+            let k2 = f(&axpy(&y, step, &[(1.0 / 5.0, &k1)]));
+            let k3 = f(&axpy(&y, step, &[(3.0 / 40.0, &k1), (9.0 / 40.0, &k2)]));
+            let k4 = f(&axpy(
+                &y,
+                step,
+                &[(44.0 / 45.0, &k1), (-56.0 / 15.0, &k2), (32.0 / 9.0, &k3)],
+            ));
+            let k5 = f(&axpy(
+                &y,
+                step,
+                &[
+                    (19372.0 / 6561.0, &k1),
+                    (-25360.0 / 2187.0, &k2),
+                    (64448.0 / 6561.0, &k3),
+                    (-212.0 / 729.0, &k4),
+                ],
+            ));
+            let k6 = f(&axpy(
+                &y,
+                step,
+                &[
+                    (9017.0 / 3168.0, &k1),
+                    (-355.0 / 33.0, &k2),
+                    (46732.0 / 5247.0, &k3),
+                    (49.0 / 176.0, &k4),
+                    (-5103.0 / 18656.0, &k5),
+                ],
+            ));
+            let y_new = axpy(
+                &y,
+                step,
+                &[
+                    (35.0 / 384.0, &k1),
+                    (500.0 / 1113.0, &k3),
+                    (125.0 / 192.0, &k4),
+                    (-2187.0 / 6784.0, &k5),
+                    (11.0 / 84.0, &k6),
+                ],
+            );
+            let k7 = f(&y_new);
+            let e = [
+                (71.0 / 57600.0, &k1),
+                (-71.0 / 16695.0, &k3),
+                (71.0 / 1920.0, &k4),
+                (-17253.0 / 339200.0, &k5),
+                (22.0 / 525.0, &k6),
+                (-1.0 / 40.0, &k7),
+            ];
+            let mut err = [0.0; 2];
+            for (c, ki) in e {
+                err[0] += step * c * ki[0];
+                err[1] += step * c * ki[1];
+            }
+            let err = ((0..2)
+                .map(|i| (err[i] / scale(&y, &y_new, i)).powi(2))
+                .sum::<f64>()
+                / 2.0)
+                .sqrt();
+            let factor = (0.9 * err.powf(-0.2)).clamp(0.2, 10.0);
+            if err <= 1.0 {
+                (t, y, k1) = (if last { end } else { t + step }, y_new, k7);
+                h = step * factor;
+            } else {
+                h = step * factor.min(1.0);
+            }
+        }
+    }
+    y
+}
+
+fn derived(c: &mut Criterion) {
+    let vdp = Fmu::packaged("VanDerPol");
+    let rob = Fmu::packaged("Robertson");
+    let (x, y) = (["x0", "x1"], ["y1", "y2", "y3"]);
+    // The three ways agree at the end of each run (to the tolerance's scale), so each integrates
+    // the same problem: a benchmark of different work would measure nothing.
+    for h in [1e-3, 1e-2, 1e-1] {
+        let fmu = fmu_run(&vdp, &x, 20.0, h);
+        let floor = crate_run(&VanDerPol { mu: 1.0 }, [2.0, 0.0], 20.0, h, false);
+        let textbook = textbook_run(1.0, [2.0, 0.0], 20.0, h);
+        for i in 0..2 {
+            assert!((fmu[i] - floor[i]).abs() < 1e-5, "{h}: {fmu:?} {floor:?}");
+            assert!(
+                (fmu[i] - textbook[i]).abs() < 1e-5,
+                "{h}: {fmu:?} {textbook:?}"
+            );
+        }
+    }
+    for h in [0.04, 0.4, 4.0] {
+        let fmu = fmu_run(&rob, &y, 40.0, h);
+        let floor = crate_run(&Robertson, [1.0, 0.0, 0.0], 40.0, h, true);
+        for i in 0..3 {
+            assert!((fmu[i] - floor[i]).abs() < 1e-5, "{h}: {fmu:?} {floor:?}");
+        }
+    }
+    let mut g = c.benchmark_group("vanderpol_20s");
+    g.sample_size(20);
+    for h in [1e-3, 1e-2, 1e-1] {
+        g.bench_with_input(BenchmarkId::new("fmu", h), &h, |b, &h| {
+            b.iter(|| black_box(fmu_run(&vdp, &x, 20.0, h)))
+        });
+        g.bench_with_input(BenchmarkId::new("crate", h), &h, |b, &h| {
+            b.iter(|| {
+                black_box(crate_run(
+                    &VanDerPol { mu: 1.0 },
+                    [2.0, 0.0],
+                    20.0,
+                    h,
+                    false,
+                ))
+            })
+        });
+        g.bench_with_input(BenchmarkId::new("textbook", h), &h, |b, &h| {
+            b.iter(|| black_box(textbook_run(black_box(1.0), [2.0, 0.0], 20.0, h)))
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("robertson_40s");
+    g.sample_size(10);
+    for h in [0.04, 0.4, 4.0] {
+        g.bench_with_input(BenchmarkId::new("fmu", h), &h, |b, &h| {
+            b.iter(|| black_box(fmu_run(&rob, &y, 40.0, h)))
+        });
+        g.bench_with_input(BenchmarkId::new("crate", h), &h, |b, &h| {
+            b.iter(|| black_box(crate_run(&Robertson, [1.0, 0.0, 0.0], 40.0, h, true)))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, derived);
+criterion_main!(benches);
