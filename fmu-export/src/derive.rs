@@ -232,8 +232,8 @@ fn crossed(before: &[f64], after: &[f64]) -> bool {
 /// events need no limit: each is later than the one before.
 const MAX_EVENTS_PER_STEP: usize = 1000;
 
-/// The right-hand side for the implicit solver: the working model, whose time, inputs and states
-/// it sets before each evaluation (shared with [`Watch`], which never runs at the same time).
+/// The right-hand side for both solvers: the working model, whose time, inputs and states it sets
+/// before each evaluation (shared with [`Watch`], which never runs at the same time).
 struct RightHandSide<'a, 'm, M, const I: usize> {
     model: &'a RefCell<&'m mut M>,
     ramp: Ramp<I>,
@@ -405,12 +405,11 @@ fn integrate<M: Continuous + States, const N: usize, const I: usize>(
     let (end, derivative, next_step, crossing) = match M::METHOD {
         Method::Dopri5 => {
             let model = RefCell::new(m);
-            let mut f = |t: f64, y: &[f64; N], d: &mut [f64; N]| {
-                let mut m = model.borrow_mut();
-                ramp.at(&mut **m, t);
-                m.set_states(y);
-                m.derivatives(d);
+            let rhs = RightHandSide {
+                model: &model,
+                ramp: *ramp,
             };
+            let mut f = |t: f64, y: &[f64; N], d: &mut [f64; N]| rhs.diff(t, y, d);
             let mut accepted = |t: f64, y: &[f64; N]| {
                 let mut m = model.borrow_mut();
                 watch.accepted(&mut **m, ramp, t, y)
