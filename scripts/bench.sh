@@ -124,5 +124,21 @@ if runs_of:
         ms = lambda v: f"{v / 1e6:.3f} ms" if v is not None else "-"
         ratio = lambda v: f"{fmu / v:.2f}" if v else "-"
         print(f"| {group} at {h} s | {ms(fmu)} | {ms(crate)} | {ms(book)} | {ratio(crate)} | {ratio(book)} |")
+# Where the derived VanDerPol's run goes (tests/benches/derived.rs, vanderpol_profile), per
+# communication step of the 20 s run: the parts are differences of the whole runs above.
+profile = sorted({name.rsplit("/", 1)[1] for name in after
+                  if name.startswith("vanderpol_profile/instance/")}, key=float)
+if profile:
+    print()
+    print("| VanDerPol, per communication step | the equations alone | + the textbook's arithmetic = the textbook | + fmu-export's solver and instance above it | + the C ABI = the FMU | instance's life (no step) |")
+    print("|---|---|---|---|---|---|")
+    for h in profile:
+        n = 20.0 / float(h)
+        eq, inst = (after[f"vanderpol_profile/{w}/{h}"] for w in ("equations", "instance"))
+        book, fmu = (after.get(f"vanderpol_20s/{w}/{h}") for w in ("textbook", "fmu"))
+        life = after.get("vanderpol_profile/lifecycle")
+        ns = lambda v: f"{v / n:.1f} ns"
+        print(f"| {h} s | {ns(eq)} | {ns(book - eq)} = {ns(book)} | {ns(inst - book)} | "
+              f"{ns(fmu - inst)} = {ns(fmu)} | {life / 1e3:.1f} us |")
 PY
 "$python" scripts/bench_fmpy.py

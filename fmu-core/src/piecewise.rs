@@ -30,6 +30,7 @@ use crate::model::{
 use crate::params::{Configuration, Params};
 use crate::stepper::{check_finite, check_step_size, StepError};
 use nalgebra::{SMatrix, SVector};
+use std::cell::Cell;
 
 /// Longest sub-step, s: no switch is looked for inside one.
 pub const MAX_SUB_STEP: f64 = 1e-4;
@@ -431,7 +432,14 @@ pub struct PiecewiseStepper {
     piece: usize,
     /// The present setting, 0..=22 (0 for the linear damper).
     setting: usize,
+    /// The last answer of the piece search, for the setting, hint, state and input it was for: a
+    /// host reads the outputs one at a time between two steps, and each read would otherwise
+    /// evaluate the guards again (an eighth of the ride study's time).
+    found: Cell<Option<Found>>,
 }
+
+/// A piece search's question (setting, hint, state, input) and its answer.
+type Found = (usize, usize, State, Input, usize);
 
 impl PiecewiseStepper {
     /// A stepper for `params` (its `c_s` is not used) with `map`'s curves. The parameters must be
@@ -512,6 +520,7 @@ impl PiecewiseStepper {
             lengths: vec![],
             piece,
             setting,
+            found: Cell::new(None),
         }
     }
 
@@ -562,6 +571,19 @@ impl PiecewiseStepper {
     /// from the compression, the tyre's from its load, then the damper's piece (the node equation
     /// has one solution).
     fn piece_of(&self, x: &State, u: &Input) -> usize {
+        // The same question (compared as numbers: a NaN is never the same one, and is searched).
+        if let Some((setting, hint, fx, fu, piece)) = self.found.get() {
+            if setting == self.setting && hint == self.piece && fx == *x && fu == *u {
+                return piece;
+            }
+        }
+        let piece = self.search_piece(x, u);
+        self.found
+            .set(Some((self.setting, self.piece, *x, *u, piece)));
+        piece
+    }
+
+    fn search_piece(&self, x: &State, u: &Input) -> usize {
         let pieces = &self.settings[self.setting].pieces;
         let any = &pieces[0];
         let s = if self.counts[2] > 1 {
@@ -887,6 +909,40 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The remembered piece is the one a search finds, whatever came between: steps (which move
+    /// the hint), a setting changed, the same state read with another input; and a read repeated
+    /// is remembered.
+    #[test]
+    fn the_remembered_piece_is_the_searched_one() {
+        let mut stepper = PiecewiseStepper::with_contacts(
+            &Params::default(),
+            Configuration::BodyFree,
+            Damper::Map(Box::new(map())),
+            reachable(),
+        );
+        let mut x = State::zeros();
+        let mut hits = 0;
+        for k in 0..3000 {
+            let (u, rate) = road(k as f64 * 1e-3);
+            if k % 97 == 0 {
+                stepper.set_setting(k % SETTINGS).expect("a valid setting");
+            }
+            for input in [u, u + rate * 1e-3, u] {
+                for _ in 0..2 {
+                    hits += usize::from(stepper.found.get().is_some_and(|(s, h, fx, fu, _)| {
+                        s == stepper.setting && h == stepper.piece && fx == x && fu == input
+                    }));
+                    assert_eq!(
+                        stepper.piece_of(&x, &input),
+                        stepper.search_piece(&x, &input)
+                    );
+                }
+            }
+            stepper.step_ramp(&mut x, 1e-3, &u, &rate).expect("valid");
+        }
+        assert!(hits >= 3 * 3000, "a repeated read is remembered: {hits}");
     }
 
     /// A rough road with wheel hop, with its velocity: many switches per second.

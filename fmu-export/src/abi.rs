@@ -178,12 +178,14 @@ pub(crate) unsafe fn call_in<M: FmuModel>(
         let Some(inst) = (unsafe { instance::<M>(c) }) else {
             return Status::Error;
         };
-        let name = func.name_in(standard);
+        // Named only where a message is written: not on the per-step path.
+        let name = || func.name_in(standard);
         if inst.state == State::Fatal {
             inst.logger.status(
                 Status::Error,
                 &format!(
-                    "{name}: the instance failed fatally; only {} is allowed",
+                    "{}: the instance failed fatally; only {} is allowed",
+                    name(),
                     Func::FreeInstance.name_in(standard)
                 ),
             );
@@ -193,13 +195,14 @@ pub(crate) unsafe fn call_in<M: FmuModel>(
             inst.logger.status(
                 Status::Error,
                 &format!(
-                    "{name}: an {standard} function, and this instance was instantiated through {}",
+                    "{}: an {standard} function, and this instance was instantiated through {}",
+                    name(),
                     inst.standard
                 ),
             );
             return Status::Error;
         }
-        inst.logger.call(|| format!("{name}({})", trace()));
+        inst.logger.call(|| format!("{}({})", name(), trace()));
         if !func.allowed(standard, inst.interface).contains(inst.state) {
             let why = match func.interface() {
                 Some(i) if i != inst.interface => format!(
@@ -208,14 +211,15 @@ pub(crate) unsafe fn call_in<M: FmuModel>(
                 ),
                 _ => format!("not allowed in state {}", inst.state.name_in(standard)),
             };
-            inst.logger.status(Status::Error, &format!("{name}: {why}"));
+            inst.logger
+                .status(Status::Error, &format!("{}: {why}", name()));
             return Status::Error;
         }
         match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
             Ok(Ok(status)) => status,
             Ok(Err(message)) => {
                 inst.logger
-                    .status(Status::Error, &format!("{name}: {message}"));
+                    .status(Status::Error, &format!("{}: {message}", name()));
                 Status::Error
             }
             Err(p) => {
@@ -223,7 +227,8 @@ pub(crate) unsafe fn call_in<M: FmuModel>(
                 inst.logger.status(
                     Status::Fatal,
                     &format!(
-                        "{name}: internal error, the instance is unusable: {}",
+                        "{}: internal error, the instance is unusable: {}",
+                        name(),
                         panic_text(&*p)
                     ),
                 );

@@ -644,15 +644,39 @@ impl<M: FmuModel> Instance<M> {
         apply: impl Fn(&Variable<M>, &mut M, T) -> CallResult,
         read: impl Fn(&Variable<M>, &M) -> Option<T>,
     ) -> CallResult<Status> {
-        // A host's per-step input, alone: nothing to put back, no update, no event bookkeeping.
-        if let ([vr], [value]) = (vrs, values) {
-            let row = self.row_index(*vr, t)?;
-            if self.derived.continuous_input[row] && self.derived.set_now[row].contains(self.state)
-            {
-                let v = &Self::variables()[row];
-                check(v, *value)?;
-                apply(v, &mut self.model, *value)?;
-                // The derivative the solver carried was the one at the old input.
+        // A host's per-step inputs: continuous inputs that may be set now, each checked, then
+        // applied (one refused by its setter puts back those before it by their old values): no
+        // update, no event bookkeeping, no second lookup.
+        if vrs.len() <= READ_BACK {
+            let mut rows = [0; READ_BACK];
+            let mut all_inputs = true;
+            for (row, &vr) in rows.iter_mut().zip(vrs) {
+                *row = self.row_index(vr, t)?;
+                all_inputs &= self.derived.continuous_input[*row]
+                    && self.derived.set_now[*row].contains(self.state);
+            }
+            let rows = &rows[..vrs.len()];
+            if all_inputs {
+                for (&row, &value) in rows.iter().zip(values) {
+                    check(&Self::variables()[row], value)?;
+                }
+                let mut old: [Option<T>; READ_BACK] = [None; READ_BACK];
+                for (i, (&row, &value)) in rows.iter().zip(values).enumerate() {
+                    let v = &Self::variables()[row];
+                    if i + 1 < rows.len() {
+                        old[i] = read(v, &self.model);
+                    }
+                    if let Err(e) = apply(v, &mut self.model, value) {
+                        for (&row, was) in rows[..i].iter().zip(&old).rev() {
+                            if let Some(was) = *was {
+                                // The old value was accepted before, so it is accepted again.
+                                let _ = apply(&Self::variables()[row], &mut self.model, was);
+                            }
+                        }
+                        return Err(e);
+                    }
+                }
+                // The derivative the solver carried was the one at the old inputs.
                 self.solver.derivative_valid = false;
                 return Ok(Status::Ok);
             }

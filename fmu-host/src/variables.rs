@@ -13,7 +13,16 @@ pub(crate) struct Variables {
     /// For each type, its value references with their variable's name and number of values
     /// (`None`: an array whose size the description does not give).
     by_type: Vec<BTreeMap<u32, (String, Option<usize>)>>,
+    /// For each type, indexed by value reference, its variable's number of values plus one, 0 for
+    /// a reference the map must answer (none of this type, an array of no given size, a size too
+    /// large): a master's inner loop checks each reference with one load instead of a tree search
+    /// (a tenth of the ride study's time). Empty where the references are too sparse.
+    dense: Vec<Vec<u32>>,
 }
+
+/// References up to this many times the number of variables (plus a small margin) get a dense
+/// table; beyond it the map alone answers.
+const DENSE_SPREAD: usize = 4;
 
 impl Variables {
     /// From (name, value reference, type index into `type_names`, number of values) of every
@@ -29,11 +38,27 @@ impl Variables {
             by_type[ty].entry(vr).or_insert((name.to_string(), size));
             by_name.insert(name.to_string(), (vr, ty));
         }
+        let dense = by_type
+            .iter()
+            .map(|refs| {
+                let end = refs.last_key_value().map_or(0, |(&vr, _)| vr as usize + 1);
+                if end > DENSE_SPREAD * refs.len() + 1024 {
+                    return Vec::new();
+                }
+                let mut table = vec![0; end];
+                for (&vr, (_, size)) in refs {
+                    let plus_one = size.and_then(|n| u32::try_from(n).ok()?.checked_add(1));
+                    table[vr as usize] = plus_one.unwrap_or(0);
+                }
+                table
+            })
+            .collect();
         Variables {
             model: model.to_string(),
             type_names,
             by_name,
             by_type,
+            dense,
         }
     }
 
@@ -101,6 +126,19 @@ impl Variables {
 
     /// That every reference is one of a variable of type `ty`; their number of values.
     pub(crate) fn check(&self, refs: &[u32], ty: usize) -> Result<usize, Error> {
+        let dense = &self.dense[ty];
+        let mut total = 0;
+        for &vr in refs {
+            match dense.get(vr as usize) {
+                Some(&n) if n > 0 => total += n as usize - 1,
+                _ => return self.check_by_map(refs, ty),
+            }
+        }
+        Ok(total)
+    }
+
+    /// [`Self::check`] by the map alone: the authority, and the one that names what is wrong.
+    fn check_by_map(&self, refs: &[u32], ty: usize) -> Result<usize, Error> {
         let mut total = 0;
         for &value_reference in refs {
             match self.by_type[ty].get(&value_reference) {
@@ -217,5 +255,23 @@ mod tests {
                 ..
             })
         ));
+    }
+
+    #[test]
+    fn the_dense_table_answers_as_the_map_does() {
+        let sparse = [("far", 4_000_000_000, 0, Some(2)), ("near", 0, 1, Some(1))];
+        for v in [table(), Variables::new("S", &TYPES, sparse.into_iter())] {
+            assert!(v.dense[0].len() <= 5, "{:?}", v.dense[0]);
+            for ty in 0..TYPES.len() {
+                for vr in (0..8).chain([3_999_999_999, 4_000_000_000, u32::MAX]) {
+                    assert_eq!(v.check(&[vr], ty), v.check_by_map(&[vr], ty), "{vr} {ty}");
+                    assert_eq!(
+                        v.check(&[1, vr], ty),
+                        v.check_by_map(&[1, vr], ty),
+                        "1, {vr} {ty}"
+                    );
+                }
+            }
+        }
     }
 }

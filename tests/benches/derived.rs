@@ -5,7 +5,10 @@
 //! the FMUs use (differential-equations, one call per communication step with the step size
 //! carried over for Dormand-Prince, the best its API allows), and, for VanDerPol, by a plain textbook Dormand-Prince
 //! written here (FSAL, Hairer's initial step and step-size control, the step cut to land on each
-//! point and the controller's proposal kept). scripts/bench.sh prints the ratios.
+//! point and the controller's proposal kept). And VanDerPol's profile: the same run through
+//! fmu-export's instance in this process (no C ABI), the instance's life without a step, and the
+//! model's equations alone, as often as the textbook evaluates them. scripts/bench.sh prints the
+//! ratios and the profile.
 #![allow(missing_docs)] // criterion_group! generates undocumented public functions.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
@@ -15,6 +18,10 @@ use differential_equations::methods::{ExplicitRungeKutta, ImplicitRungeKutta};
 use differential_equations::ode::{solve_ode, OrdinaryNumericalMethod, ODE};
 use differential_equations::solout::Solout;
 use differential_equations::solution::Solution;
+use fmu_export::derive::Continuous;
+use fmu_export::instance::Instance;
+use fmu_export::logging::{LogSink, Logger, Status};
+use fmu_export::state_machine::Interface;
 use fmu_host_tests::{Fmu, OK};
 use std::hint::black_box;
 
@@ -114,7 +121,21 @@ fn crate_run<const N: usize, F: ODE<f64, [f64; N]>>(
 /// FSAL, the initial step of their HINIT, the step-size control of their DOPRI5 without its PI
 /// stabilization, each step cut to land on the next communication point, the proposal kept.
 fn textbook_run(mu: f64, y0: [f64; 2], stop: f64, h_comm: f64) -> [f64; 2] {
-    let f = |y: &[f64; 2]| [y[1], mu * (1.0 - y[0] * y[0]) * y[1] - y[0]];
+    textbook_run_of(
+        |y: &[f64; 2]| [y[1], mu * (1.0 - y[0] * y[0]) * y[1] - y[0]],
+        y0,
+        stop,
+        h_comm,
+    )
+}
+
+/// [`textbook_run`] of the right-hand side `f`.
+fn textbook_run_of(
+    f: impl Fn(&[f64; 2]) -> [f64; 2],
+    y0: [f64; 2],
+    stop: f64,
+    h_comm: f64,
+) -> [f64; 2] {
     let scale = |y: &[f64; 2], z: &[f64; 2], i: usize| ATOL + RTOL * y[i].abs().max(z[i].abs());
     let norm = |v: &[f64; 2], y: &[f64; 2]| {
         ((0..2).map(|i| (v[i] / scale(y, y, i)).powi(2)).sum::<f64>() / 2.0).sqrt()
@@ -222,6 +243,53 @@ fn textbook_run(mu: f64, y0: [f64; 2], stop: f64, h_comm: f64) -> [f64; 2] {
     y
 }
 
+/// How many times the textbook run evaluates the equations.
+fn textbook_evaluations(mu: f64, y0: [f64; 2], stop: f64, h_comm: f64) -> usize {
+    let count = std::cell::Cell::new(0);
+    let f = |y: &[f64; 2]| {
+        count.set(count.get() + 1);
+        [y[1], mu * (1.0 - y[0] * y[0]) * y[1] - y[0]]
+    };
+    textbook_run_of(f, y0, stop, h_comm);
+    count.get()
+}
+
+struct Quiet;
+impl LogSink for Quiet {
+    fn emit(&self, _: Status, _: &str, _: &str) {}
+}
+
+/// [`fmu_run`] of the derived VanDerPol through fmu-export's instance, in this process: the same
+/// code as the FMU's without the C ABI (the entry points' pointer checks, panic boundary, state
+/// masks and log gate).
+fn instance_run(stop: f64, h: f64) -> [f64; 2] {
+    let logger = Logger::new(Box::new(Quiet), false);
+    let mut inst =
+        Instance::<van_der_pol::VanDerPol>::new(logger, None, Interface::CoSimulation).unwrap();
+    inst.setup_experiment(None, 0.0, None).unwrap();
+    inst.enter_initialization().unwrap();
+    inst.exit_initialization().unwrap();
+    let n = (stop / h).round() as usize;
+    for k in 0..n {
+        inst.do_step(k as f64 * h, h).unwrap();
+    }
+    let mut x = [0.0; 2];
+    inst.get_real(&[0, 1], &mut x).unwrap();
+    x
+}
+
+/// `n` evaluations of the derived VanDerPol's own `derivatives`, the author's code alone.
+fn equations(n: usize) -> f64 {
+    let model = van_der_pol::VanDerPol::default();
+    let mut der = [0.0; 2];
+    let mut sum = 0.0;
+    for _ in 0..n {
+        black_box(&model).derivatives(&mut der);
+        sum += black_box(der)[1];
+    }
+    sum
+}
+
 fn derived(c: &mut Criterion) {
     let vdp = Fmu::packaged("VanDerPol");
     let rob = Fmu::packaged("Robertson");
@@ -268,6 +336,30 @@ fn derived(c: &mut Criterion) {
             b.iter(|| black_box(textbook_run(black_box(1.0), [2.0, 0.0], 20.0, h)))
         });
     }
+    g.finish();
+    // Where the FMU's run goes, beside the rows above: the instance without the C ABI, the
+    // instance's life alone (instantiate, initialize, read, free through the C ABI, no step), and
+    // the equations evaluated as often as the textbook evaluates them.
+    let mut g = c.benchmark_group("vanderpol_profile");
+    g.sample_size(20);
+    for h in [1e-3, 1e-2, 1e-1] {
+        let fmu = fmu_run(&vdp, &x, 20.0, h);
+        let inst = instance_run(20.0, h);
+        assert_eq!(
+            fmu, inst,
+            "the same code in and out of the FMU, bit for bit"
+        );
+        g.bench_with_input(BenchmarkId::new("instance", h), &h, |b, &h| {
+            b.iter(|| black_box(instance_run(20.0, h)))
+        });
+        let n = textbook_evaluations(1.0, [2.0, 0.0], 20.0, h);
+        g.bench_with_input(BenchmarkId::new("equations", h), &n, |b, &n| {
+            b.iter(|| black_box(equations(n)))
+        });
+    }
+    g.bench_function("lifecycle", |b| {
+        b.iter(|| black_box(fmu_run(&vdp, &x, 0.0, 1.0)))
+    });
     g.finish();
     let mut g = c.benchmark_group("robertson_40s");
     g.sample_size(10);

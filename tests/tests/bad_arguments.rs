@@ -105,6 +105,14 @@ fn bad_calls(inst: &Instance<'_>, t: f64, use_map: bool) {
         inst.set_real(&[("road.v", f64::INFINITY)]),
         &["'road.v' = inf is invalid: must be finite"],
     );
+    // Several inputs in one call: one refused, none set (the first is not half-applied).
+    let road_before = inst.get_real(&["road.z", "road.v"]);
+    refused(
+        inst,
+        inst.set_real(&[("road.z", 0.02), ("road.v", 0.1), ("road.v", f64::NAN)]),
+        &["'road.v' = NaN is invalid: must be finite"],
+    );
+    assert_eq!(inst.get_real(&["road.z", "road.v"]), road_before);
     refused(inst, inst.set_real(&[("c_s", f64::NAN)]), &["'c_s' = NaN"]);
     refused(
         inst,

@@ -29,35 +29,30 @@ pub struct Metrics {
 impl Metrics {
     /// From a recorded run, ignoring the first `settle` samples (the start from rest).
     pub fn of(series: &Series, settle: usize, dt: f64) -> Metrics {
-        let per_corner = |f: &dyn Fn(usize) -> f64| [0, 1, 2, 3].map(f);
-        Metrics {
+        let mut m = Metrics {
             comfort: weighted_rms(&series.column("seat.a", settle), dt),
-            tyre_load: per_corner(&|i| {
-                rms(&series.column(&format!("{}.tyre.force", CORNERS[i]), settle))
-                    / series.static_tyre_loads[i]
-            }),
-            travel_rms: per_corner(&|i| {
-                rms(&series.column(&format!("{}.spring.compression", CORNERS[i]), settle))
-            }),
-            travel_peak: per_corner(&|i| {
-                peak(&series.column(&format!("{}.spring.compression", CORNERS[i]), settle))
-            }),
+            tyre_load: [0.0; 4],
+            travel_rms: [0.0; 4],
+            travel_peak: [0.0; 4],
+            airborne: [0.0; 4],
+            on_stop: [0.0; 4],
+        };
+        // Each column copied once (a run's record is a few hundred thousand wide rows).
+        for (i, corner) in CORNERS.iter().enumerate() {
+            let force = series.column(&format!("{corner}.tyre.force"), settle);
+            let travel = series.column(&format!("{corner}.spring.compression"), settle);
+            let load = series.static_tyre_loads[i];
+            m.tyre_load[i] = rms(&force) / load;
+            m.travel_rms[i] = rms(&travel);
+            m.travel_peak[i] = peak(&travel);
             // Airborne, the corner's dynamic tyre force is exactly minus its static load.
-            airborne: per_corner(&|i| {
-                let load = series.static_tyre_loads[i];
-                fraction(
-                    &series.column(&format!("{}.tyre.force", CORNERS[i]), settle),
-                    |f| load + f == 0.0,
-                )
-            }),
-            on_stop: per_corner(&|i| match series.stops {
-                Some((bump, rebound)) => fraction(
-                    &series.column(&format!("{}.spring.compression", CORNERS[i]), settle),
-                    |s| s > bump || s < -rebound,
-                ),
+            m.airborne[i] = fraction(&force, |f| load + f == 0.0);
+            m.on_stop[i] = match series.stops {
+                Some((bump, rebound)) => fraction(&travel, |s| s > bump || s < -rebound),
                 None => 0.0,
-            }),
+            };
         }
+        m
     }
 
     /// Road holding as one number: the worst corner's dynamic tyre load ratio.
