@@ -76,6 +76,8 @@ for line in open(sys.argv[1]):
 rows = [
     ("exact_step_body_free_1ms", "one exact step of fmu-core's body-free model (5 states, 1 ms)", "ns", None),
     ("fmi2DoStep_body_free_1ms", "fmi2DoStep of ZenerQuarterCar.fmu through the C ABI, body free, 1 ms", "ns", 10),
+    ("zener_physics_step_body_free_1ms", "the same step's physics alone, in the same binary (fmu-core's QuarterCar::step_zoh)", "ns", None),
+    ("c_euler_vanderpol_fmi2DoStep_1ms", "the yardstick: fmi2DoStep of a C FMU of the Reference FMUs' kind (tests/c/euler_vdp.c: VanDerPol, Euler at 10 ms), 1 ms", "ns", None),
     ("host_step_set1_do_get2", "fmi2SetReal + fmi2DoStep + fmi2GetReal (fmpy's calls per step)", "ns", 40),
     ("map_step_random_road_1ms_setting_0", "1 ms step with the damper map, class C road, setting 0", "ns", 150),
     ("map_step_random_road_1ms_setting_11", "the same, setting 11", "ns", 150),
@@ -110,6 +112,17 @@ for name, what, unit, target in rows:
     print(f"| {what} (`{name}`) | {b} | {fmt(after)} | {ratio} | {goal} |")
 # The derived models against their floor (tests/benches/derived.rs), this tree's medians.
 after = {name: statistics.median(v) for (name, side), v in runs.items() if side == "after"}
+# The exact step against the C yardstick, both medians of this tree's rounds (issue 32's target).
+exact, c_fmu = after.get("fmi2DoStep_body_free_1ms"), after.get("c_euler_vanderpol_fmi2DoStep_1ms")
+if exact and c_fmu:
+    verdict = "met" if exact <= 1.3 * c_fmu else "not met"
+    print()
+    print(f"ZenerQuarterCar's fmi2DoStep / the C yardstick's: {exact:.1f} / {c_fmu:.1f} ns = "
+          f"{exact / c_fmu:.2f} (target <= 1.3: {verdict})")
+    physics = after.get("zener_physics_step_body_free_1ms")
+    if physics:
+        print(f"of which the physics {physics:.1f} ns and the FMI layers above it "
+              f"{exact - physics:.1f} ns: {(exact - physics) / c_fmu:.2f} of the yardstick's whole call")
 runs_of = sorted({name.rsplit("/", 2)[0] + "/" + name.rsplit("/", 1)[1]
                   for name in after if name.count("/") == 2})
 if runs_of:

@@ -43,6 +43,7 @@ fn main() {
     println!("cargo:rerun-if-changed=c/host.c");
     println!("cargo:rerun-if-changed=c/host3.c");
     println!("cargo:rerun-if-changed=c/host.h");
+    println!("cargo:rerun-if-changed=c/euler_vdp.c");
 
     // The C hosts are programs of their own: compile them with the compiler cc selects, each
     // against its standard's headers (both in fmpy's c-code folder).
@@ -68,4 +69,23 @@ fn main() {
         assert!(status.success(), "compiling {source} failed");
         println!("cargo:rustc-env={variable}={}", exe.display());
     }
+
+    // The exact step's yardstick (benches/do_step.rs): an FMU binary in C of the Reference FMUs'
+    // kind, optimized as their release builds are.
+    let library = out.join("libeuler_vdp.so");
+    let status = compiler
+        .to_command()
+        .args([
+            "-std=c99", "-Wall", "-Wextra", "-Werror", "-O3", "-fPIC", "-shared",
+        ])
+        .arg("-I")
+        .arg(&include)
+        .arg("c/euler_vdp.c")
+        .arg("-o")
+        .arg(&library)
+        .arg("-lm")
+        .status()
+        .expect("the C compiler runs");
+    assert!(status.success(), "compiling c/euler_vdp.c failed");
+    println!("cargo:rustc-env=C_EULER_VDP={}", library.display());
 }

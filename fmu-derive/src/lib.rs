@@ -1104,10 +1104,16 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
         .iter()
         .map(|f| f.der_unit.clone().unwrap_or_default())
         .collect();
-    for (i, (f, unit)) in states.iter().zip(&der_units).enumerate() {
+    // Each state's derivative row, `der(x)`.
+    let derivative_names: Vec<String> = states.iter().map(|f| format!("der({})", f.name)).collect();
+    for (i, ((f, unit), der_name)) in states
+        .iter()
+        .zip(&der_units)
+        .zip(&derivative_names)
+        .enumerate()
+    {
         let depends = narrowed(f)?.unwrap_or_else(|| quote!(KNOWNS));
         let name = &f.name;
-        let der_name = format!("der({name})");
         let description = format!("Time derivative of {name}");
         rows.push(quote!(::fmu_export::Variable {
             name: #der_name,
@@ -1134,8 +1140,9 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
     let row_names: Vec<String> = fields
         .iter()
         .map(|f| f.name.clone())
-        .chain(states.iter().map(|f| format!("der({})", f.name)))
+        .chain(derivative_names.iter().cloned())
         .collect();
+    let state_names: Vec<&String> = states.iter().map(|f| &f.name).collect();
     let state_idents: Vec<&Tokens> = states.iter().map(|f| &f.access).collect();
     let indices: Vec<usize> = (0..n_states).collect();
     // The rows of the states and of the continuous Real inputs (each element of an array its
@@ -1310,6 +1317,9 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                 const COUNT: usize = #n_states;
                 const METHOD: ::fmu_export::derive::Method = ::fmu_export::derive::Method::#method;
                 const INDICATORS: usize = #indicators;
+                const STATE_NAMES: &'static [&'static str] = &[#(#state_names),*];
+                const DERIVATIVE_NAMES: &'static [&'static str] = &[#(#derivative_names),*];
+                const EXACT_PARTIALS: bool = #directional_derivatives;
                 fn states(&self, out: &mut [f64]) {
                     #(out[#indices] = self.#state_idents;)*
                 }

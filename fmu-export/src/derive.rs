@@ -65,7 +65,7 @@ use differential_equations::methods::ImplicitRungeKutta;
 use differential_equations::ode::{solve_ode, ODE};
 use differential_equations::solout::Solout;
 use differential_equations::{
-    control::ControlFlag, error::Error as SolverError, solution::Solution,
+    control::ControlFlag, error::Error as SolverError, prelude::Matrix, solution::Solution,
 };
 use model_description::{Causality, Initial, Variability};
 use std::cell::RefCell;
@@ -141,6 +141,14 @@ pub trait States {
     fn inputs(&self, _out: &mut [f64]) {}
     /// Sets the continuous Real inputs from `u`, in table order.
     fn set_inputs(&mut self, _u: &[f64]) {}
+    /// The states' names, in state order, and their derivatives' (`der(x)`): the pairs the
+    /// implicit solver asks [`Continuous::partial_derivative`] for.
+    const STATE_NAMES: &'static [&'static str] = &[];
+    /// See [`States::STATE_NAMES`].
+    const DERIVATIVE_NAMES: &'static [&'static str] = &[];
+    /// The author's partial derivatives are exact (`#[fmu(directional_derivatives)]`): Radau IIA
+    /// builds its Jacobian from them instead of from finite differences of the derivatives.
+    const EXACT_PARTIALS: bool = false;
 }
 
 /// The continuous inputs over one communication step as the host gave them: each its value at
@@ -247,6 +255,38 @@ impl<M: Continuous + States, const N: usize, const I: usize> ODE<f64, [f64; N]>
         self.ramp.at(&mut **m, t);
         m.set_states(y);
         m.derivatives(dydt);
+    }
+}
+
+/// The right-hand side with the author's exact Jacobian (`#[fmu(directional_derivatives)]`): for
+/// Radau IIA, d der(x_i) / d x_k from [`Continuous::partial_derivative`] at the point, where the
+/// crate's default would evaluate the derivatives once more per state. A partial derivative that is
+/// not finite (a pair the model does not answer) is kept, with the pair, for the step's error.
+struct ExactJacobian<'r, 'a, 'm, M, const I: usize> {
+    rhs: &'r RightHandSide<'a, 'm, M, I>,
+    unanswered: std::cell::Cell<Option<(usize, usize, f64)>>,
+}
+
+impl<M: Continuous + States, const N: usize, const I: usize> ODE<f64, [f64; N]>
+    for ExactJacobian<'_, '_, '_, M, I>
+{
+    fn diff(&self, t: f64, y: &[f64; N], dydt: &mut [f64; N]) {
+        self.rhs.diff(t, y, dydt);
+    }
+
+    fn jacobian(&self, t: f64, y: &[f64; N], j: &mut Matrix<f64>) {
+        let mut m = self.rhs.model.borrow_mut();
+        self.rhs.ramp.at(&mut **m, t);
+        m.set_states(y);
+        for (row, der) in M::DERIVATIVE_NAMES.iter().enumerate() {
+            for (column, state) in M::STATE_NAMES.iter().enumerate() {
+                let p = m.partial_derivative(der, state);
+                if !p.is_finite() && self.unanswered.get().is_none() {
+                    self.unanswered.set(Some((row, column, p)));
+                }
+                j[(row, column)] = p;
+            }
+        }
     }
 }
 
@@ -466,7 +506,25 @@ fn integrate<M: Continuous + States, const N: usize, const I: usize>(
                 watch,
             };
             let mut method = ImplicitRungeKutta::radau5().rtol(rtol).atol(atol).h0(first);
-            let solution = solve_ode(&mut method, &rhs, t0, t1, y0, &mut solout).map_err(|e| {
+            let exact = ExactJacobian {
+                rhs: &rhs,
+                unanswered: std::cell::Cell::new(None),
+            };
+            let solved = if M::EXACT_PARTIALS {
+                solve_ode(&mut method, &exact, t0, t1, y0, &mut solout)
+            } else {
+                solve_ode(&mut method, &rhs, t0, t1, y0, &mut solout)
+            };
+            if let Some((row, column, p)) = exact.unanswered.get() {
+                return Err(failed(format!(
+                    "the partial derivative of {} with respect to {} is {p}: a model with \
+                     #[fmu(directional_derivatives)] answers every pair of a state's derivative \
+                     and a state (Continuous::partial_derivative)",
+                    M::DERIVATIVE_NAMES[row],
+                    M::STATE_NAMES[column]
+                )));
+            }
+            let solution = solved.map_err(|e| {
                 failed(match e {
                     SolverError::MaxSteps { t, .. } => {
                         format!("too many steps (stopped at t = {t})")
@@ -853,6 +911,100 @@ mod tests {
             ),
             Err(e) => assert!(e.0.contains("Dopri5"), "{e}"),
         }
+    }
+
+    /// The stiff pair again, for Radau IIA, counting its evaluations; with `EXACT` it declares
+    /// its partial derivatives (d der(y0)/d y0 = p, ...), and `broken` leaves one unanswered.
+    #[derive(Default, Clone)]
+    struct Counted<const EXACT: bool> {
+        y: [f64; 2],
+        evaluations: std::cell::Cell<u32>,
+        partials: std::cell::Cell<u32>,
+        broken: bool,
+    }
+    const FAST_SLOW: (f64, f64) = ((-1.0 - 1e5) / 2.0, (-1.0 + 1e5) / 2.0);
+    impl<const EXACT: bool> Continuous for Counted<EXACT> {
+        fn derivatives(&self, der: &mut [f64]) {
+            self.evaluations.set(self.evaluations.get() + 1);
+            let (p, q) = FAST_SLOW;
+            der[0] = p * self.y[0] + q * self.y[1];
+            der[1] = q * self.y[0] + p * self.y[1];
+        }
+        fn partial_derivative(&self, unknown: &str, known: &str) -> f64 {
+            self.partials.set(self.partials.get() + 1);
+            let (p, q) = FAST_SLOW;
+            match (unknown, known) {
+                ("der(y0)", "y0") | ("der(y1)", "y1") => p,
+                ("der(y1)", "y0") if self.broken => f64::NAN,
+                ("der(y0)", "y1") | ("der(y1)", "y0") => q,
+                _ => f64::NAN,
+            }
+        }
+    }
+    impl<const EXACT: bool> States for Counted<EXACT> {
+        const COUNT: usize = 2;
+        const INDICATORS: usize = 0;
+        const METHOD: Method = Method::Radau5;
+        const STATE_NAMES: &'static [&'static str] = &["y0", "y1"];
+        const DERIVATIVE_NAMES: &'static [&'static str] = &["der(y0)", "der(y1)"];
+        const EXACT_PARTIALS: bool = EXACT;
+        fn states(&self, out: &mut [f64]) {
+            out.copy_from_slice(&self.y);
+        }
+        fn set_states(&mut self, x: &[f64]) {
+            self.y.copy_from_slice(x);
+        }
+    }
+
+    fn counted_run<const EXACT: bool>(broken: bool) -> ModelResult<Counted<EXACT>> {
+        let mut m = Counted::<EXACT> {
+            y: [1.0, 0.0],
+            broken,
+            ..Default::default()
+        };
+        for k in 0..10 {
+            let memory = &mut SolverMemory::default();
+            solve::<_, 2, 0>(&mut m, k as f64 * 0.1, 0.1, &[], 1e-8, memory)?;
+        }
+        Ok(m)
+    }
+
+    #[test]
+    fn radau_takes_the_authors_exact_jacobian_where_the_model_declares_one() {
+        let slow = (-1.0_f64).exp() / 2.0;
+        let exact = counted_run::<true>(false).unwrap();
+        let differenced = counted_run::<false>(false).unwrap();
+        for m in [&exact.y, &differenced.y] {
+            for &got in m {
+                assert!((got - slow).abs() < 1e-8 * slow, "{got} vs {slow}");
+            }
+        }
+        // Each Jacobian by differences costs the derivatives at the point and once per state;
+        // the exact one none of them, four partial derivatives instead.
+        assert_eq!(differenced.partials.get(), 0);
+        assert!(exact.partials.get() >= 4 && exact.partials.get() % 4 == 0);
+        let jacobians = exact.partials.get() / 4;
+        // The guide quotes this line (`cargo test -p fmu-export --lib radau_takes -- --nocapture`).
+        println!(
+            "Radau IIA on the stiff pair: {} evaluations with {jacobians} exact Jacobians, {} by \
+             finite differences",
+            exact.evaluations.get(),
+            differenced.evaluations.get()
+        );
+        assert!(
+            exact.evaluations.get() + 3 * jacobians <= differenced.evaluations.get(),
+            "{} evaluations with {jacobians} exact Jacobians against {} by differences",
+            exact.evaluations.get(),
+            differenced.evaluations.get()
+        );
+        // A pair the model leaves unanswered is the step's error, named.
+        let e = counted_run::<true>(true)
+            .err()
+            .expect("a NaN partial derivative fails the step");
+        assert!(
+            e.0.contains("the partial derivative of der(y1) with respect to y0 is NaN"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -667,12 +667,7 @@ impl<M: FmuModel> Instance<M> {
                         old[i] = read(v, &self.model);
                     }
                     if let Err(e) = apply(v, &mut self.model, value) {
-                        for (&row, was) in rows[..i].iter().zip(&old).rev() {
-                            if let Some(was) = *was {
-                                // The old value was accepted before, so it is accepted again.
-                                let _ = apply(&Self::variables()[row], &mut self.model, was);
-                            }
-                        }
+                        Self::put_back(&mut self.model, &rows[..i], &old, &apply);
                         return Err(e);
                     }
                 }
@@ -772,6 +767,7 @@ impl<M: FmuModel> Instance<M> {
         let dirty_before = self.dirty;
         let recorded_before = self.before_event.len();
         let mut old: [Option<T>; READ_BACK] = [None; READ_BACK];
+        let mut applied = [0; READ_BACK];
         for (i, (&vr, &value)) in vrs.iter().zip(values).enumerate() {
             let row = self.row_index(vr, t)?;
             let v = &Self::variables()[row];
@@ -786,15 +782,11 @@ impl<M: FmuModel> Instance<M> {
             }
             if read_back {
                 old[i] = read(v, &self.model);
+                applied[i] = row;
             }
             if let Err(e) = apply(v, &mut self.model, value) {
                 if read_back {
-                    for (&vr, was) in vrs[..i].iter().zip(&old).rev() {
-                        if let (Ok(v), Some(was)) = (self.row(vr, t), *was) {
-                            // The old value was accepted before, so it is accepted again.
-                            let _ = apply(v, &mut self.model, was);
-                        }
-                    }
+                    Self::put_back(&mut self.model, &applied[..i], &old, &apply);
                     self.dirty = dirty_before;
                 } else {
                     restore(self, backup);
@@ -818,6 +810,22 @@ impl<M: FmuModel> Instance<M> {
             }
         }
         Ok(Status::Ok)
+    }
+
+    /// Puts back the values a set call applied at `rows` before a setter refused the next one, last
+    /// first, each by its old value (`None`: a row the call did not apply). An old value was
+    /// accepted before, so it is accepted again.
+    fn put_back<T: Copy>(
+        model: &mut M,
+        rows: &[usize],
+        old: &[Option<T>],
+        apply: &impl Fn(&Variable<M>, &mut M, T) -> CallResult,
+    ) {
+        for (&row, was) in rows.iter().zip(old).rev() {
+            if let Some(was) = *was {
+                let _ = apply(&Self::variables()[row], model, was);
+            }
+        }
     }
 
     /// fmi2SetReal.
