@@ -20,7 +20,8 @@ python=${PYTHON:-python3}
 
 list=$(mktemp)
 trap 'rm -f "$list" "$list".out' EXIT
-cargo test --workspace --all-targets --no-run --message-format=json 2>/dev/null \
+source scripts/rust-test-targets.sh
+cargo test "${rust_test_targets[@]}" --no-run --message-format=json 2>/dev/null \
     | "$python" -c '
 import json, pathlib, re, sys
 # What makes a test sensitive to timing or to other threads.

@@ -44,7 +44,8 @@ stage "building the FMUs"
 cargo run --release -p cargo-fmu -- build "${windows[@]}"
 
 stage "Rust tests"
-cargo test --workspace --all-targets
+source scripts/rust-test-targets.sh
+cargo test "${rust_test_targets[@]}"
 cargo test --workspace --doc
 
 # Every test binary again, the ones that count allocations, spawn threads or read memory or time
@@ -83,8 +84,9 @@ cargo run --release --example ride
 
 stage "fmpy tests"
 # On every core (pytest-xdist): the tests that share a costly fixture stay on one worker
-# (tests/python/conftest.py), the others go one at a time to whichever worker is free.
-"$python" -m pytest -q -n logical --dist loadgroup tests/python
+# (tests/python/conftest.py), the others go one at a time to whichever worker is free. The slowest
+# twenty are named at the end: where the stage's time goes.
+"$python" -m pytest -q -n logical --dist loadgroup --durations=20 tests/python
 
 stage "fuzzing the C ABI"
 bash scripts/fuzz.sh "${FUZZ_SECONDS:-60}"

@@ -183,13 +183,21 @@ def test_readme_ssp_recipes_print_the_same_run_in_fmpy_and_libcosim(full_vehicle
 
 
 def test_a_crate_whose_library_has_no_test_harness_has_no_unit_tests():
-    """`test = false` in a crate's [lib] saves CI an empty test build; a unit test written there
-    later would never run, so none may be."""
+    """`test = false` and `bench = false` in a crate's [lib] save CI an empty test build, where the
+    test command selects its targets without `--all-targets` (whose `--lib` builds every library's
+    harness regardless); a unit test written there later would never run, so none may be."""
     import tomllib
     workspace = tomllib.loads((ROOT / "Cargo.toml").read_text())["workspace"]["members"]
-    unharnessed = [m for m in workspace
-                   if tomllib.loads((ROOT / m / "Cargo.toml").read_text()).get("lib", {}).get("test") is False]
+    libs = {m: tomllib.loads((ROOT / m / "Cargo.toml").read_text()).get("lib", {}) for m in workspace}
+    unharnessed = [m for m, lib in libs.items() if lib.get("test") is False]
     assert len(unharnessed) == 10, unharnessed
+    for member in unharnessed:
+        assert libs[member].get("bench") is False, f"{member}'s [lib] has test = false but not bench = false"
+    for script in ("test.sh", "repeat.sh"):
+        text = (ROOT / "scripts" / script).read_text()
+        assert "--all-targets" not in text and '"${rust_test_targets[@]}"' in text, script
+    targets = (ROOT / "scripts" / "rust-test-targets.sh").read_text()
+    assert "rust_test_targets=(--workspace --tests --benches --examples)" in targets
     for member in unharnessed:
         for source in (ROOT / member / "src").rglob("*.rs"):
             found = re.findall(r"#\[(?:test|cfg\(test\))\]", source.read_text())
