@@ -76,8 +76,8 @@ diff -r target/fmu/cross-check target/fmu-rebuild/cross-check
 echo "identical: cross-check/ (every reference, input and option file)"
 
 stage "the paper's results"
-cargo run --release -p fmu-core --example paper -- target/paper
-cargo run --release -p fmu-core --example damper -- fmus/zener-quarter-car/resources/damper_map.csv target/damper
+cargo run --release -p paper --example paper -- target/paper
+cargo run --release -p paper --example damper -- fmus/zener-quarter-car/resources/damper_map.csv target/damper
 
 stage "the full-vehicle ride study (every damper setting)"
 cargo run --release --example ride

@@ -190,7 +190,7 @@ def test_a_crate_whose_library_has_no_test_harness_has_no_unit_tests():
     workspace = tomllib.loads((ROOT / "Cargo.toml").read_text())["workspace"]["members"]
     libs = {m: tomllib.loads((ROOT / m / "Cargo.toml").read_text()).get("lib", {}) for m in workspace}
     unharnessed = [m for m, lib in libs.items() if lib.get("test") is False]
-    assert len(unharnessed) == 10, unharnessed
+    assert len(unharnessed) == 11, unharnessed  # the ten FMU crates without unit tests and the paper's charts
     for member in unharnessed:
         assert libs[member].get("bench") is False, f"{member}'s [lib] has test = false but not bench = false"
     for script in ("test.sh", "repeat.sh"):

@@ -1,7 +1,7 @@
 //! Reproduces the paper's design results for Table 1: prints every quantity and writes the plots of
 //! Figs 2(a), 4(a), 5(a) and 6 as PNG files.
 //!
-//! `cargo run --release -p fmu-core --example paper [output folder]` (default `target/paper`).
+//! `cargo run --release -p paper --example paper [output folder]` (default `target/paper`).
 
 use fmu_core::frequency::*;
 use fmu_core::modal::{exact_optimum, hub_damping_ratio, modes};
@@ -10,9 +10,7 @@ use std::error::Error;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
-#[path = "common/plot.rs"]
-mod plot;
-use plot::{line_chart, log_space, Series};
+use paper::{line_chart, log_space, Series};
 
 /// Stiffness ratios k_tm / k_t of Figs 4(a) and 5(a).
 const FIG_RATIOS: [f64; 4] = [0.5, 1.0, 1.25, 2.0];

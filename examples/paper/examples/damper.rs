@@ -4,7 +4,7 @@
 //! Fig 3 a and b), the resonance frequency against setting (Fig 4 b) and the half-power-bandwidth
 //! damping ratio against setting (Fig 5 b), and prints where the curves cross for each amplitude.
 //!
-//! `cargo run --release -p fmu-core --example damper [map.csv] [output folder]`
+//! `cargo run --release -p paper --example damper [map.csv] [output folder]`
 //! (defaults: the FMU's shipped map `fmus/zener-quarter-car/resources/damper_map.csv`, `target/damper`).
 
 use fmu_core::damper::DamperMap;
@@ -14,9 +14,7 @@ use std::error::Error;
 use std::f64::consts::PI;
 use std::path::PathBuf;
 
-#[path = "common/plot.rs"]
-mod plot;
-use plot::{line_chart, Series};
+use paper::{line_chart, Series};
 
 /// Settings swept, like the five of the paper's experiments.
 const SETTINGS: [usize; 5] = [0, 5, 11, 16, 22];

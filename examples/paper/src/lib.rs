@@ -1,5 +1,5 @@
-//! Plot helpers shared by the examples.
-#![allow(dead_code)] // Each example uses only part of it.
+//! The line charts of the paper's examples (`examples/paper.rs`, `examples/damper.rs`): the
+//! figures they write as PNG.
 
 use plotters::prelude::*;
 use std::error::Error;
