@@ -982,7 +982,7 @@ mod tests {
         // Each Jacobian by differences costs the derivatives at the point and once per state;
         // the exact one none of them, four partial derivatives instead.
         assert_eq!(differenced.partials.get(), 0);
-        assert!(exact.partials.get() >= 4 && exact.partials.get() % 4 == 0);
+        assert!(exact.partials.get() >= 4 && exact.partials.get().is_multiple_of(4));
         let jacobians = exact.partials.get() / 4;
         // The guide quotes this line (`cargo test -p fmu-export --lib radau_takes -- --nocapture`).
         println!(

@@ -138,8 +138,9 @@ fn c_euler_vanderpol(c: &mut Criterion) {
             black_box(s)
         })
     });
-    // Every step was accepted and the oscillator stayed on its limit cycle (|x0| <= about 2.1 for
-    // mu = 1 at this Euler step): the yardstick did its work.
+    // Every step was accepted and the oscillator stayed near its limit cycle (|x0| <= about 2.1
+    // for mu = 1 at this Euler step; `cargo test --benches` runs the closure once, criterion
+    // millions of times).
     let mut x0 = f64::NAN;
     // SAFETY: a live instance; one value reference, one value.
     unsafe {
@@ -147,7 +148,7 @@ fn c_euler_vanderpol(c: &mut Criterion) {
         assert_eq!(get_real(comp, [1u32].as_ptr(), 1, &mut x0), OK);
         free(comp);
     }
-    assert!(x0.abs() <= 2.2 && t > 1.0, "x0 {x0} at t {t}");
+    assert!(x0.abs() <= 2.2 && t > 0.0, "x0 {x0} at t {t}");
 }
 
 criterion_group!(benches, do_step, physics_alone, c_euler_vanderpol);
