@@ -10,14 +10,23 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# Each stage's wall time, printed as the next one starts and at the end (the README's figures).
-stage_name="" stage_start=$SECONDS
+# Each stage's wall time and the CPU time of its programs (user + system, from bash's `times`),
+# printed as the next one starts and at the end (the README's figures): CPU near twice the wall
+# time means both cores were busy, near the wall time that one of them waited.
+times_file=$(mktemp)
+children_cpu() {   # sets cpu; `times` in this shell, as a subshell's would count only its own children
+    times > "$times_file"
+    cpu=$(awk 'NR == 2 { for (i = 1; i <= NF; i++) { split($i, ms, "m"); sub("s", "", ms[2]); cpu += ms[1] * 60 + ms[2] } }
+               END { printf "%d", cpu }' "$times_file")
+}
+stage_name="" stage_start=$SECONDS stage_cpu=0
 stage() {
-    [ -z "$stage_name" ] || echo "   ($stage_name: $((SECONDS - stage_start)) s)"
-    stage_name=$1 stage_start=$SECONDS
+    children_cpu
+    [ -z "$stage_name" ] || echo "   ($stage_name: $((SECONDS - stage_start)) s, CPU $((cpu - stage_cpu)) s)"
+    stage_name=$1 stage_start=$SECONDS stage_cpu=$cpu
     [ -z "$1" ] || echo "== $1"
 }
-trap 'stage ""; echo "   (scripts/test.sh: $SECONDS s in all)"' EXIT
+trap 'stage ""; echo "   (scripts/test.sh: $SECONDS s in all, CPU $cpu s)"; rm -f "$times_file"' EXIT
 
 if ! command -v valgrind >/dev/null 2>&1; then
     stage "installing valgrind (apt)"

@@ -1,6 +1,7 @@
 """An author outside this repository: `cargo fmu` installed with `cargo install --path`, a crate
 made by `cargo fmu new`, and `cargo fmu build` run offline in it (the fixtures `cargo_fmu` and
-`new_crate` of conftest.py give the first two, once a session)."""
+`new_crate` of conftest.py give the first two, once a session). Only its target folder is not
+its own (see `build`)."""
 import os
 import re
 import pathlib
@@ -30,10 +31,17 @@ def build(env, crate, source=None, identifier="MyModel", every_platform=False):
     declared = re.sub(r'model-identifier = "[^"]*"', f'model-identifier = "{identifier}"', text)
     if declared != text:
         manifest.write_text(declared)
-    code, out = cargo(dict(env, CARGO_NET_OFFLINE="true"), crate, "fmu", "build",
+    # The crate's target folder is a cache: this repository's, where the README's build command has
+    # compiled fmu-export and every dependency for every platform with the same profile already, so
+    # that only the author's crate is compiled and linked (all five platforms of the template took
+    # 308-369 s of CI in a target folder of its own, 50 s here in this one). The archives go to the
+    # crate's own target/fmu, where a plain `cargo fmu build` writes them, not over this repository's.
+    out_dir = crate / "target" / "fmu"
+    shared = dict(env, CARGO_NET_OFFLINE="true", CARGO_TARGET_DIR=str(ROOT / "target"))
+    code, out = cargo(shared, crate, "fmu", "build", "--out", str(out_dir),
                       *(PLATFORMS if every_platform else LINUX_AND_WINDOWS))
     assert code == 0, out
-    return crate / "target" / "fmu" / f"{identifier}.fmu", crate / "target" / "fmu" / "fmi3" / f"{identifier}.fmu"
+    return out_dir / f"{identifier}.fmu", out_dir / "fmi3" / f"{identifier}.fmu"
 
 
 def cargo(env, cwd, *args):

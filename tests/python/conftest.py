@@ -35,8 +35,8 @@ def _logger_proxy_points_at_a_live_logger():
 # The tests run on pytest-xdist's workers (scripts/test.sh: -n logical --dist loadgroup), one test at a
 # time to whichever worker is free, except where tests share a fixture that is costly to make: the
 # tests of these files stay together on one worker, so it is made once. The author's crate (made by
-# `cargo fmu new`, whose every-platform build alone takes minutes) serves two files; the Wine prefix
-# is set up once; the aarch64 hosts and pythonfmu's FMUs are built once.
+# `cargo fmu new`, built for every platform once and again for each model written into it) serves
+# two files; the Wine prefix is set up once; the aarch64 hosts and pythonfmu's FMUs are built once.
 _TOGETHER = {
     "test_cargo_fmu.py": "author",
     "test_domains.py": "author",
