@@ -36,6 +36,8 @@ def build(env, crate, source=None, identifier="MyModel", every_platform=False):
     # that only the author's crate is compiled and linked (all five platforms of the template took
     # 308-369 s of CI in a target folder of its own, 50 s here in this one). The archives go to the
     # crate's own target/fmu, where a plain `cargo fmu build` writes them, not over this repository's.
+    # Every crate made by `cargo fmu new my-model` links target/.../libmy_model.so there, so there
+    # is one such crate a run (conftest.py's made_once).
     out_dir = crate / "target" / "fmu"
     shared = dict(env, CARGO_NET_OFFLINE="true", CARGO_TARGET_DIR=str(ROOT / "target"))
     code, out = cargo(shared, crate, "fmu", "build", "--out", str(out_dir),

@@ -46,14 +46,45 @@ _TOGETHER = {
 }
 
 
+def pytest_xdist_make_scheduler(config, log):
+    """--dist loadgroup with the groups above. Not xdist_group marks: pytest-xdist 3.8 groups by a
+    suffix it writes into each test's node id, which pytest 9 no longer reads back (the node id is
+    built from the test's path), so marked tests were shared out like any other and the costly
+    fixtures made on both workers."""
+    if config.getvalue("dist") != "loadgroup":
+        return None
+    from xdist.scheduler import LoadScopeScheduling
+
+    class Together(LoadScopeScheduling):
+        """Each test its own unit of work, but the tests of a group one unit, run by one worker."""
+
+        def _split_scope(self, nodeid):
+            file = nodeid.split("::", 1)[0].rsplit("/", 1)[-1]
+            return _TOGETHER.get(file, nodeid)
+
+    return Together(config, log)
+
+
 def pytest_collection_modifyitems(items):
-    for item in items:
-        group = _TOGETHER.get(item.path.name)
-        if group is not None:
-            item.add_marker(pytest.mark.xdist_group(group))
     # The author's tests first: the longest group starts on the first worker while the others share
     # out the rest.
     items.sort(key=lambda item: _TOGETHER.get(item.path.name) != "author")
+
+
+def made_once(tmp_path_factory, what):
+    """Fails if another pytest worker of this run made `what` already: the scheduler above keeps
+    the tests that share it on one worker, and a second copy would cost minutes (or, for the
+    author's crate, which links into this repository's target folder, race with the first)."""
+    worker = os.environ.get("PYTEST_XDIST_WORKER")
+    if worker is None:
+        return
+    mark = tmp_path_factory.getbasetemp().parent / f"made-{what}"
+    try:
+        with open(mark, "x") as f:
+            f.write(worker)
+    except FileExistsError:
+        pytest.fail(f"{what} is made a second time, on {worker}, after {mark.read_text()}: the "
+                    f"tests that share it must stay on one worker (conftest.py's scheduler)")
 
 
 def _fmu(name):
@@ -172,6 +203,7 @@ def new_crate(cargo_fmu, tmp_path_factory):
     """`cargo fmu new my-model` in an empty folder: one crate, built once with its dependencies, for
     every model the tests write into it
     (their own sources, as an author would; the template is kept beside it as template.rs)."""
+    made_once(tmp_path_factory, "the author's crate")
     folder = tmp_path_factory.mktemp("author")
     code, out = cargo(cargo_fmu, folder, "fmu", "new", "my-model")
     assert code == 0, out

@@ -47,6 +47,12 @@ const SAFETY: f64 = 0.9;
 const SHRINK_AT_MOST: f64 = 0.2;
 const GROW_AT_MOST: f64 = 10.0;
 const EXPONENT: f64 = 0.2;
+/// Below this error the step grows by the most it may: err^(1/5) / SAFETY < 1 / GROW_AT_MOST
+/// holds for err < (SAFETY / GROW_AT_MOST)^5 = 5.9049e-6 (this bound leaves a relative margin of
+/// 1.6e-5 in the power, far beyond its rounding), so the clamp's answer is known without the
+/// power, a libm call of about 30 ns, a fifth of a short Co-Simulation step's cost, where the
+/// communication step is much shorter than the step the tolerance allows.
+const GROWS_MOST_BELOW: f64 = 5.9e-6;
 /// More accepted steps than this in one call is taken as a failure.
 const MAX_STEPS: u32 = 100_000;
 
@@ -214,10 +220,7 @@ pub fn integrate<const N: usize>(
                 * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
         }
         let err = norm(&e, &scale(&y, &y_new));
-        // The new step from this one's error: h / fac, fac = err^(1/5) / safety within bounds.
-        let fac11 = err.powf(EXPONENT);
-        let fac = (fac11 / SAFETY).clamp(1.0 / GROW_AT_MOST, 1.0 / SHRINK_AT_MOST);
-        if err <= 1.0 && err.is_finite() {
+        if err <= 1.0 {
             accepted_steps += 1;
             // The stiffness test, every step: h times the eigenvalue the last stages estimate.
             let (mut num, mut den) = (0.0, 0.0);
@@ -237,7 +240,7 @@ pub fn integrate<const N: usize>(
                     stiff_steps = 0;
                 }
             }
-            h = step / fac;
+            h = step / accepted_step_factor(err);
             if last_rejected {
                 h = h.min(step);
             }
@@ -257,7 +260,7 @@ pub fn integrate<const N: usize>(
             rejected_steps += 1;
             last_rejected = true;
             h = if err.is_finite() {
-                step / (fac11 / SAFETY).min(1.0 / SHRINK_AT_MOST)
+                step / (err.powf(EXPONENT) / SAFETY).min(1.0 / SHRINK_AT_MOST)
             } else {
                 step * SHRINK_AT_MOST
             };
@@ -265,9 +268,42 @@ pub fn integrate<const N: usize>(
     }
 }
 
+/// The new step after an accepted one of error `err` (at most 1) is the step over this: err^(1/5)
+/// / SAFETY within the bounds of the change.
+fn accepted_step_factor(err: f64) -> f64 {
+    if err < GROWS_MOST_BELOW {
+        1.0 / GROW_AT_MOST
+    } else {
+        (err.powf(EXPONENT) / SAFETY).clamp(1.0 / GROW_AT_MOST, 1.0 / SHRINK_AT_MOST)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The factor without the power below GROWS_MOST_BELOW is the clamp's, bit for bit, and so is
+    /// every factor above it: errors from 0 to 1, dense around the bound.
+    #[test]
+    fn the_step_factor_skips_the_power_only_where_the_clamp_decides() {
+        let clamped = |err: f64| {
+            (err.powf(EXPONENT) / SAFETY).clamp(1.0 / GROW_AT_MOST, 1.0 / SHRINK_AT_MOST)
+        };
+        let bound = (SAFETY / GROW_AT_MOST).powi(5);
+        let mut errs = vec![0.0, f64::MIN_POSITIVE, 1e-300, 1e-12, 1e-7, 1.0];
+        errs.extend((-4000..=4000).map(|k| bound * (1.0 + k as f64 * 1e-6)));
+        errs.extend((0..=1000).map(|k| k as f64 / 1000.0));
+        for err in errs {
+            assert_eq!(
+                accepted_step_factor(err).to_bits(),
+                clamped(err).to_bits(),
+                "err = {err:e}"
+            );
+        }
+        // The bound is where the clamp starts to decide.
+        assert!(clamped(bound * (1.0 + 1e-3)) > 1.0 / GROW_AT_MOST);
+        assert!(GROWS_MOST_BELOW < bound);
+    }
 
     /// y' = -y from 1: exp(-t), to the tolerance, in one call and in many with the step size and
     /// the derivative carried from one to the next (the same points, the same result to rounding).
