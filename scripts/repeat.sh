@@ -4,8 +4,8 @@
 # whose sources count allocations, spawn threads, read the process's memory or time, or sleep
 # SENSITIVE_RUNS times (default 50). Each run is a fresh process started as `cargo test` starts
 # it (the package's folder as working directory, every test of the binary on the harness's
-# threads). Prints one line per binary and, for a binary that failed, the run and the tail of
-# its output; exits 1 if any run failed.
+# threads), two binaries at a time (REPEAT_JOBS=1: one). Prints one line per binary and, for a
+# binary that failed, the run and the tail of its output; exits 1 if any run failed.
 #
 #   bash scripts/repeat.sh            # 3 runs of everything, 50 of the sensitive binaries
 #   bash scripts/repeat.sh 1 200      # a longer hunt for flakes
@@ -19,7 +19,7 @@ sensitive_runs=${2:-50}
 python=${PYTHON:-python3}
 
 list=$(mktemp)
-trap 'rm -f "$list" "$list".out' EXIT
+trap 'rm -f "$list" "$list".report' EXIT
 source scripts/rust-test-targets.sh
 cargo test "${rust_test_targets[@]}" --no-run --message-format=json 2>/dev/null \
     | "$python" -c '
@@ -45,23 +45,31 @@ host=$(rustc -vV | sed -n "s/^host: //p")
 LD_LIBRARY_PATH="$(rustc --print sysroot)/lib/rustlib/$host/lib:$PWD/target/debug/deps${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 export LD_LIBRARY_PATH
 
-failed=0
-total=0
-while read -r exe package sensitive name; do
-    n=$runs
+# Two binaries at a time (REPEAT_JOBS), each binary's runs one after another: the machine's cores
+# busy (the binaries alone took 73 s of wall and 58 s of CPU time in CI, one core idle), and each
+# test run beside another binary's load, which a test must not mind either.
+one_binary() {
+    local exe=$1 package=$2 sensitive=$3 name=$4 n=$runs start=$SECONDS out
     [ "$sensitive" = 1 ] && n=$sensitive_runs
-    [ "$n" -gt 0 ] || continue
-    start=$SECONDS
+    [ "$n" -gt 0 ] || return 0
+    out=$(mktemp)
     for i in $(seq "$n"); do
-        if ! (cd "$package" && CARGO_MANIFEST_DIR="$package" timeout 600 "$exe") > "$list.out" 2>&1; then
-            echo "FLAKE $name: run $i of $n failed"
-            tail -30 "$list.out" | sed 's/^/    /'
-            failed=$((failed + 1))
-            continue 2
+        if ! (cd "$package" && CARGO_MANIFEST_DIR="$package" timeout 600 "$exe") > "$out" 2>&1; then
+            # One write, so that the two jobs' reports do not interleave.
+            printf 'FLAKE %s: run %s of %s failed\n%s\n' "$name" "$i" "$n" "$(tail -30 "$out" | sed 's/^/    /')"
+            rm -f "$out"
+            return 1
         fi
     done
-    total=$((total + n))
-    echo "ok    $name: $n of $n runs passed ($((SECONDS - start)) s)$([ "$sensitive" = 1 ] && echo ", sensitive")"
-done < "$list"
+    rm -f "$out"
+    printf 'ok    %s: %s of %s runs passed (%s s)%s\n' "$name" "$n" "$n" "$((SECONDS - start))" \
+        "$([ "$sensitive" = 1 ] && echo ", sensitive")"
+}
+export -f one_binary
+export runs sensitive_runs
+# Each report line starts with ok or FLAKE; the count of each is the summary.
+xargs -P "${REPEAT_JOBS:-2}" -L 1 bash -c 'one_binary "$@"' one_binary < "$list" | tee "$list.report" || true
+total=$(awk -v r="$runs" -v s="$sensitive_runs" '{ total += ($3 == 1 ? s : r) } END { print total + 0 }' "$list")
+failed=$(grep -c '^FLAKE ' "$list.report" || true)
 echo "repeat: $total runs of $(wc -l < "$list") test binaries, $failed binaries failed"
 [ "$failed" = 0 ]

@@ -198,6 +198,12 @@ def cargo_fmu(tmp_path_factory):
     return env
 
 
+UNIFIED = """num-traits = "0.2"
+num-complex = "0.4"
+approx = { version = "0.5", default-features = false, features = ["std"] }
+"""
+
+
 @pytest.fixture(scope="session")
 def new_crate(cargo_fmu, tmp_path_factory):
     """`cargo fmu new my-model` in an empty folder: one crate, built once with its dependencies, for
@@ -208,6 +214,16 @@ def new_crate(cargo_fmu, tmp_path_factory):
     code, out = cargo(cargo_fmu, folder, "fmu", "new", "my-model")
     assert code == 0, out
     crate = folder / "my-model"
+    # author.build compiles in this repository's target folder, whose crates the README's build
+    # command compiled with the features the workspace's FMU crates unify to: three of fmu-export's
+    # dependencies get `std` there from fmu-core's nalgebra, and without the same here every crate
+    # below fmu-export was compiled again for every platform (394 s of CI's 706 s fmpy stage).
+    # Named here, they are the same units, and only fmu-export and the author's crate compile
+    # (fmu-export's own hash depends on where the workspace is).
+    manifest = crate / "Cargo.toml"
+    text = manifest.read_text()
+    assert "[dependencies]\n" in text, text
+    manifest.write_text(text.replace("[dependencies]\n", "[dependencies]\n" + UNIFIED, 1))
     # The model `cargo fmu new` wrote, for a test that builds it after others wrote theirs.
     (folder / "template.rs").write_text((crate / "src" / "lib.rs").read_text())
     return crate
