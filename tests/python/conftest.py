@@ -218,8 +218,9 @@ def new_crate(cargo_fmu, tmp_path_factory):
     # command compiled with the features the workspace's FMU crates unify to: three of fmu-export's
     # dependencies get `std` there from fmu-core's nalgebra, and without the same here every crate
     # below fmu-export was compiled again for every platform (394 s of CI's 706 s fmpy stage).
-    # Named here, they are the same units, and only fmu-export and the author's crate compile
-    # (fmu-export's own hash depends on where the workspace is).
+    # Named here, they are the same units for the Linux and macOS targets; fmu-export and
+    # model-description still compile again for every platform, and for Windows every dependency
+    # (354 s of set-up in the next cold CI run: the reason is not found yet).
     manifest = crate / "Cargo.toml"
     text = manifest.read_text()
     assert "[dependencies]\n" in text, text
