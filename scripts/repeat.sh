@@ -67,9 +67,10 @@ one_binary() {
 }
 export -f one_binary
 export runs sensitive_runs
-# Each report line starts with ok or FLAKE; the count of each is the summary.
+# The summary is read from the reports: the runs of the binaries that passed ("ok NAME: N of N
+# ..."), and the binaries that failed ("FLAKE ...").
 xargs -P "${REPEAT_JOBS:-2}" -L 1 bash -c 'one_binary "$@"' one_binary < "$list" | tee "$list.report" || true
-total=$(awk -v r="$runs" -v s="$sensitive_runs" '{ total += ($3 == 1 ? s : r) } END { print total + 0 }' "$list")
+total=$(awk '$1 == "ok" { total += $3 } END { print total + 0 }' "$list.report")
 failed=$(grep -c '^FLAKE ' "$list.report" || true)
 echo "repeat: $total runs of $(wc -l < "$list") test binaries, $failed binaries failed"
 [ "$failed" = 0 ]
