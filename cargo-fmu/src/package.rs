@@ -154,8 +154,9 @@ pub fn build(
         cmd.args(["--target", t]);
     }
     if target == Some(WINDOWS_TARGET) {
-        // For crates anywhere, not only this repository (whose .cargo/config.toml says the same):
-        // Debian's cross linker, and no timestamp in the PE header, so that two builds agree.
+        // For crates anywhere: Debian's cross linker, and no timestamp in the PE header, so that
+        // two builds agree. Only here: cargo joins these flags to any a config file gives, and
+        // flags that differ between two crates' builds compile every dependency twice.
         cmd.env("CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER", WINDOWS_LINKER)
             .env(
                 "CARGO_TARGET_X86_64_PC_WINDOWS_GNU_RUSTFLAGS",

@@ -9,10 +9,13 @@ use crate::types::{
     SpaceList, Unit, Variability,
 };
 use crate::xml::XmlError;
-use serde::{Deserialize, Serialize};
+#[cfg(feature = "read")]
+use serde::Deserialize;
+use serde::Serialize;
 
 /// `fmiModelDescription` of FMI 3.0.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+#[derive(Serialize, Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 #[serde(rename = "fmiModelDescription")]
 pub struct ModelDescription3 {
     /// "3.0".
@@ -110,7 +113,8 @@ macro_rules! with_fields {
     };
     (@interface $(#[$m:meta])* pub struct $name:ident { $($(#[$fm:meta])* pub $f:ident: $t:ty,)* }) => {
         $(#[$m])*
-        #[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+        #[derive(Serialize, Debug, Clone, PartialEq, Default)]
+        #[cfg_attr(feature = "read", derive(Deserialize))]
         pub struct $name {
             /// Name of the binary.
             #[serde(rename = "@modelIdentifier")]
@@ -135,7 +139,8 @@ macro_rules! with_fields {
     };
     (@variable $(#[$m:meta])* pub struct $name:ident { $($(#[$fm:meta])* pub $f:ident: $t:ty,)* }) => {
         $(#[$m])*
-        #[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+        #[derive(Serialize, Debug, Clone, PartialEq)]
+        #[cfg_attr(feature = "read", derive(Deserialize))]
         pub struct $name {
             /// Unique name.
             #[serde(rename = "@name")]
@@ -188,7 +193,8 @@ with_fields!(interface;
 );
 
 /// `UnitDefinitions` of FMI 3.0: the same units as FMI 2.0's.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct UnitDefinitions3 {
     /// The units.
     #[serde(rename = "Unit", default)]
@@ -196,7 +202,8 @@ pub struct UnitDefinitions3 {
 }
 
 /// `TypeDefinitions` of FMI 3.0.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct TypeDefinitions3 {
     /// The types, in document order.
     #[serde(rename = "$value", default)]
@@ -204,7 +211,8 @@ pub struct TypeDefinitions3 {
 }
 
 /// One type definition of FMI 3.0.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+#[derive(Serialize, Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub enum TypeDefinition3 {
     /// `Float32Type`.
     Float32Type(SimpleType3),
@@ -239,7 +247,8 @@ pub enum TypeDefinition3 {
 }
 
 /// A non-enumeration type definition of FMI 3.0, its attributes kept as written.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct SimpleType3 {
     /// The name variables declare.
     #[serde(rename = "@name")]
@@ -276,7 +285,8 @@ pub struct SimpleType3 {
 }
 
 /// `EnumerationType` of FMI 3.0.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct EnumerationType3 {
     /// The name variables declare.
     #[serde(rename = "@name")]
@@ -297,7 +307,8 @@ pub struct EnumerationType3 {
 }
 
 /// `LogCategories` of FMI 3.0.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct LogCategories3 {
     /// The categories.
     #[serde(rename = "Category", default)]
@@ -305,7 +316,8 @@ pub struct LogCategories3 {
 }
 
 /// `ModelVariables` of FMI 3.0: typed elements, in value-reference order here.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct ModelVariables3 {
     /// Every variable.
     #[serde(rename = "$value", default)]
@@ -420,7 +432,8 @@ pub struct Common3<'a> {
 
 /// `<Dimension>` of an array variable: its size, given as a number or as the value reference of
 /// the structural parameter that holds it.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Eq)]
+#[derive(Serialize, Debug, Clone, PartialEq, Eq)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct Dimension {
     /// The size.
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
@@ -445,7 +458,8 @@ impl Dimension {
 }
 
 /// `<Start value="..."/>` of a String.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+#[derive(Serialize, Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct StringStart {
     /// The text.
     #[serde(rename = "@value")]
@@ -453,7 +467,8 @@ pub struct StringStart {
 }
 
 /// One FMI 3.0 variable element.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+#[derive(Serialize, Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub enum Variable3 {
     /// `Float64`.
     Float64(Float64),
@@ -491,7 +506,8 @@ impl Variable3 {
 }
 
 /// `fmi3Unknown`: an output, derivative, initial unknown or event indicator.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+#[derive(Serialize, Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct Unknown3 {
     /// The variable's value reference.
     #[serde(rename = "@valueReference")]
@@ -513,7 +529,8 @@ pub struct Unknown3 {
 }
 
 /// `ModelStructure` of FMI 3.0.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct ModelStructure3 {
     /// Outputs.
     #[serde(rename = "Output", default)]
@@ -629,6 +646,7 @@ pub fn to_xml3(md: &ModelDescription3) -> Result<String, XmlError> {
 }
 
 /// Parses an FMI 3.0 modelDescription.xml.
+#[cfg(feature = "read")]
 pub fn from_xml3(xml: &str) -> Result<ModelDescription3, XmlError> {
     crate::xml::read_xml(xml)
 }

@@ -1,4 +1,4 @@
-//! FMI 2.0 and FMI 3.0 modelDescription.xml ([`fmi3`] for the latter): the types ([`types`]), an XML writer and reader ([`xml`]), the
+//! FMI 2.0 and FMI 3.0 modelDescription.xml ([`fmi3`] for the latter): the types ([`types`]), an XML writer and (with the feature `read`, on by default) reader ([`xml`]), the
 //! standard's rules checked in code ([`rules`]), units in the Modelica/FMI syntax, parsed ([`units`]), and a GUID derived from the content ([`guid`]).
 //! No physics and no FFI.
 
@@ -12,7 +12,9 @@ pub mod xml;
 pub use guid::derive_guid;
 pub use rules::{check, validate, Rule, Violation, Violations};
 pub use types::*;
-pub use xml::{from_xml, to_xml, XmlError};
+#[cfg(feature = "read")]
+pub use xml::from_xml;
+pub use xml::{to_xml, XmlError};
 
 impl ModelDescription {
     /// The variable called `name`, with its 1-based index.

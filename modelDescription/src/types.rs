@@ -1,10 +1,13 @@
 //! The FMI 2.0 modelDescription vocabulary as serde types. Field order follows the XSD sequence, so
 //! the serialized XML is schema-ordered. Attributes are the fields renamed `@...`.
 
-use serde::{Deserialize, Deserializer, Serialize, Serializer};
+#[cfg(feature = "read")]
+use serde::{Deserialize, Deserializer};
+use serde::{Serialize, Serializer};
 
 /// `fmiModelDescription`, the root element.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+#[derive(Serialize, Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 #[serde(rename = "fmiModelDescription")]
 pub struct ModelDescription {
     /// Always "2.0".
@@ -101,7 +104,8 @@ pub struct ModelDescription {
 }
 
 /// Variable naming convention.
-#[derive(Serialize, Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Serialize, Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 #[serde(rename_all = "camelCase")]
 pub enum NamingConvention {
     /// Any name.
@@ -114,7 +118,8 @@ pub enum NamingConvention {
 // reads flattened attributes as strings, which breaks the Boolean ones.
 
 /// `CoSimulation` element.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct CoSimulation {
     /// Name of the binary.
     #[serde(rename = "@modelIdentifier")]
@@ -152,7 +157,8 @@ pub struct CoSimulation {
 }
 
 /// `ModelExchange` element.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct ModelExchange {
     /// Name of the binary.
     #[serde(rename = "@modelIdentifier")]
@@ -181,7 +187,8 @@ pub struct ModelExchange {
 }
 
 /// `UnitDefinitions`.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct UnitDefinitions {
     /// Every unit.
     #[serde(rename = "Unit", default)]
@@ -189,7 +196,8 @@ pub struct UnitDefinitions {
 }
 
 /// One `Unit`, with its SI base-unit exponents.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+#[derive(Serialize, Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct Unit {
     /// Unit name as used in `unit` attributes.
     #[serde(rename = "@name")]
@@ -203,7 +211,8 @@ pub struct Unit {
 }
 
 /// `DisplayUnit`: shown value = factor * value + offset.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+#[derive(Serialize, Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct DisplayUnit {
     /// Its name.
     #[serde(rename = "@name")]
@@ -216,6 +225,7 @@ pub struct DisplayUnit {
     pub offset: f64,
 }
 
+#[cfg(feature = "read")]
 fn one() -> f64 {
     1.0
 }
@@ -226,7 +236,8 @@ fn is_one(v: &f64) -> bool {
 
 /// SI base-unit exponents of a unit, with its factor and offset (zero exponents, a factor of 1
 /// and an offset of 0 are left out).
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+#[derive(Serialize, Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct BaseUnit {
     /// Kilogram exponent.
     #[serde(rename = "@kg", default, skip_serializing_if = "is_zero")]
@@ -286,7 +297,8 @@ fn is_zero(v: &i32) -> bool {
 }
 
 /// `TypeDefinitions` of FMI 2.0.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct TypeDefinitions {
     /// Every type.
     #[serde(rename = "SimpleType", default)]
@@ -294,7 +306,8 @@ pub struct TypeDefinitions {
 }
 
 /// One `SimpleType`: a name for a type with its attributes.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+#[derive(Serialize, Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct SimpleType {
     /// The name variables declare.
     #[serde(rename = "@name")]
@@ -312,7 +325,8 @@ pub struct SimpleType {
 }
 
 /// The element of a `SimpleType`.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+#[derive(Serialize, Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub enum SimpleTypeKind {
     /// `Real`, with the attributes its variables inherit.
     Real(TypeAttributes),
@@ -327,7 +341,8 @@ pub enum SimpleTypeKind {
 }
 
 /// The attributes of a non-enumeration type definition, kept as written.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct TypeAttributes {
     /// Physical quantity.
     #[serde(rename = "@quantity", default, skip_serializing_if = "Option::is_none")]
@@ -354,7 +369,8 @@ pub struct TypeAttributes {
 }
 
 /// An enumeration's items (the same `Item` in FMI 2.0 and FMI 3.0).
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct EnumerationType {
     /// Physical quantity.
     #[serde(rename = "@quantity", default, skip_serializing_if = "Option::is_none")]
@@ -365,7 +381,8 @@ pub struct EnumerationType {
 }
 
 /// One `Item` of an enumeration.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+#[derive(Serialize, Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct Item {
     /// Its name.
     #[serde(rename = "@name")]
@@ -383,7 +400,8 @@ pub struct Item {
 }
 
 /// `LogCategories`.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct LogCategories {
     /// Every category.
     #[serde(rename = "Category", default)]
@@ -391,7 +409,8 @@ pub struct LogCategories {
 }
 
 /// One log `Category`.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+#[derive(Serialize, Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct Category {
     /// Category name, as passed to fmi2SetDebugLogging.
     #[serde(rename = "@name")]
@@ -406,7 +425,8 @@ pub struct Category {
 }
 
 /// `DefaultExperiment`.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct DefaultExperiment {
     /// Start time, s.
     #[serde(
@@ -431,7 +451,8 @@ pub struct DefaultExperiment {
 }
 
 /// `ModelVariables`.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct ModelVariables {
     /// Every variable; its 1-based position is its index in ModelStructure.
     #[serde(rename = "ScalarVariable", default)]
@@ -439,7 +460,8 @@ pub struct ModelVariables {
 }
 
 /// Causality of a variable.
-#[derive(Serialize, Deserialize, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Serialize, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 #[serde(rename_all = "camelCase")]
 pub enum Causality {
     /// Set by the host before initialization (fixed) or also later (tunable).
@@ -457,7 +479,8 @@ pub enum Causality {
 }
 
 /// Variability of a variable.
-#[derive(Serialize, Deserialize, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Serialize, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 #[serde(rename_all = "camelCase")]
 pub enum Variability {
     /// Never changes.
@@ -473,7 +496,8 @@ pub enum Variability {
 }
 
 /// How the start value is used.
-#[derive(Serialize, Deserialize, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Serialize, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 #[serde(rename_all = "camelCase")]
 pub enum Initial {
     /// The start value is the initial value.
@@ -485,7 +509,8 @@ pub enum Initial {
 }
 
 /// `ScalarVariable`.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+#[derive(Serialize, Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct ScalarVariable {
     /// Unique name.
     #[serde(rename = "@name")]
@@ -535,7 +560,8 @@ impl ScalarVariable {
 }
 
 /// The type of a variable with its type-specific attributes.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+#[derive(Serialize, Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub enum VariableKind {
     /// `Real`.
     Real(RealAttributes),
@@ -574,7 +600,8 @@ impl VariableKind {
 }
 
 /// Attributes of `Real`.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct RealAttributes {
     /// Physical quantity.
     #[serde(rename = "@quantity", default, skip_serializing_if = "Option::is_none")]
@@ -611,7 +638,8 @@ pub struct RealAttributes {
 }
 
 /// Attributes of `Integer`.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct IntegerAttributes {
     /// Lower bound.
     #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
@@ -625,7 +653,8 @@ pub struct IntegerAttributes {
 }
 
 /// Attributes of `Enumeration`.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct EnumerationAttributes {
     /// The `SimpleType` with the items.
     #[serde(rename = "@declaredType")]
@@ -642,7 +671,8 @@ pub struct EnumerationAttributes {
 }
 
 /// Attributes of `Boolean`.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct BooleanAttributes {
     /// Start value.
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
@@ -650,7 +680,8 @@ pub struct BooleanAttributes {
 }
 
 /// Attributes of `String`.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct StringAttributes {
     /// Start value.
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
@@ -658,7 +689,8 @@ pub struct StringAttributes {
 }
 
 /// `ModelStructure`.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct ModelStructure {
     /// Every output.
     #[serde(rename = "Outputs", default, skip_serializing_if = "Option::is_none")]
@@ -680,7 +712,8 @@ pub struct ModelStructure {
 }
 
 /// A list of `Unknown` elements.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq, Default)]
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct UnknownList {
     /// The unknowns, in index order.
     #[serde(rename = "Unknown", default)]
@@ -688,7 +721,8 @@ pub struct UnknownList {
 }
 
 /// One `Unknown`: a variable by 1-based index, with what it depends on.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+#[derive(Serialize, Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct Unknown {
     /// 1-based index into ModelVariables.
     #[serde(rename = "@index")]
@@ -839,6 +873,7 @@ impl<T: ListItem> Serialize for SpaceList<T> {
     }
 }
 
+#[cfg(feature = "read")]
 impl<'de, T: ListItem> Deserialize<'de> for SpaceList<T> {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let text = String::deserialize(d)?;

@@ -24,6 +24,7 @@ pub fn to_xml(md: &ModelDescription) -> Result<String, XmlError> {
 }
 
 /// Parses modelDescription.xml.
+#[cfg(feature = "read")]
 pub fn from_xml(xml: &str) -> Result<ModelDescription, XmlError> {
     read_xml(xml)
 }
@@ -38,6 +39,7 @@ pub(crate) fn write_xml<T: serde::Serialize>(md: &T) -> Result<String, XmlError>
 }
 
 /// A description of either standard from its XML.
+#[cfg(feature = "read")]
 pub(crate) fn read_xml<T: serde::de::DeserializeOwned>(xml: &str) -> Result<T, XmlError> {
     quick_xml::de::from_str(xml).map_err(|e| XmlError(e.to_string()))
 }

@@ -33,9 +33,10 @@ def build(env, crate, source=None, identifier="MyModel", every_platform=False):
         manifest.write_text(declared)
     # The crate's target folder is a cache: this repository's, where the README's build command has
     # compiled fmu-export's dependencies for every platform with the same profile (and, by
-    # conftest.py's UNIFIED, the same features) already, so that fewer crates are compiled again
-    # (all five platforms of the template took 308-369 s of CI in a target folder of its own, 394 s
-    # in this one without UNIFIED, 354 s with it: see UNIFIED). The archives go to the
+    # conftest.py's new_crate, the same versions and features) already, so that only fmu-export,
+    # model-description and the model are compiled again (all five platforms of the template took
+    # 308-369 s of CI in a target folder of its own, 354 s in this one when the versions and the
+    # Windows flags still differed: see new_crate). The archives go to the
     # crate's own target/fmu, where a plain `cargo fmu build` writes them, not over this repository's.
     # Every crate made by `cargo fmu new my-model` links target/.../libmy_model.so there, so there
     # is one such crate a run (conftest.py's made_once).

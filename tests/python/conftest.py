@@ -1,6 +1,7 @@
 import os
 import ctypes
 import pathlib
+import shutil
 import subprocess
 import zipfile
 
@@ -214,13 +215,15 @@ def new_crate(cargo_fmu, tmp_path_factory):
     code, out = cargo(cargo_fmu, folder, "fmu", "new", "my-model")
     assert code == 0, out
     crate = folder / "my-model"
-    # author.build compiles in this repository's target folder, whose crates the README's build
-    # command compiled with the features the workspace's FMU crates unify to: three of fmu-export's
-    # dependencies get `std` there from fmu-core's nalgebra, and without the same here every crate
-    # below fmu-export was compiled again for every platform (394 s of CI's 706 s fmpy stage).
-    # Named here, they are the same units for the Linux and macOS targets; fmu-export and
-    # model-description still compile again for every platform, and for Windows every dependency
-    # (354 s of set-up in the next cold CI run: the reason is not found yet).
+    # author.build compiles in this repository's target folder, where the README's build command
+    # compiled every crate below fmu-export for every platform. The crate finds them there only
+    # if it resolves the same versions (this repository's Cargo.lock: a fresh resolution takes
+    # the newest of each, autocfg 1.5.2 instead of 1.5.1, and everything above it compiles
+    # again) with the same features (three of fmu-export's dependencies get `std` from fmu-core's
+    # nalgebra in the workspace: UNIFIED names them). What still compiles again for every
+    # platform is fmu-export and model-description: cargo hashes a path dependency's place
+    # relative to the workspace that builds it, so theirs differ from the repository's own.
+    shutil.copyfile(ROOT / "Cargo.lock", crate / "Cargo.lock")
     manifest = crate / "Cargo.toml"
     text = manifest.read_text()
     assert "[dependencies]\n" in text, text

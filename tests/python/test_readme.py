@@ -182,7 +182,7 @@ def test_readme_ssp_recipes_print_the_same_run_in_fmpy_and_libcosim(full_vehicle
         assert line == want
 
 
-def test_a_crate_whose_library_has_no_test_harness_has_no_unit_tests():
+def test_a_crate_whose_library_has_no_test_harness_has_no_unit_tests_nor_doc_tests():
     """`test = false` and `bench = false` in a crate's [lib] save CI an empty test build, where the
     test command selects its targets without `--all-targets` (whose `--lib` builds every library's
     harness regardless); a unit test written there later would never run, so none may be."""
@@ -193,6 +193,14 @@ def test_a_crate_whose_library_has_no_test_harness_has_no_unit_tests():
     assert len(unharnessed) == 11, unharnessed  # the ten FMU crates without unit tests and the paper's charts
     for member in unharnessed:
         assert libs[member].get("bench") is False, f"{member}'s [lib] has test = false but not bench = false"
+    # `cargo test --workspace --doc` builds every library whose doc tests it runs: `doctest = false`
+    # spares it those of the FMU crates (none of which the other tests' build needs), 109 s of CI.
+    undoctested = [m for m, lib in libs.items() if lib.get("doctest") is False]
+    assert set(unharnessed) <= set(undoctested), set(unharnessed) - set(undoctested)
+    for member in undoctested:
+        for source in (ROOT / member / "src").rglob("*.rs"):
+            fences = re.findall(r"^\s*//[/!].*```(?!text)", source.read_text(), re.M)
+            assert not fences, f"{source.relative_to(ROOT)} has a doc test, but its crate's [lib] says doctest = false"
     for script in ("test.sh", "repeat.sh"):
         text = (ROOT / "scripts" / script).read_text()
         assert "--all-targets" not in text and '"${rust_test_targets[@]}"' in text, script
