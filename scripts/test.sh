@@ -55,7 +55,14 @@ cargo run --release -p cargo-fmu -- build "${windows[@]}"
 stage "Rust tests"
 source scripts/rust-test-targets.sh
 cargo test "${rust_test_targets[@]}"
-cargo test --workspace --doc
+# The doc tests of the libraries that do not opt out: `--workspace --doc` ignores `doctest = false`
+# and built the nine FMU crates without doc tests for nothing (60 s of CI).
+mapfile -t doctested < <(cargo metadata --no-deps --format-version 1 | "$python" -c '
+import json, sys
+for package in json.load(sys.stdin)["packages"]:
+    if any(t["doctest"] and {"lib", "rlib", "proc-macro"} & set(t["kind"]) for t in package["targets"]):
+        print("-p"); print(package["name"])')
+cargo test --doc "${doctested[@]}"
 
 # Every test binary again, the ones that count allocations, spawn threads or read memory or time
 # many times: a test that passes only sometimes fails here. REPEAT_RUNS=10 REPEAT_SENSITIVE_RUNS=200

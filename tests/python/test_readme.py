@@ -193,9 +193,10 @@ def test_a_crate_whose_library_has_no_test_harness_has_no_unit_tests_nor_doc_tes
     assert len(unharnessed) == 11, unharnessed  # the ten FMU crates without unit tests and the paper's charts
     for member in unharnessed:
         assert libs[member].get("bench") is False, f"{member}'s [lib] has test = false but not bench = false"
-    # `cargo test --workspace --doc` builds every library whose doc tests it runs: `doctest = false`
-    # spares it those of the FMU crates (none of which the other tests' build needs), 109 s of CI.
+    # scripts/test.sh runs the doc tests of the libraries without `doctest = false` only (`cargo
+    # test --workspace --doc` ignores the flag and built the FMU crates for nothing: 60-109 s of CI).
     undoctested = [m for m, lib in libs.items() if lib.get("doctest") is False]
+    assert "cargo test --workspace --doc" not in (ROOT / "scripts" / "test.sh").read_text()
     assert set(unharnessed) <= set(undoctested), set(unharnessed) - set(undoctested)
     for member in undoctested:
         for source in (ROOT / member / "src").rglob("*.rs"):
