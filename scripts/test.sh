@@ -26,7 +26,15 @@ stage() {
     stage_name=$1 stage_start=$SECONDS stage_cpu=$cpu
     [ -z "$1" ] || echo "== $1"
 }
-trap 'stage ""; echo "   (scripts/test.sh: $SECONDS s in all, CPU $cpu s)"; rm -f "$times_file"' EXIT
+# A fuzz build still running in the background (a failed stage ends the script) is stopped.
+fuzz_build=
+stop_fuzz_build() {
+    if [ -n "$fuzz_build" ] && kill -0 "$fuzz_build" 2>/dev/null; then
+        pkill -TERM -P "$fuzz_build" || true
+        kill "$fuzz_build" 2>/dev/null || true
+    fi
+}
+trap 'stop_fuzz_build; stage ""; echo "   (scripts/test.sh: $SECONDS s in all, CPU $cpu s)"; rm -f "$times_file"' EXIT
 
 if ! command -v valgrind >/dev/null 2>&1; then
     stage "installing valgrind (apt)"
@@ -98,6 +106,15 @@ cargo run --release -p paper --example damper -- fmus/zener-quarter-car/resource
 stage "the full-vehicle ride study (every damper setting)"
 cargo run --release --example ride
 
+# The fuzz target builds beside the fmpy tests, at the lowest priority: their two workers leave a
+# core idle for minutes (CPU 881 s in 616 s in CI's run of 13d4bb5), and the fuzz crate has a target
+# folder of its own (fuzz/target), so no cargo waits for the other's lock.
+fuzz_log=$(mktemp)
+if [ "${FUZZ_SECONDS:-60}" != 0 ]; then
+    nice -n 19 bash scripts/fuzz.sh --build > "$fuzz_log" 2>&1 &
+    fuzz_build=$!
+fi
+
 stage "fmpy tests"
 # On every core (pytest-xdist): the tests that share a costly fixture stay on one worker
 # (tests/python/conftest.py), the others go one at a time to whichever worker is free. The slowest
@@ -105,4 +122,11 @@ stage "fmpy tests"
 "$python" -m pytest -q -n logical --dist loadgroup --durations=20 tests/python
 
 stage "fuzzing the C ABI"
+if [ -n "$fuzz_build" ] && ! wait "$fuzz_build"; then
+    tail -40 "$fuzz_log"
+    echo "building the fuzz target failed (scripts/fuzz.sh --build)"
+    exit 1
+fi
+fuzz_build=
+rm -f "$fuzz_log"
 bash scripts/fuzz.sh "${FUZZ_SECONDS:-60}"
