@@ -9,18 +9,18 @@ import subprocess
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
-# CI insists on the win64 binaries here too (FMU_REQUIRE_WINDOWS=1), as for this repository's.
-WINDOWS = ["--require-windows"] if os.environ.get("FMU_REQUIRE_WINDOWS") == "1" else []
-# and on every platform for the template (FMU_REQUIRE_PLATFORMS=1).
+# CI insists on every platform for the template (FMU_REQUIRE_PLATFORMS=1).
 PLATFORMS = ["--require-platforms"] if os.environ.get("FMU_REQUIRE_PLATFORMS") == "1" else []
-# The models the tests write are built for Linux and Windows only: each platform more is another
-# fat-LTO build, and the template's build shows the others.
-LINUX_AND_WINDOWS = ["--platforms", "x86_64-linux,x86_64-windows", *WINDOWS]
+# The models the tests write are built for Linux only: no test runs another platform's binary of
+# them, and each platform is another fat-LTO build (Windows added 8 s to each model's build).
+# The template's build shows every platform for an author's crate, and the README's build command
+# every platform of this repository's derived FMUs.
+LINUX = ["--platforms", "x86_64-linux"]
 
 
 def build(env, crate, source=None, identifier="MyModel", every_platform=False):
     """Writes src/lib.rs (when given) and runs `cargo fmu build` offline: no registry is asked;
-    for Linux and Windows, or with `every_platform` as an author's plain `cargo fmu build` does.
+    for Linux, or with `every_platform` as an author's plain `cargo fmu build` does.
     Returns the FMI 2.0 and FMI 3.0 archives of the model identifier."""
     lib = crate / "src" / "lib.rs"
     if source is not None and lib.read_text() != source:  # the same source is not built again
@@ -43,7 +43,7 @@ def build(env, crate, source=None, identifier="MyModel", every_platform=False):
     out_dir = crate / "target" / "fmu"
     shared = dict(env, CARGO_NET_OFFLINE="true", CARGO_TARGET_DIR=str(ROOT / "target"))
     code, out = cargo(shared, crate, "fmu", "build", "--out", str(out_dir),
-                      *(PLATFORMS if every_platform else LINUX_AND_WINDOWS))
+                      *(PLATFORMS if every_platform else LINUX))
     assert code == 0, out
     return out_dir / f"{identifier}.fmu", out_dir / "fmi3" / f"{identifier}.fmu"
 
