@@ -8,8 +8,19 @@
 # only (scripts/test.sh does that beside the fmpy tests, whose workers leave a core idle at times).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-seconds=${1:-60}
-if [ "$seconds" = 0 ]; then
+usage="usage: scripts/fuzz.sh [SECONDS | --build] (SECONDS a whole number, default 60; 0 skips)"
+mode=run seconds=60
+case "${1:-}" in
+    --build) mode=build ;;
+    "") ;;
+    *[!0-9]*) echo "scripts/fuzz.sh: '$1' is neither a number of seconds nor --build; $usage" >&2; exit 2 ;;
+    *) seconds=$1 ;;
+esac
+if [ $# -gt 1 ]; then
+    echo "scripts/fuzz.sh: one argument at most, got $#; $usage" >&2
+    exit 2
+fi
+if [ "$mode" = run ] && [ "$seconds" -eq 0 ]; then
     exit 0
 fi
 rustup toolchain list | grep -q '^nightly' || rustup toolchain install nightly --profile minimal
@@ -23,7 +34,7 @@ if ! command -v cargo-fuzz >/dev/null 2>&1; then
     PATH="$PWD/.toolchain/fuzz/bin:$PATH"
 fi
 cargo fuzz --version
-if [ "$seconds" = --build ]; then
+if [ "$mode" = build ]; then
     # The same options as `cargo fuzz run` below (its defaults), so that the run builds nothing.
     cargo +nightly fuzz build api_calls
     exit 0

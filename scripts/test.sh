@@ -26,13 +26,15 @@ stage() {
     stage_name=$1 stage_start=$SECONDS stage_cpu=$cpu
     [ -z "$1" ] || echo "== $1"
 }
-# A fuzz build still running in the background (a failed stage ends the script) is stopped.
-fuzz_build=
+# A fuzz build still running in the background (a failed stage ends the script) is stopped, and
+# its log removed.
+fuzz_build= fuzz_log=
 stop_fuzz_build() {
     if [ -n "$fuzz_build" ] && kill -0 "$fuzz_build" 2>/dev/null; then
         pkill -TERM -P "$fuzz_build" || true
         kill "$fuzz_build" 2>/dev/null || true
     fi
+    [ -z "$fuzz_log" ] || rm -f "$fuzz_log"
 }
 trap 'stop_fuzz_build; stage ""; echo "   (scripts/test.sh: $SECONDS s in all, CPU $cpu s)"; rm -f "$times_file"' EXIT
 
@@ -109,8 +111,8 @@ cargo run --release --example ride
 # The fuzz target builds beside the fmpy tests, at the lowest priority: their two workers leave a
 # core idle for minutes (CPU 881 s in 616 s in CI's run of 13d4bb5), and the fuzz crate has a target
 # folder of its own (fuzz/target), so no cargo waits for the other's lock.
-fuzz_log=$(mktemp)
 if [ "${FUZZ_SECONDS:-60}" != 0 ]; then
+    fuzz_log=$(mktemp)
     nice -n 19 bash scripts/fuzz.sh --build > "$fuzz_log" 2>&1 &
     fuzz_build=$!
 fi
@@ -129,4 +131,5 @@ if [ -n "$fuzz_build" ] && ! wait "$fuzz_build"; then
 fi
 fuzz_build=
 rm -f "$fuzz_log"
+fuzz_log=
 bash scripts/fuzz.sh "${FUZZ_SECONDS:-60}"
