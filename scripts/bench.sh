@@ -64,6 +64,19 @@ PY
             "$tree/target/release/examples/ride")
         seconds=$(echo "$linear" | sed -n 's/^23 settings in \([0-9.]*\) s.*/\1/p')
         echo "$side ride_sweep_23_settings_linear_tyre $seconds" >> "$results"
+        # The derived VanDerPol against the textbook in interleaved pairs (the target's measure),
+        # and its first run in a cold process beside the textbook's first run in the same process,
+        # each order once a round (tests/benches/derived.rs --paired, --cold).
+        if [ "$side" = after ]; then
+            for h in 0.001 0.01 0.1; do
+                cargo bench -q -p fmu-host-tests --bench derived -- --paired "$h" 201 |
+                    sed "s/^/$side /" >> "$results"
+                for order in fmu-first textbook-first; do
+                    cargo bench -q -p fmu-host-tests --bench derived -- --cold "$h" "$order" |
+                        sed "s/^/$side /" >> "$results"
+                done
+            done
+        fi
     done
 done
 
@@ -93,7 +106,8 @@ rows = [
     ("layer_4_instance_do_step", "profile 4: + the FMI rules of the step (Instance::do_step)", "ns", None),
 ]
 known = {name for name, *_ in rows}
-rows += [(name, name, "ns", None) for name, _ in sorted(runs) if name not in known]
+rows += [(name, name, "ns", None) for name, _ in sorted(runs)
+         if name not in known and not name.startswith(("cold/", "paired/"))]
 rounds = max(len(v) for v in runs.values())
 print(f"medians of {rounds} alternating rounds; before = {sys.argv[2]}, after = this tree")
 print("| what | before | after | after/before | target |")
@@ -124,7 +138,8 @@ if exact and c_fmu:
         print(f"of which the physics {physics:.1f} ns and the FMI layers above it "
               f"{exact - physics:.1f} ns: {(exact - physics) / c_fmu:.2f} of the yardstick's whole call")
 runs_of = sorted({name.rsplit("/", 2)[0] + "/" + name.rsplit("/", 1)[1]
-                  for name in after if name.count("/") == 2})
+                  for name in after
+                  if name.count("/") == 2 and not name.startswith(("cold/", "paired/"))})
 if runs_of:
     print()
     print("| whole run, communication step | the FMU | the solver crate alone | textbook | FMU / crate | FMU / textbook (target <= 1.2) |")
@@ -137,6 +152,26 @@ if runs_of:
         ms = lambda v: f"{v / 1e6:.3f} ms" if v is not None else "-"
         ratio = lambda v: f"{fmu / v:.2f}" if v else "-"
         print(f"| {group} at {h} s | {ms(fmu)} | {ms(crate)} | {ms(book)} | {ratio(crate)} | {ratio(book)} |")
+# The FMU against the textbook in interleaved pairs (--paired above): medians over the rounds.
+paired = sorted({name.rsplit("/", 1)[1] for name in after if name.startswith("paired/ratio/")},
+                key=float)
+if paired:
+    print()
+    print("| VanDerPol, 20 s, in interleaved pairs, communication step | the FMU | textbook | FMU / textbook, median of the pairs (target <= 1.2) |")
+    print("|---|---|---|---|")
+    for h in paired:
+        fmu, book, r = (after[f"paired/{w}/{h}"] for w in ("fmu", "textbook", "ratio"))
+        verdict = "met" if r <= 1.2 else "not met"
+        print(f"| {h} s | {fmu / 1e6:.3f} ms | {book / 1e6:.3f} ms | {r:.2f}: {verdict} |")
+# The first run in a cold process (bench.sh's --cold runs above): medians over the processes.
+cold = sorted({name.rsplit("/", 1)[1] for name in after if name.startswith("cold/fmu/")}, key=float)
+if cold:
+    print()
+    print("| VanDerPol's first run in a cold process, communication step | the FMU | textbook | FMU / textbook (target <= 1.2) |")
+    print("|---|---|---|---|")
+    for h in cold:
+        fmu, book = after[f"cold/fmu/{h}"], after[f"cold/textbook/{h}"]
+        print(f"| {h} s | {fmu / 1e6:.3f} ms | {book / 1e6:.3f} ms | {fmu / book:.2f} |")
 # Where the derived VanDerPol's run goes (tests/benches/derived.rs, vanderpol_profile), per
 # communication step of the 20 s run: the parts are differences of the whole runs above.
 profile = sorted({name.rsplit("/", 1)[1] for name in after

@@ -1253,10 +1253,10 @@ pub fn documentation_text<M: FmuModel>() -> *const c_char {
 }
 
 fn description_or_error<M: FmuModel>(
-    pick: fn(&crate::describe::Derived) -> *const c_char,
+    pick: fn(&crate::describe::Texts) -> *const c_char,
 ) -> *const c_char {
     boundary(c"error: panic while describing the model".as_ptr(), || {
-        match crate::describe::derived_or_reason::<M>() {
+        match crate::describe::texts_or_reason::<M>() {
             Ok(d) => pick(d),
             Err(reason) => reason.as_ptr(),
         }

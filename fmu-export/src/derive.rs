@@ -72,6 +72,8 @@ use std::cell::RefCell;
 
 mod dopri5;
 
+pub use dopri5::Proposal;
+
 /// A model given by the time derivatives of its states.
 pub trait Continuous {
     /// The time derivatives of the states, in the order their fields are declared, at the
@@ -382,16 +384,16 @@ impl Method {
     }
 }
 
-/// What one integration starts from beyond its initial point: the step size to try first (0: the
-/// solver's own guess) and the derivative at the initial point, when it is known.
+/// What one integration starts from beyond its initial point: the step size to try first (none:
+/// the solver's own guess) and the derivative at the initial point, when it is known.
 struct Start<const N: usize> {
-    first_step: f64,
+    first_step: Proposal,
     derivative: Option<[f64; N]>,
 }
 
 impl<const N: usize> Start<N> {
     const AFRESH: Start<N> = Start {
-        first_step: 0.0,
+        first_step: Proposal::Afresh,
         derivative: None,
     };
 }
@@ -403,7 +405,7 @@ struct Segment<const N: usize> {
     y: [f64; N],
     crossing: Option<Crossing<N>>,
     derivative: Option<[f64; N]>,
-    next_step: f64,
+    next_step: Proposal,
 }
 
 /// Integrates the working model `m`'s equations from (`t0`, `y0`) to `t1`: the state at `t1`, or,
@@ -540,7 +542,12 @@ fn integrate<M: Continuous + States, const N: usize, const I: usize>(
             work.accepted_steps += solution.steps.accepted as u32;
             work.rejected_steps += solution.steps.rejected as u32;
             work.evaluations += solution.evals.function as u32;
-            (solout.watch.last.1, None, 0.0, solout.watch.crossing)
+            (
+                solout.watch.last.1,
+                None,
+                Proposal::Afresh,
+                solout.watch.crossing,
+            )
         }
     };
     if let Some(bad) = end.iter().position(|v| !v.is_finite()) {
@@ -625,7 +632,7 @@ pub fn solve<M: Continuous + States + Clone, const N: usize, const I: usize>(
                 y,
                 crossing: None,
                 derivative: None,
-                next_step: 0.0,
+                next_step: Proposal::Afresh,
             }
         };
         if let Some((mut lo, mut y_lo, mut hi, mut y_hi)) = segment.crossing {

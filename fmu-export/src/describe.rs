@@ -961,23 +961,20 @@ pub fn describe3<M: FmuModel>(
     Ok(out)
 }
 
-/// What is derived from a variable table once per process: the description text, its GUID, the
-/// documentation page, and the lookup from value reference to table row.
+/// What is derived from a variable table once per process for the instance's calls: the
+/// description and its GUID, and the lookups from value reference to table row. The texts the
+/// packager reads ([`Texts`]) and the FMI 3.0 description ([`Derived3`]) are built apart, when
+/// first asked for: a host's first fmi2Instantiate builds neither (about 250 us of a cold
+/// process's first run, in which a whole short run of a small model takes 50 us).
 pub struct Derived {
+    /// The FMI 2.0 description.
+    pub description: md::ModelDescription,
     /// The GUID.
     pub guid: String,
-    /// modelDescription.xml.
-    pub xml: std::ffi::CString,
-    /// The FMI 3.0 instantiation token.
-    pub token3: String,
-    /// The FMI 3.0 modelDescription.xml.
-    pub xml3: std::ffi::CString,
     /// The base type of each table row (FMI 3.0 references are rows: see [`Fmi3References`]).
     pub types: Vec<BaseType>,
     /// Whether FMI 3.0 reference 0 is the added `time` (false: the table has its own).
     pub added_time: bool,
-    /// documentation/index.html.
-    pub html: std::ffi::CString,
     /// For each base type (by discriminant), the table row of each value reference.
     pub rows: [Vec<usize>; BaseType::ALL.len()],
     /// For each table row, the states in which a set call sets it without further question.
@@ -998,21 +995,39 @@ pub struct Derived {
     pub has_arrays: bool,
 }
 
-/// Holds [`Derived`] once computed, or the reason it could not be (as C text, `error: ...`).
+/// The FMI 3.0 description of a model and its instantiation token, built on first use.
+pub struct Derived3 {
+    /// The FMI 3.0 description.
+    pub description: md::fmi3::ModelDescription3,
+    /// Its instantiation token.
+    pub token: String,
+}
+
+/// The texts of an FMU built from a model, for the packager, built on first use.
+pub struct Texts {
+    /// modelDescription.xml.
+    pub xml: std::ffi::CString,
+    /// The FMI 3.0 modelDescription.xml.
+    pub xml3: std::ffi::CString,
+    /// documentation/index.html.
+    pub html: std::ffi::CString,
+}
+
+/// Holds [`Derived`], [`Derived3`] and [`Texts`] once computed, or the reason they could not be
+/// (as C text, `error: ...`).
 #[derive(Default)]
-pub struct DerivedCache(std::sync::OnceLock<Result<Derived, std::ffi::CString>>);
+pub struct DerivedCache {
+    tables: std::sync::OnceLock<Result<Derived, std::ffi::CString>>,
+    fmi3: std::sync::OnceLock<Result<Derived3, std::ffi::CString>>,
+    texts: std::sync::OnceLock<Result<Texts, std::ffi::CString>>,
+}
 
 fn derive<M: FmuModel>() -> Result<Derived, String> {
     let description = describe::<M>().map_err(|e| e.to_string())?;
-    let xml = md::to_xml(&description).map_err(|e| e.to_string())?;
-    let description3 = describe3::<M>(&description).map_err(|e| e.to_string())?;
-    let xml3 = md::fmi3::to_xml3(&description3).map_err(|e| e.to_string())?;
-    let html = crate::docs::documentation::<M>(&description, &description3);
     let mut rows: [Vec<usize>; BaseType::ALL.len()] = Default::default();
     for (row, v) in M::info().variables.iter().enumerate() {
         rows[v.value.base_type() as usize].push(row);
     }
-    let c = |s: String| std::ffi::CString::new(s).map_err(|e| format!("text contains NUL: {e}"));
     let vars = &M::info().variables;
     let (derivatives, states) = state_rows(vars).map_err(|e| e.to_string())?;
     let continuous_inputs = (0..vars.len())
@@ -1034,13 +1049,10 @@ fn derive<M: FmuModel>() -> Result<Derived, String> {
     Ok(Derived {
         has_arrays: groups.iter().any(|g| !g.dims.is_empty()),
         elements3,
-        guid: description.guid,
-        xml: c(xml)?,
-        token3: description3.instantiation_token,
-        xml3: c(xml3)?,
+        guid: description.guid.clone(),
+        description,
         types: vars.iter().map(|v| v.value.fmi3_type()).collect(),
         added_time: !has_own_time(vars),
-        html: c(html)?,
         rows,
         set_now,
         continuous_input: vars.iter().map(is_continuous_input).collect(),
@@ -1050,19 +1062,72 @@ fn derive<M: FmuModel>() -> Result<Derived, String> {
     })
 }
 
+/// The reason of an error from [`picked`], without its `error: `.
+fn unpicked(e: &str) -> String {
+    e.strip_prefix("error: ").unwrap_or(e).to_string()
+}
+
+fn derive3<M: FmuModel>() -> Result<Derived3, String> {
+    let d = derived::<M>().map_err(unpicked)?;
+    let description = describe3::<M>(&d.description).map_err(|e| e.to_string())?;
+    Ok(Derived3 {
+        token: description.instantiation_token.clone(),
+        description,
+    })
+}
+
+fn texts<M: FmuModel>() -> Result<Texts, String> {
+    let d = derived::<M>().map_err(unpicked)?;
+    let d3 = derived3::<M>().map_err(unpicked)?;
+    let c = |s: String| std::ffi::CString::new(s).map_err(|e| format!("text contains NUL: {e}"));
+    Ok(Texts {
+        xml: c(md::to_xml(&d.description).map_err(|e| e.to_string())?)?,
+        xml3: c(md::fmi3::to_xml3(&d3.description).map_err(|e| e.to_string())?)?,
+        html: c(crate::docs::documentation::<M>(
+            &d.description,
+            &d3.description,
+        ))?,
+    })
+}
+
+/// `error: {e}` as C text.
+fn reason(e: String) -> std::ffi::CString {
+    let text = format!("error: {e}").replace('\0', "?");
+    std::ffi::CString::new(text).unwrap_or_default()
+}
+
 /// The derived facts of `M`, computed on first use; or the reason they cannot be.
 pub fn derived_or_reason<M: FmuModel>() -> &'static Result<Derived, std::ffi::CString> {
-    M::info().derived.0.get_or_init(|| {
-        derive::<M>().map_err(|e| {
-            let text = format!("error: {e}").replace('\0', "?");
-            std::ffi::CString::new(text).unwrap_or_default()
-        })
-    })
+    M::info()
+        .derived
+        .tables
+        .get_or_init(|| derive::<M>().map_err(reason))
 }
 
 /// The derived facts of `M`, computed on first use.
 pub fn derived<M: FmuModel>() -> Result<&'static Derived, &'static str> {
-    derived_or_reason::<M>()
-        .as_ref()
+    picked(derived_or_reason::<M>())
+}
+
+/// The FMI 3.0 description of `M` and its token, computed on first use.
+pub fn derived3<M: FmuModel>() -> Result<&'static Derived3, &'static str> {
+    picked(
+        M::info()
+            .derived
+            .fmi3
+            .get_or_init(|| derive3::<M>().map_err(reason)),
+    )
+}
+
+/// The texts of `M`'s FMU, computed on first use; or the reason they cannot be.
+pub fn texts_or_reason<M: FmuModel>() -> &'static Result<Texts, std::ffi::CString> {
+    M::info()
+        .derived
+        .texts
+        .get_or_init(|| texts::<M>().map_err(reason))
+}
+
+fn picked<T>(r: &'static Result<T, std::ffi::CString>) -> Result<&'static T, &'static str> {
+    r.as_ref()
         .map_err(|e| e.to_str().unwrap_or("error: invalid variable table"))
 }

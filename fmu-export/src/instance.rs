@@ -1133,7 +1133,7 @@ impl<M: FmuModel> Instance<M> {
         for &r in &s.input_rates {
             payload.f64(r);
         }
-        payload.f64(s.solver.next_step);
+        payload.f64(s.solver.next_step.value());
         let carried = if s.solver.derivative_valid {
             &s.solver.derivative[..]
         } else {
@@ -1238,7 +1238,7 @@ impl<M: FmuModel> Instance<M> {
             derivative.push(d);
         }
         let solver = SolverMemory {
-            next_step,
+            next_step: crate::derive::Proposal::of(next_step),
             derivative_valid: carried != 0,
             derivative,
         };

@@ -555,8 +555,9 @@ impl fmt::Display for SolverStatistics {
 /// (the error control still holds it to the tolerance) but not the derivative, which it changed.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct SolverMemory {
-    /// The step size the controller proposed at the end of the last step; 0: none (start afresh).
-    pub next_step: f64,
+    /// The step size the controller proposed at the end of the last step (none: start afresh),
+    /// kept as what it comes from until it is needed ([`crate::derive::Proposal`]).
+    pub next_step: crate::derive::Proposal,
     /// The state derivatives at the point the last step reached (Dormand-Prince's first stage of
     /// the next step: first same as last), when `derivative_valid`. Its buffer is kept, so that
     /// carrying it allocates nothing after the first step.
@@ -568,7 +569,7 @@ pub struct SolverMemory {
 impl SolverMemory {
     /// Starts the next step afresh.
     pub fn forget(&mut self) {
-        self.next_step = 0.0;
+        self.next_step = crate::derive::Proposal::Afresh;
         self.derivative_valid = false;
     }
 }

@@ -11,7 +11,7 @@
 //! ratios and the profile.
 #![allow(missing_docs)] // criterion_group! generates undocumented public functions.
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use criterion::{criterion_group, BenchmarkId, Criterion};
 use differential_equations::control::ControlFlag;
 use differential_equations::interpolate::Interpolation;
 use differential_equations::methods::{ExplicitRungeKutta, ImplicitRungeKutta};
@@ -374,5 +374,105 @@ fn derived(c: &mut Criterion) {
     g.finish();
 }
 
+/// The time of one whole run of VanDerPol at communication step `h`: of the FMU `vdp` if `fmu`,
+/// else of the textbook.
+fn whole_run_ns(vdp: &Fmu, fmu: bool, h: f64) -> f64 {
+    let start = std::time::Instant::now();
+    if fmu {
+        black_box(fmu_run(vdp, &["x0", "x1"], 20.0, h));
+    } else {
+        black_box(textbook_run(black_box(1.0), [2.0, 0.0], 20.0, h));
+    }
+    start.elapsed().as_nanos() as f64
+}
+
+/// One run of the FMU and one of the textbook, the FMU's first if `fmu_first`: their times.
+fn pair_ns(vdp: &Fmu, h: f64, fmu_first: bool) -> (f64, f64) {
+    if fmu_first {
+        let f = whole_run_ns(vdp, true, h);
+        (f, whole_run_ns(vdp, false, h))
+    } else {
+        let b = whole_run_ns(vdp, false, h);
+        (whole_run_ns(vdp, true, h), b)
+    }
+}
+
+/// A cold process's first run: `--cold H fmu-first|textbook-first` runs the FMU's whole run and
+/// the textbook's once each at communication step H, in the order given, the FMU loaded
+/// beforehand (as a host loads it once), and prints `cold/fmu/H <ns>` and `cold/textbook/H <ns>`.
+/// The FMU's first run pays what a host's first pays: the model's tables and GUID built on first
+/// use, the first page faults of its code. scripts/bench.sh runs it in fresh processes, each
+/// order as often.
+fn cold(h: f64, fmu_first: bool) {
+    let vdp = Fmu::packaged("VanDerPol");
+    let (fmu, book) = pair_ns(&vdp, h, fmu_first);
+    println!("cold/fmu/{h} {fmu}");
+    println!("cold/textbook/{h} {book}");
+}
+
+/// The FMU against the textbook in pairs: `--paired H N` times N whole runs of each at
+/// communication step H, one of each in turn (the order alternating), in one warm process, and
+/// prints `paired/<fmu|textbook>/H <ns>` (the medians) and `paired/ratio/H <r>` (the median of
+/// the N ratios of a pair). The machine drifts between slower and faster phases that last longer
+/// than one of criterion's benchmarks, which moves criterion's FMU / textbook ratio by 0.1 and
+/// more from one run to the next; the two runs of a pair see the same phase.
+fn paired(h: f64, n: usize) {
+    let vdp = Fmu::packaged("VanDerPol");
+    // Warm: code, caches and the model's tables.
+    for _ in 0..3 {
+        pair_ns(&vdp, h, true);
+    }
+    let (mut fmus, mut books, mut ratios) = (vec![], vec![], vec![]);
+    for k in 0..n {
+        let (f, b) = pair_ns(&vdp, h, k % 2 == 0);
+        fmus.push(f);
+        books.push(b);
+        ratios.push(f / b);
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    println!("paired/fmu/{h} {}", median(&mut fmus));
+    println!("paired/textbook/{h} {}", median(&mut books));
+    println!("paired/ratio/{h} {}", median(&mut ratios));
+}
+
+/// The argument after `--flag` at `at` in `args`, parsed and accepted by `ok`; else the usage.
+fn argument<T: std::str::FromStr>(
+    args: &[String],
+    at: usize,
+    usage: &str,
+    ok: impl Fn(&T) -> bool,
+) -> T {
+    args.get(at)
+        .and_then(|a| a.parse().ok())
+        .filter(ok)
+        .unwrap_or_else(|| panic!("{usage}"))
+}
+
 criterion_group!(benches, derived);
-criterion_main!(benches);
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let step = |h: &f64| *h > 0.0 && h.is_finite();
+    if let Some(i) = args.iter().position(|a| a == "--cold") {
+        let usage = "usage: derived --cold STEP fmu-first|textbook-first";
+        let h = argument(&args, i + 1, usage, step);
+        let fmu_first = match args.get(i + 2).map(String::as_str) {
+            Some("fmu-first") => true,
+            Some("textbook-first") => false,
+            _ => panic!("{usage}"),
+        };
+        cold(h, fmu_first);
+        return;
+    }
+    if let Some(i) = args.iter().position(|a| a == "--paired") {
+        let usage = "usage: derived --paired STEP PAIRS";
+        let h = argument(&args, i + 1, usage, step);
+        paired(h, argument(&args, i + 2, usage, |&n: &usize| n > 0));
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

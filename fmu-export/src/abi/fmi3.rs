@@ -144,8 +144,8 @@ unsafe fn instantiate<M: FmuModel>(
         if let Err(e) = bool3(logging_on, "loggingOn").and_then(|_| interface_checks()) {
             return fail(&logger, e);
         }
-        let expected = match crate::describe::derived::<M>() {
-            Ok(d) => d.token3.as_str(),
+        let expected = match crate::describe::derived3::<M>() {
+            Ok(d) => d.token.as_str(),
             Err(e) => {
                 return fail(
                     &logger,

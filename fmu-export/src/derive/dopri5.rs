@@ -1,6 +1,6 @@
 //! Dormand-Prince 5(4) as Hairer, Norsett and Wanner give it (Solving Ordinary Differential
 //! Equations I, II.4 and II.5, their code DOPRI5): first same as last, their initial step
-//! (HINIT), their step-size control (without its PI stabilization: one power a step, not two)
+//! (HINIT), their step-size control (without its PI stabilization: one root a step, not two)
 //! and stiffness test, each step cut to land on the end of the
 //! interval. Written here rather than taken from the crate differential-equations, which the
 //! implicit method still comes from: a Co-Simulation step is one short integration, and that
@@ -41,16 +41,15 @@ const E5: f64 = -17253.0 / 339200.0;
 const E6: f64 = 22.0 / 525.0;
 const E7: f64 = -1.0 / 40.0;
 
-/// DOPRI5's step-size control: safety factor, the bounds of the change of step, the exponent
-/// (1/5, the error estimate being of order 4 + 1).
+/// DOPRI5's step-size control: safety factor and the bounds of the change of step (its exponent
+/// is 1/5, the error estimate being of order 4 + 1: [`fifth_root`]).
 const SAFETY: f64 = 0.9;
 const SHRINK_AT_MOST: f64 = 0.2;
 const GROW_AT_MOST: f64 = 10.0;
-const EXPONENT: f64 = 0.2;
-/// Below this error the step grows by the most it may: err^(1/5) / SAFETY < 1 / GROW_AT_MOST
-/// holds for err < (SAFETY / GROW_AT_MOST)^5 = 5.9049e-6 (this bound leaves a relative margin of
-/// 1.6e-5 in the power, far beyond its rounding), so the clamp's answer is known without the
-/// power, a libm call of about 30 ns, a fifth of a short Co-Simulation step's cost, where the
+/// Below this error the step grows by the most it may: SAFETY / err^(1/5) > GROW_AT_MOST holds
+/// for err < (SAFETY / GROW_AT_MOST)^5 = 5.9049e-6 (this bound leaves a relative margin of
+/// 1.6e-5 in the power, far beyond [`fifth_root`]'s error), so the clamp's answer is known
+/// without the root, about a tenth of a short Co-Simulation step's arithmetic, where the
 /// communication step is much shorter than the step the tolerance allows.
 const GROWS_MOST_BELOW: f64 = 5.9e-6;
 /// More accepted steps than this in one call is taken as a failure.
@@ -68,6 +67,87 @@ pub enum Failure {
     Stiff(f64),
 }
 
+/// The step size the controller proposes, kept as what it comes from until its value is needed.
+/// After a step that lands on a communication point, the proposal is mostly used only to see that
+/// the next step lands on the next point too (`t + 1.01 h >= t1`), which the step and its error
+/// decide without the root `err^(1/5)` ([`fifth_root`], about a tenth of a short Co-Simulation
+/// step's arithmetic); [`Proposal::reaches`] gives the same answer as the test on
+/// [`Proposal::value`], bit for bit, so a run is the same whether the value was computed or not
+/// (a restored FMU state carries the value).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Proposal {
+    /// None: the next integration starts afresh, with HINIT's guess.
+    #[default]
+    Afresh,
+    /// This step size (above zero).
+    Step(f64),
+    /// The one after an accepted step of size `step` (above zero) whose error norm was `err`
+    /// (finite, at most 1): `step * accepted_step_growth(err)`.
+    After {
+        /// The accepted step's size.
+        step: f64,
+        /// Its error norm.
+        err: f64,
+    },
+}
+
+impl Proposal {
+    /// The proposal of a step size `h`; zero (or anything not above it) is none.
+    pub fn of(h: f64) -> Proposal {
+        if h > 0.0 {
+            Proposal::Step(h)
+        } else {
+            Proposal::Afresh
+        }
+    }
+
+    /// The step size; 0 for none.
+    pub fn value(self) -> f64 {
+        match self {
+            Proposal::Afresh => 0.0,
+            Proposal::Step(h) => h,
+            Proposal::After { step, err } => step * accepted_step_growth(err),
+        }
+    }
+
+    /// Whether a step from `t` of the proposed size reaches `t1` (`t + 1.01 h >= t1`, the step
+    /// then cut to land there), as that test on [`Proposal::value`] answers in floating point,
+    /// without the root where the answer is certain without it. With `q = err^(1/5)` the value
+    /// is `0.9 step / q`, so the test holds about where `err <= (1.01 0.9 step / (t1 - t))^5`;
+    /// a margin of 1e-14 of the times' size on the distance (several hundred times the rounding of
+    /// the sum `t + 1.01 h`) and 1e-5 on the fifth power (30 times the root's error there) leaves
+    /// the uncertain band to the exact test.
+    fn reaches(self, t: f64, t1: f64) -> bool {
+        if let Proposal::After { step, err } = self {
+            if let Some(certain) = reaches_without_root(step, err, t, t1) {
+                return certain;
+            }
+        }
+        t + 1.01 * self.value() >= t1
+    }
+}
+
+/// [`Proposal::reaches`] for the proposal after an accepted step of size `step` and error `err`,
+/// where the answer is certain without the root; `None` in the band left to the exact test.
+fn reaches_without_root(step: f64, err: f64, t: f64, t1: f64) -> Option<bool> {
+    // Below (SAFETY / GROW_AT_MOST)^5 = 5.9049e-6 the clamp makes the value 10 step: no root
+    // to skip (below GROWS_MOST_BELOW) or the band where the clamp and the root meet.
+    if err < 5.905e-6 {
+        return None;
+    }
+    let distance = t1 - t;
+    // h = 0.9 step / err^(1/5) is at most 10 steps here (err^(1/5) >= 0.09): 11 bound it.
+    let slack = 1e-14 * (t.abs() + t1.abs() + 11.0 * step);
+    let reach = 1.01 * SAFETY * step;
+    if (reach / (distance + slack)).powi(5) * (1.0 - 1e-5) > err {
+        Some(true)
+    } else if distance > slack && (reach / (distance - slack)).powi(5) * (1.0 + 1e-5) < err {
+        Some(false)
+    } else {
+        None
+    }
+}
+
 /// Where an integration got to.
 pub struct Reached<const N: usize> {
     /// The state at the end of the interval, or at the end of the step `accepted` stopped at.
@@ -75,7 +155,7 @@ pub struct Reached<const N: usize> {
     /// The derivative there (the first stage of a next step from it).
     pub f: [f64; N],
     /// The step size the controller proposes from there.
-    pub next_step: f64,
+    pub next_step: Proposal,
     /// Steps accepted and rejected, evaluations of `f`.
     pub accepted: u32,
     pub rejected: u32,
@@ -117,7 +197,7 @@ pub fn integrate<const N: usize>(
     y0: &[f64; N],
     f0: Option<&[f64; N]>,
     t1: f64,
-    first_step: f64,
+    first_step: Proposal,
     (rtol, atol): (f64, f64),
     accepted: &mut impl FnMut(f64, &[f64; N]) -> bool,
 ) -> Result<Reached<N>, Failure> {
@@ -140,7 +220,7 @@ pub fn integrate<const N: usize>(
         Some(d) => *d,
         None => eval(t0, y0, &mut evaluations),
     };
-    let mut h = if first_step > 0.0 {
+    let mut h = if first_step != Proposal::Afresh {
         first_step
     } else {
         // HINIT: a first step whose Euler error is about the tolerance, checked against a second
@@ -165,7 +245,7 @@ pub fn integrate<const N: usize>(
         } else {
             (0.01 / d1.max(d2)).powf(0.2)
         };
-        (100.0 * h0).min(h1).min(span)
+        Proposal::Step((100.0 * h0).min(h1).min(span))
     };
     let (mut t, mut y) = (t0, *y0);
     let (mut accepted_steps, mut rejected_steps) = (0, 0);
@@ -175,12 +255,19 @@ pub fn integrate<const N: usize>(
         if accepted_steps >= MAX_STEPS {
             return Err(Failure::TooManySteps(t));
         }
-        if h.abs() <= 10.0 * f64::EPSILON * t.abs().max(1.0) {
+        // The proposal after an accepted step is at least 0.9 times that step.
+        let at_least = match h {
+            Proposal::After { step, .. } => 0.8999 * step,
+            other => other.value(),
+        };
+        if at_least <= 10.0 * f64::EPSILON * t.abs().max(1.0)
+            && h.value() <= 10.0 * f64::EPSILON * t.abs().max(1.0)
+        {
             return Err(Failure::StepSize(t));
         }
         // The step that lands on t1 is cut to it (and one within rounding of it reaches it).
-        let last = t + 1.01 * h >= t1;
-        let step = if last { t1 - t } else { h };
+        let last = h.reaches(t, t1);
+        let step = if last { t1 - t } else { h.value() };
         let k2 = eval(
             t + C2 * step,
             &stage(&y, step, &[(A21, &k1)]),
@@ -240,10 +327,11 @@ pub fn integrate<const N: usize>(
                     stiff_steps = 0;
                 }
             }
-            h = step / accepted_step_factor(err);
-            if last_rejected {
-                h = h.min(step);
-            }
+            h = if last_rejected {
+                Proposal::Step((step * accepted_step_growth(err)).min(step))
+            } else {
+                Proposal::After { step, err }
+            };
             last_rejected = false;
             (t, y, k1) = (t_new, y_new, k7);
             if accepted(t, &y) || last {
@@ -259,50 +347,156 @@ pub fn integrate<const N: usize>(
         } else {
             rejected_steps += 1;
             last_rejected = true;
-            h = if err.is_finite() {
-                step / (err.powf(EXPONENT) / SAFETY).min(1.0 / SHRINK_AT_MOST)
+            h = Proposal::Step(if err.is_finite() {
+                step * (SAFETY / fifth_root(err)).max(SHRINK_AT_MOST)
             } else {
                 step * SHRINK_AT_MOST
-            };
+            });
         }
     }
 }
 
-/// The new step after an accepted one of error `err` (at most 1) is the step over this: err^(1/5)
-/// / SAFETY within the bounds of the change.
-fn accepted_step_factor(err: f64) -> f64 {
+/// The new step after an accepted one of error `err` (at most 1) is the step times this:
+/// SAFETY / err^(1/5) within the bounds of the change (one division: the step times the
+/// reciprocal of Hairer's `fac`, not over it).
+fn accepted_step_growth(err: f64) -> f64 {
     if err < GROWS_MOST_BELOW {
-        1.0 / GROW_AT_MOST
+        GROW_AT_MOST
     } else {
-        (err.powf(EXPONENT) / SAFETY).clamp(1.0 / GROW_AT_MOST, 1.0 / SHRINK_AT_MOST)
+        (SAFETY / fifth_root(err)).clamp(SHRINK_AT_MOST, GROW_AT_MOST)
     }
+}
+
+/// `x^(1/5)` for a positive normal `x`, to a relative 7e-8 (a step-size controller, with its
+/// safety factor 0.9, needs far less), in plain arithmetic: half the time of libm's `pow` in a
+/// dependent chain, and the same result on every platform, where each libm rounds its own way.
+/// With `x = m 2^(5k + r)`, `m` in [1, 2) and `r` in 0..5, the root is
+/// `m^(1/5) 2^(r/5) 2^k`; `m^(1/5)` is a polynomial of degree 7 in `m - 1.5` (a Chebyshev fit of
+/// the relative error, made with numpy), evaluated in Estrin's scheme.
+fn fifth_root(x: f64) -> f64 {
+    const C: [f64; 8] = [
+        1.0844717868489293,
+        0.144596175495857,
+        -0.038561220757860545,
+        0.015426746109210084,
+        -0.0071497196190728795,
+        0.0036026628117178682,
+        -0.00226477244106279,
+        0.0013001868044602467,
+    ];
+    /// 2^(r/5) for r in 0..5.
+    const FIFTHS: [f64; 5] = [
+        1.0,
+        1.148_698_354_997_035,
+        1.319_507_910_772_894_3,
+        1.515_716_566_510_398,
+        1.741_101_126_592_248_6,
+    ];
+    let bits = x.to_bits();
+    let e = ((bits >> 52) & 0x7ff) as i64 - 1023;
+    let m = f64::from_bits((bits & ((1 << 52) - 1)) | (1023 << 52));
+    let (k, r) = (e.div_euclid(5), e.rem_euclid(5) as usize);
+    let u = m - 1.5;
+    let (u2, u4) = (u * u, u * u * u * u);
+    let root_m = (C[0] + C[1] * u + (C[2] + C[3] * u) * u2)
+        + (C[4] + C[5] * u + (C[6] + C[7] * u) * u2) * u4;
+    root_m * FIFTHS[r] * f64::from_bits(((k + 1023) as u64) << 52)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// The factor without the power below GROWS_MOST_BELOW is the clamp's, bit for bit, and so is
-    /// every factor above it: errors from 0 to 1, dense around the bound.
+    /// The growth without the root below GROWS_MOST_BELOW is the clamp's, bit for bit, and so is
+    /// every growth above it: errors from 0 to 1, dense around the bound.
     #[test]
-    fn the_step_factor_skips_the_power_only_where_the_clamp_decides() {
-        let clamped = |err: f64| {
-            (err.powf(EXPONENT) / SAFETY).clamp(1.0 / GROW_AT_MOST, 1.0 / SHRINK_AT_MOST)
-        };
+    fn the_step_growth_skips_the_root_only_where_the_clamp_decides() {
+        let clamped = |err: f64| (SAFETY / fifth_root(err)).clamp(SHRINK_AT_MOST, GROW_AT_MOST);
         let bound = (SAFETY / GROW_AT_MOST).powi(5);
         let mut errs = vec![0.0, f64::MIN_POSITIVE, 1e-300, 1e-12, 1e-7, 1.0];
         errs.extend((-4000..=4000).map(|k| bound * (1.0 + k as f64 * 1e-6)));
         errs.extend((0..=1000).map(|k| k as f64 / 1000.0));
         for err in errs {
             assert_eq!(
-                accepted_step_factor(err).to_bits(),
+                accepted_step_growth(err).to_bits(),
                 clamped(err).to_bits(),
                 "err = {err:e}"
             );
         }
         // The bound is where the clamp starts to decide.
-        assert!(clamped(bound * (1.0 + 1e-3)) > 1.0 / GROW_AT_MOST);
+        assert!(clamped(bound * (1.0 + 1e-3)) < GROW_AT_MOST);
         assert!(GROWS_MOST_BELOW < bound);
+    }
+
+    /// The root is within 7e-8 of libm's power over the range of normal numbers, dense within
+    /// each octave and across the five residues of the exponent.
+    #[test]
+    fn the_fifth_root_is_the_power_to_its_accuracy() {
+        let mut worst: f64 = 0.0;
+        for e in -1022..=1023 {
+            for j in 0..64 {
+                let x = (1.0 + j as f64 / 64.0 + 1e-3) * 2f64.powi(e);
+                if !x.is_normal() {
+                    continue;
+                }
+                worst = worst.max((fifth_root(x) / x.powf(0.2) - 1.0).abs());
+            }
+        }
+        assert!(worst < 7e-8, "{worst:e}");
+        assert!((fifth_root(32.0) - 2.0).abs() < 2e-7 && (fifth_root(1e-5) - 0.1).abs() < 1e-8);
+    }
+
+    /// `reaches` answers as the test on the computed value, for errors and distances dense around
+    /// the boundary of the test, at times from 0 to 1e6 (where the sum's rounding is largest
+    /// against a short step), and for steps far from it.
+    #[test]
+    fn reaching_the_end_is_decided_as_on_the_value() {
+        let mut rng = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut uniform = move || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            (rng >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut far, mut far_decided) = (0, 0);
+        for t in [0.0, 1e-3, 0.37, 1.0, 19.99, 1e3, 123_456.789, 1e6] {
+            for _ in 0..20_000 {
+                let step = 10f64.powf(-6.0 + 6.0 * uniform());
+                let err = 5e-6 + (1.0 - 5e-6) * uniform().powi(3);
+                let proposal = Proposal::After { step, err };
+                let h = proposal.value();
+                // Ends around the boundary t + 1.01 h, from a hundredth of an ulp-scale to 10 %.
+                let spread = 10f64.powf(-15.0 + 14.0 * uniform());
+                let offset = (uniform() * 2.0 - 1.0) * spread * (t + 1.01 * h);
+                let t1 = t + 1.01 * h + offset;
+                if t1 <= t {
+                    continue;
+                }
+                assert_eq!(
+                    proposal.reaches(t, t1),
+                    t + 1.01 * h >= t1,
+                    "t {t:e}, t1 {t1:e}, step {step:e}, err {err:e}"
+                );
+                // Beyond the margins (1e-5 on the fifth power, a fifth of it on the distance, and
+                // the times' slack), the root is not computed.
+                let margin = 3e-6 * (t1 - t) + 1e-13 * (t.abs() + t1.abs() + 11.0 * step);
+                if err > 5.905e-6 && offset.abs() > margin {
+                    far += 1;
+                    far_decided += reaches_without_root(step, err, t, t1).is_some() as usize;
+                }
+            }
+        }
+        assert!(far > 50_000);
+        assert_eq!(far_decided, far);
+        // Far from the boundary, both ways: a communication step much shorter than the
+        // proposal, and much longer.
+        let p = Proposal::After {
+            step: 0.01,
+            err: 1e-3,
+        };
+        assert!(p.reaches(5.0, 5.01) && !p.reaches(5.0, 6.0));
+        assert_eq!(Proposal::of(0.0), Proposal::Afresh);
+        assert_eq!(Proposal::of(0.5).value(), 0.5);
     }
 
     /// y' = -y from 1: exp(-t), to the tolerance, in one call and in many with the step size and
@@ -311,10 +505,19 @@ mod tests {
     fn it_meets_its_tolerance_and_carries_over() {
         let mut f = |_t: f64, y: &[f64; 1], d: &mut [f64; 1]| d[0] = -y[0];
         let tol = (1e-10, 1e-12);
-        let once = integrate(&mut f, 0.0, &[1.0], None, 5.0, 0.0, tol, &mut |_, _| false)
-            .unwrap_or_else(|_| panic!("integrates"));
+        let once = integrate(
+            &mut f,
+            0.0,
+            &[1.0],
+            None,
+            5.0,
+            Proposal::Afresh,
+            tol,
+            &mut |_, _| false,
+        )
+        .unwrap_or_else(|_| panic!("integrates"));
         assert!((once.y[0] - (-5.0f64).exp()).abs() < 1e-10);
-        let (mut y, mut d, mut h) = ([1.0], None, 0.0);
+        let (mut y, mut d, mut h) = ([1.0], None, Proposal::Afresh);
         let (mut evaluations, mut steps) = (0, 0);
         for k in 0..50 {
             let r = integrate(
@@ -348,7 +551,7 @@ mod tests {
             &[0.0],
             None,
             10.0,
-            0.0,
+            Proposal::Afresh,
             (1e-6, 1e-8),
             &mut |_, _| false,
         );
