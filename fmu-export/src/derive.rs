@@ -59,18 +59,15 @@
 //! an enum with `#[derive(FmuEnum)]` ([`crate::FmuEnum`]) Enumeration.
 
 use crate::bytes::{Reader, Writer};
-use crate::model::{ModelError, ModelResult, SolverMemory, SolverStatistics};
-use differential_equations::interpolate::Interpolation;
-use differential_equations::methods::ImplicitRungeKutta;
-use differential_equations::ode::{solve_ode, ODE};
-use differential_equations::solout::Solout;
-use differential_equations::{
-    control::ControlFlag, error::Error as SolverError, prelude::Matrix, solution::Solution,
+use crate::model::{
+    CarriedIntegration, ModelError, ModelResult, SavedIntegration, SolverMemory, SolverStatistics,
 };
 use model_description::{Causality, Initial, Variability};
+use std::any::Any;
 use std::cell::RefCell;
 
 mod dopri5;
+mod radau;
 
 pub use dopri5::Proposal;
 
@@ -249,10 +246,8 @@ struct RightHandSide<'a, 'm, M, const I: usize> {
     ramp: Ramp<I>,
 }
 
-impl<M: Continuous + States, const N: usize, const I: usize> ODE<f64, [f64; N]>
-    for RightHandSide<'_, '_, M, I>
-{
-    fn diff(&self, t: f64, y: &[f64; N], dydt: &mut [f64; N]) {
+impl<M: Continuous + States, const I: usize> RightHandSide<'_, '_, M, I> {
+    fn diff<const N: usize>(&self, t: f64, y: &[f64; N], dydt: &mut [f64; N]) {
         let mut m = self.model.borrow_mut();
         self.ramp.at(&mut **m, t);
         m.set_states(y);
@@ -260,35 +255,40 @@ impl<M: Continuous + States, const N: usize, const I: usize> ODE<f64, [f64; N]>
     }
 }
 
-/// The right-hand side with the author's exact Jacobian (`#[fmu(directional_derivatives)]`): for
-/// Radau IIA, d der(x_i) / d x_k from [`Continuous::partial_derivative`] at the point, where the
-/// crate's default would evaluate the derivatives once more per state. A partial derivative that is
-/// not finite (a pair the model does not answer) is kept, with the pair, for the step's error.
-struct ExactJacobian<'r, 'a, 'm, M, const I: usize> {
+/// The right-hand side as Radau IIA sees it, with the author's exact Jacobian where the model
+/// declares one (`#[fmu(directional_derivatives)]`): d der(x_i) / d x_k from
+/// [`Continuous::partial_derivative`] at the point, where finite differences would evaluate the
+/// derivatives once more per state. A partial derivative that is not finite (a pair the model
+/// does not answer) is kept, with the pair, for the step's error.
+struct Implicit<'r, 'a, 'm, M, const I: usize> {
     rhs: &'r RightHandSide<'a, 'm, M, I>,
-    unanswered: std::cell::Cell<Option<(usize, usize, f64)>>,
+    unanswered: Option<(usize, usize, f64)>,
 }
 
-impl<M: Continuous + States, const N: usize, const I: usize> ODE<f64, [f64; N]>
-    for ExactJacobian<'_, '_, '_, M, I>
+impl<M: Continuous + States, const N: usize, const I: usize> radau::Equations<N>
+    for Implicit<'_, '_, '_, M, I>
 {
-    fn diff(&self, t: f64, y: &[f64; N], dydt: &mut [f64; N]) {
-        self.rhs.diff(t, y, dydt);
+    fn derivatives(&mut self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
+        self.rhs.diff(t, y, dy);
     }
 
-    fn jacobian(&self, t: f64, y: &[f64; N], j: &mut Matrix<f64>) {
+    fn jacobian(&mut self, t: f64, y: &[f64; N], j: &mut [[f64; N]; N]) -> bool {
+        if !M::EXACT_PARTIALS {
+            return false;
+        }
         let mut m = self.rhs.model.borrow_mut();
         self.rhs.ramp.at(&mut **m, t);
         m.set_states(y);
         for (row, der) in M::DERIVATIVE_NAMES.iter().enumerate() {
             for (column, state) in M::STATE_NAMES.iter().enumerate() {
                 let p = m.partial_derivative(der, state);
-                if !p.is_finite() && self.unanswered.get().is_none() {
-                    self.unanswered.set(Some((row, column, p)));
+                if !p.is_finite() && self.unanswered.is_none() {
+                    self.unanswered = Some((row, column, p));
                 }
-                j[(row, column)] = p;
+                j[row][column] = p;
             }
         }
+        true
     }
 }
 
@@ -332,37 +332,6 @@ impl<const N: usize> Watch<N> {
     }
 }
 
-/// [`Watch`] as the implicit solver's output hook.
-struct WatchSolout<'a, 'm, M, const N: usize, const I: usize> {
-    model: &'a RefCell<&'m mut M>,
-    ramp: Ramp<I>,
-    watch: Watch<N>,
-}
-
-impl<M: Continuous + States, const N: usize, const I: usize> Solout<f64, [f64; N]>
-    for WatchSolout<'_, '_, M, N, I>
-{
-    fn solout<Interp>(
-        &mut self,
-        t: f64,
-        _t_prev: f64,
-        y: &[f64; N],
-        _y_prev: &[f64; N],
-        _interpolator: &mut Interp,
-        _solution: &mut Solution<f64, [f64; N]>,
-    ) -> ControlFlag<f64, [f64; N]>
-    where
-        Interp: Interpolation<f64, [f64; N]> + ?Sized,
-    {
-        let mut m = self.model.borrow_mut();
-        if self.watch.accepted(&mut **m, &self.ramp, t, y) {
-            ControlFlag::Terminate
-        } else {
-            ControlFlag::Continue
-        }
-    }
-}
-
 /// The built-in solvers (`#[fmu(solver = ...)]`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Method {
@@ -385,27 +354,32 @@ impl Method {
 }
 
 /// What one integration starts from beyond its initial point: the step size to try first (none:
-/// the solver's own guess) and the derivative at the initial point, when it is known.
+/// the solver's own guess) and the derivative at the initial point, when it is known; or the
+/// implicit solver's integration that reached it.
 struct Start<const N: usize> {
     first_step: Proposal,
     derivative: Option<[f64; N]>,
+    /// Radau IIA's integration that reached the initial point ([`radau::Radau`]).
+    implicit: Option<Box<dyn CarriedIntegration>>,
 }
 
 impl<const N: usize> Start<N> {
     const AFRESH: Start<N> = Start {
         first_step: Proposal::Afresh,
         derivative: None,
+        implicit: None,
     };
 }
 
 /// Where one integration got to: the state at its end (or at the first accepted step an
 /// indicator crossed zero across), and, from Dormand-Prince, the derivative there and the step
-/// size its controller proposed from there.
+/// size its controller proposed from there; from Radau IIA, the integration, to go on from there.
 struct Segment<const N: usize> {
     y: [f64; N],
     crossing: Option<Crossing<N>>,
     derivative: Option<[f64; N]>,
     next_step: Proposal,
+    implicit: Option<Box<dyn CarriedIntegration>>,
 }
 
 /// Integrates the working model `m`'s equations from (`t0`, `y0`) to `t1`: the state at `t1`, or,
@@ -444,6 +418,7 @@ fn integrate<M: Continuous + States, const N: usize, const I: usize>(
             M::METHOD.name()
         ))
     };
+    let mut implicit = None;
     let (end, derivative, next_step, crossing) = match M::METHOD {
         Method::Dopri5 => {
             let model = RefCell::new(m);
@@ -491,33 +466,51 @@ fn integrate<M: Continuous + States, const N: usize, const I: usize>(
             )
         }
         Method::Radau5 => {
-            // Each communication step starts the method afresh. Its own guess of the first step
-            // is large on a stiff model, and the first step's error estimate misses what that
-            // costs (Robertson's kinetics, 0.4 s steps at 1e-8: 1.4e-5 off, 7e-10 with this);
-            // Hairer's RADAU5 starts at 1e-6 for the same reason. Started from the step size it
-            // ended the last step with, it stops on Robertson ("step size became too small").
-            let first = (t1 - t0) * 1e-6;
             let model = RefCell::new(m);
             let rhs = RightHandSide {
                 model: &model,
                 ramp: *ramp,
             };
-            let mut solout = WatchSolout {
-                model: &model,
-                ramp: *ramp,
-                watch,
+            let mut accepted = |t: f64, y: &[f64; N]| {
+                let mut m = model.borrow_mut();
+                watch.accepted(&mut **m, ramp, t, y)
             };
-            let mut method = ImplicitRungeKutta::radau5().rtol(rtol).atol(atol).h0(first);
-            let exact = ExactJacobian {
+            let mut eq = Implicit {
                 rhs: &rhs,
-                unanswered: std::cell::Cell::new(None),
+                unanswered: None,
             };
-            let solved = if M::EXACT_PARTIALS {
-                solve_ode(&mut method, &exact, t0, t1, y0, &mut solout)
-            } else {
-                solve_ode(&mut method, &rhs, t0, t1, y0, &mut solout)
+            // Go on with the integration that reached this point, if this is where and what it
+            // reached; else start afresh at a millionth of the interval, as Hairer's RADAU5
+            // does: from the last step size, after a change of the problem at the point, the
+            // first step's error estimate misses what a large step costs on a stiff model
+            // (Robertson at 0.4 s steps: 1.4e-5 off, 7e-10 with this).
+            let carried = start
+                .implicit
+                .and_then(|c| {
+                    let c = c as Box<dyn Any>;
+                    match c.downcast::<radau::Radau<N>>() {
+                        Ok(r) => Some(r),
+                        Err(c) => c
+                            .downcast::<SavedIntegration>()
+                            .ok()
+                            .and_then(|saved| radau::Radau::from_words(&saved.0))
+                            .map(Box::new),
+                    }
+                })
+                .filter(|r| r.at() == (t0, *y0));
+            let mut method = match carried {
+                Some(r) => r,
+                None => Box::new(radau::Radau::start(
+                    &mut eq,
+                    t0,
+                    y0,
+                    (t1 - t0) * 1e-6,
+                    (rtol, atol),
+                    &mut work.evaluations,
+                )),
             };
-            if let Some((row, column, p)) = exact.unanswered.get() {
+            let solved = method.integrate(&mut eq, t1, &mut accepted);
+            if let Some((row, column, p)) = eq.unanswered {
                 return Err(failed(format!(
                     "the partial derivative of {} with respect to {} is {p}: a model with \
                      #[fmu(directional_derivatives)] answers every pair of a state's derivative \
@@ -526,28 +519,14 @@ fn integrate<M: Continuous + States, const N: usize, const I: usize>(
                     M::STATE_NAMES[column]
                 )));
             }
-            let solution = solved.map_err(|e| {
-                failed(match e {
-                    SolverError::MaxSteps { t, .. } => {
-                        format!("too many steps (stopped at t = {t})")
-                    }
-                    SolverError::StepSize { t, .. } => {
-                        format!("the step size fell to nothing at t = {t}")
-                    }
-                    SolverError::LinearAlgebra { t, msg, .. } => format!("{msg} at t = {t}"),
-                    SolverError::BadInput { msg } => msg,
-                    other => format!("{other:?}"),
-                })
-            })?;
-            work.accepted_steps += solution.steps.accepted as u32;
-            work.rejected_steps += solution.steps.rejected as u32;
-            work.evaluations += solution.evals.function as u32;
-            (
-                solout.watch.last.1,
-                None,
-                Proposal::Afresh,
-                solout.watch.crossing,
-            )
+            let reached = solved.map_err(|radau::Failure(why)| failed(why))?;
+            work.accepted_steps += reached.accepted;
+            work.rejected_steps += reached.rejected;
+            work.evaluations += reached.evaluations;
+            if !reached.stopped {
+                implicit = Some(method as Box<dyn CarriedIntegration>);
+            }
+            (reached.y, None, Proposal::Afresh, watch.crossing)
         }
     };
     if let Some(bad) = end.iter().position(|v| !v.is_finite()) {
@@ -560,7 +539,14 @@ fn integrate<M: Continuous + States, const N: usize, const I: usize>(
         crossing,
         derivative,
         next_step,
+        implicit,
     })
+}
+
+/// How many numbers a serialized FMU state holds for Radau IIA's carried integration of a model
+/// of `states` states.
+pub(crate) fn carried_words(states: usize) -> usize {
+    radau::words(states)
 }
 
 /// A time event this close to the end of a communication step (relative to the larger of the
@@ -569,7 +555,7 @@ fn integrate<M: Continuous + States, const N: usize, const I: usize>(
 const SAME_INSTANT: f64 = 1e-12;
 
 /// Advances `m` from `time` by `step` with the built-in solver ([`States::METHOD`]: our
-/// Dormand-Prince 5(4), or Radau IIA 5 from the crate differential-equations) at relative
+/// Dormand-Prince 5(4), or our Radau IIA of order 5) at relative
 /// tolerance `tolerance`, absolute tolerance a hundredth of it. The step stops at each of the
 /// model's time events ([`Continuous::next_time_event`]) and the model handles it there
 /// ([`Continuous::on_event`]); one at the step's end is handled before the step returns. A zero
@@ -579,8 +565,11 @@ const SAME_INSTANT: f64 = 1e-12;
 /// [`crate::FmuModel::do_step`] gives them) wherever the model is evaluated inside the step; the
 /// step leaves them at their values at its start, for the exporter to ramp (the outputs are
 /// computed with the ramped values). Dormand-Prince starts from what `memory` carried from the
-/// last step (the controller's step size, the derivative at the point) and leaves there what the
-/// next one needs; after an event it starts afresh, with Hairer's initial step. Returns what the
+/// last step (the controller's step size, the derivative at the point), Radau IIA from the
+/// integration that reached the point (its step size, Jacobian, decompositions and collocation
+/// polynomial), and each leaves there what the next one needs; after an event, or where the host
+/// set anything the derivatives depend on, they start afresh (Dormand-Prince with Hairer's initial
+/// step, Radau at a millionth of the interval, as RADAU5). Returns what the
 /// solver did; the states are kept when the step fails. `N` is [`States::COUNT`] and `I` the
 /// number of continuous Real inputs (the derive writes both): the solver's states live on the
 /// stack, and the model is copied once per step (to keep it when the step fails), never per
@@ -607,6 +596,7 @@ pub fn solve<M: Continuous + States + Clone, const N: usize, const I: usize>(
             d.copy_from_slice(&memory.derivative);
             d
         }),
+        implicit: memory.implicit.take().filter(|_| memory.derivative_valid),
     };
     // Until this step has ended well, nothing is carried to the next.
     memory.forget();
@@ -633,6 +623,7 @@ pub fn solve<M: Continuous + States + Clone, const N: usize, const I: usize>(
                 crossing: None,
                 derivative: None,
                 next_step: Proposal::Afresh,
+                implicit: None,
             }
         };
         if let Some((mut lo, mut y_lo, mut hi, mut y_hi)) = segment.crossing {
@@ -678,6 +669,7 @@ pub fn solve<M: Continuous + States + Clone, const N: usize, const I: usize>(
             carry = Start {
                 first_step: segment.next_step,
                 derivative: segment.derivative,
+                implicit: segment.implicit,
             };
             if let Some(at) = timed {
                 // The model sees the instant it asked for, the step's end being the same one.
@@ -698,10 +690,17 @@ pub fn solve<M: Continuous + States + Clone, const N: usize, const I: usize>(
             *m = next;
             // The derivative at the end was the ramped inputs'; the exporter sets them again.
             memory.next_step = carry.first_step;
-            if let (Some(d), false) = (carry.derivative, ramp.ramped) {
-                memory.derivative.clear();
-                memory.derivative.extend_from_slice(&d);
-                memory.derivative_valid = true;
+            if !ramp.ramped {
+                if let Some(d) = carry.derivative {
+                    memory.derivative.clear();
+                    memory.derivative.extend_from_slice(&d);
+                    memory.derivative_valid = true;
+                }
+                if carry.implicit.is_some() {
+                    memory.implicit = carry.implicit;
+                    memory.derivative.clear();
+                    memory.derivative_valid = true;
+                }
             }
             return Ok(work);
         }

@@ -967,10 +967,8 @@ pub fn describe3<M: FmuModel>(
 /// first asked for: a host's first fmi2Instantiate builds neither (about 250 us of a cold
 /// process's first run, in which a whole short run of a small model takes 50 us).
 pub struct Derived {
-    /// The FMI 2.0 description.
+    /// The FMI 2.0 description (its `guid` the one the instance checks).
     pub description: md::ModelDescription,
-    /// The GUID.
-    pub guid: String,
     /// The base type of each table row (FMI 3.0 references are rows: see [`Fmi3References`]).
     pub types: Vec<BaseType>,
     /// Whether FMI 3.0 reference 0 is the added `time` (false: the table has its own).
@@ -997,10 +995,8 @@ pub struct Derived {
 
 /// The FMI 3.0 description of a model and its instantiation token, built on first use.
 pub struct Derived3 {
-    /// The FMI 3.0 description.
+    /// The FMI 3.0 description (its `instantiation_token` the one fmi3Instantiate checks).
     pub description: md::fmi3::ModelDescription3,
-    /// Its instantiation token.
-    pub token: String,
 }
 
 /// The texts of an FMU built from a model, for the packager, built on first use.
@@ -1049,7 +1045,6 @@ fn derive<M: FmuModel>() -> Result<Derived, String> {
     Ok(Derived {
         has_arrays: groups.iter().any(|g| !g.dims.is_empty()),
         elements3,
-        guid: description.guid.clone(),
         description,
         types: vars.iter().map(|v| v.value.fmi3_type()).collect(),
         added_time: !has_own_time(vars),
@@ -1070,10 +1065,7 @@ fn unpicked(e: &str) -> String {
 fn derive3<M: FmuModel>() -> Result<Derived3, String> {
     let d = derived::<M>().map_err(unpicked)?;
     let description = describe3::<M>(&d.description).map_err(|e| e.to_string())?;
-    Ok(Derived3 {
-        token: description.instantiation_token.clone(),
-        description,
-    })
+    Ok(Derived3 { description })
 }
 
 fn texts<M: FmuModel>() -> Result<Texts, String> {

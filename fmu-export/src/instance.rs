@@ -21,7 +21,7 @@ pub type CallResult<T = ()> = Result<T, String>;
 /// Tag at the start of every serialized FMU state.
 pub const STATE_MAGIC: &[u8; 8] = b"RSFMUST\0";
 /// Version of the serialized format.
-pub const STATE_FORMAT_VERSION: u32 = 3;
+pub const STATE_FORMAT_VERSION: u32 = 4;
 
 /// What fmi2NewDiscreteStates reports (fmi2EventInfo).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -196,7 +196,7 @@ impl<M: FmuModel> Instance<M> {
 
     /// The GUID this binary was built for.
     pub fn guid() -> CallResult<&'static str> {
-        Ok(derived::<M>()?.guid.as_str())
+        Ok(derived::<M>()?.description.guid.as_str())
     }
 
     /// The number of continuous states (Model Exchange).
@@ -1143,12 +1143,20 @@ impl<M: FmuModel> Instance<M> {
         for &d in carried {
             payload.f64(d);
         }
+        let words = match &s.solver.implicit {
+            Some(c) if s.solver.derivative_valid => c.words(),
+            _ => vec![],
+        };
+        payload.u64(words.len() as u64);
+        for &w in &words {
+            payload.f64(w);
+        }
         s.model.save(&mut payload);
         let payload = payload.into_bytes();
         let mut w = Writer::new();
         w.raw(STATE_MAGIC);
         w.u32(STATE_FORMAT_VERSION);
-        w.str(&self.derived.guid);
+        w.str(&self.derived.description.guid);
         w.u64(payload.len() as u64);
         w.u64(checksum(&payload));
         w.raw(&payload);
@@ -1176,10 +1184,10 @@ impl<M: FmuModel> Instance<M> {
             ));
         }
         let guid = r.str().map_err(e)?;
-        if guid != self.derived.guid {
+        if guid != self.derived.description.guid {
             return Err(format!(
                 "it belongs to the FMU with GUID {guid}, this is {}",
-                self.derived.guid
+                self.derived.description.guid
             ));
         }
         let len = r.u64().map_err(e)?;
@@ -1237,10 +1245,26 @@ impl<M: FmuModel> Instance<M> {
             }
             derivative.push(d);
         }
+        let count = p.u64().map_err(e)?;
+        let expected = crate::derive::carried_words(states) as u64;
+        if count != 0 && count != expected {
+            return Err(format!(
+                "{count} numbers of a carried implicit integration, which has {expected} for a \
+                 model of {states} states"
+            ));
+        }
+        let mut words = Vec::with_capacity(count as usize);
+        for _ in 0..count {
+            words.push(p.f64().map_err(e)?);
+        }
         let solver = SolverMemory {
             next_step: crate::derive::Proposal::of(next_step),
-            derivative_valid: carried != 0,
+            derivative_valid: carried != 0 || count != 0,
             derivative,
+            implicit: (count != 0).then(|| {
+                Box::new(crate::model::SavedIntegration(words))
+                    as Box<dyn crate::model::CarriedIntegration>
+            }),
         };
         let model = M::restore(&mut p, self.resources.as_deref()).map_err(e)?;
         p.finish().map_err(e)?;

@@ -553,7 +553,7 @@ impl fmt::Display for SolverStatistics {
 /// instance forgets it where the integration must start afresh: a parameter, discrete input or
 /// state set, a reset, the end of initialization; a continuous input set leaves the step size
 /// (the error control still holds it to the tolerance) but not the derivative, which it changed.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Default)]
 pub struct SolverMemory {
     /// The step size the controller proposed at the end of the last step (none: start afresh),
     /// kept as what it comes from until it is needed ([`crate::derive::Proposal`]).
@@ -562,8 +562,58 @@ pub struct SolverMemory {
     /// the next step: first same as last), when `derivative_valid`. Its buffer is kept, so that
     /// carrying it allocates nothing after the first step.
     pub derivative: Vec<f64>,
-    /// `derivative` is the one at the present point.
+    /// Nothing the derivatives depend on was set since the last step ended: `derivative`, when
+    /// it holds one, is the one at the present point, and `implicit` may go on from here.
     pub derivative_valid: bool,
+    /// Radau IIA's integration as it reached the present point (its step size, Jacobian,
+    /// decompositions and collocation polynomial), to go on from when `derivative_valid`. An FMU
+    /// state keeps a copy, and a serialized one its numbers.
+    pub implicit: Option<Box<dyn CarriedIntegration>>,
+}
+
+/// A solver's integration kept from one step to the next ([`SolverMemory::implicit`]). The memory
+/// knows no state count: the solver downcasts it to its own type.
+pub trait CarriedIntegration: std::any::Any + Send {
+    /// A copy, boxed (for an FMU state).
+    fn boxed_clone(&self) -> Box<dyn CarriedIntegration>;
+    /// Its numbers, for a serialized FMU state, which restores them as a [`SavedIntegration`]
+    /// for the solver to read back.
+    fn words(&self) -> Vec<f64>;
+}
+
+/// A carried integration as a deserialized FMU state holds it, until the solver reads it back.
+#[derive(Clone, Debug)]
+pub struct SavedIntegration(pub Vec<f64>);
+
+impl CarriedIntegration for SavedIntegration {
+    fn boxed_clone(&self) -> Box<dyn CarriedIntegration> {
+        Box::new(self.clone())
+    }
+    fn words(&self) -> Vec<f64> {
+        self.0.clone()
+    }
+}
+
+impl Clone for SolverMemory {
+    fn clone(&self) -> Self {
+        SolverMemory {
+            next_step: self.next_step,
+            derivative: self.derivative.clone(),
+            derivative_valid: self.derivative_valid,
+            implicit: self.implicit.as_ref().map(|c| c.boxed_clone()),
+        }
+    }
+}
+
+impl std::fmt::Debug for SolverMemory {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SolverMemory")
+            .field("next_step", &self.next_step)
+            .field("derivative", &self.derivative)
+            .field("derivative_valid", &self.derivative_valid)
+            .field("implicit", &self.implicit.is_some())
+            .finish()
+    }
 }
 
 impl SolverMemory {
@@ -571,6 +621,7 @@ impl SolverMemory {
     pub fn forget(&mut self) {
         self.next_step = crate::derive::Proposal::Afresh;
         self.derivative_valid = false;
+        self.implicit = None;
     }
 }
 

@@ -1,11 +1,13 @@
 //! The derived models' Co-Simulation against its floor: a whole run of the packaged VanDerPol.fmu
 //! (Dormand-Prince 5(4)) and Robertson.fmu (Radau IIA 5) through fmi2DoStep, in process
 //! (libloading), at three communication steps each, beside the same equations integrated outside
-//! any FMU, landing on the same communication points at the same tolerances: by the solver crate
-//! the FMUs use (differential-equations, one call per communication step with the step size
-//! carried over for Dormand-Prince, the best its API allows), and, for VanDerPol, by a plain textbook Dormand-Prince
-//! written here (FSAL, Hairer's initial step and step-size control, the step cut to land on each
-//! point and the controller's proposal kept). And VanDerPol's profile: the same run through
+//! any FMU, landing on the same communication points at the same tolerances: by a plain textbook
+//! implementation of each method written here (the floor: Dormand-Prince with FSAL, Hairer's
+//! initial step and step-size control, the step cut to land on each point and the controller's
+//! proposal kept; Radau IIA 5 by simplified Newton on the whole stage system), and by the solver
+//! crate differential-equations (its Dormand-Prince one call per communication step with the step
+//! size carried over, the best its API allows; its Radau5 stepped once over the run). Both FMUs'
+//! solvers are fmu-export's own. And VanDerPol's profile: the same run through
 //! fmu-export's instance in this process (no C ABI), the instance's life without a step, and the
 //! model's equations alone, as often as the textbook evaluates them. scripts/bench.sh prints the
 //! ratios and the profile.
@@ -18,6 +20,7 @@ use differential_equations::methods::{ExplicitRungeKutta, ImplicitRungeKutta};
 use differential_equations::ode::{solve_ode, OrdinaryNumericalMethod, ODE};
 use differential_equations::solout::Solout;
 use differential_equations::solution::Solution;
+use differential_equations::status::Status as SolverStatus;
 use fmu_export::derive::Continuous;
 use fmu_export::instance::Instance;
 use fmu_export::logging::{LogSink, Logger, Status};
@@ -54,12 +57,15 @@ impl ODE<f64, [f64; 2]> for VanDerPol {
 
 struct Robertson;
 
+/// Robertson's kinetics at the FMU's default rates.
+fn robertson(y: &[f64; 3]) -> [f64; 3] {
+    let (slow, fast, back) = (0.04 * y[0], 3e7 * y[1] * y[1], 1e4 * y[1] * y[2]);
+    [-slow + back, slow - back - fast, fast]
+}
+
 impl ODE<f64, [f64; 3]> for Robertson {
     fn diff(&self, _t: f64, y: &[f64; 3], dydt: &mut [f64; 3]) {
-        let (slow, fast, back) = (0.04 * y[0], 3e7 * y[1] * y[1], 1e4 * y[1] * y[2]);
-        dydt[0] = -slow + back;
-        dydt[1] = slow - back - fast;
-        dydt[2] = fast;
+        *dydt = robertson(y);
     }
 }
 
@@ -83,8 +89,11 @@ impl<const N: usize> Solout<f64, [f64; N]> for Nothing {
     }
 }
 
-/// The solver crate alone: one `solve_ode` per communication step; Dormand-Prince starts from the
-/// step size the last one ended with (the crate refuses a first step longer than the interval).
+/// The solver crate alone. Radau IIA: one integration over the whole run, the crate's method
+/// stepped here, each step cut to land on the next communication point as fmu-export cuts it.
+/// Dormand-Prince (which the FMU no longer takes from the crate): one `solve_ode` per
+/// communication step, from the step size the last one ended with (the crate refuses a first
+/// step longer than the interval).
 fn crate_run<const N: usize, F: ODE<f64, [f64; N]>>(
     ode: &F,
     y0: [f64; N],
@@ -92,27 +101,44 @@ fn crate_run<const N: usize, F: ODE<f64, [f64; N]>>(
     h: f64,
     radau: bool,
 ) -> [f64; N] {
+    let n = (stop / h).round() as usize;
+    if radau {
+        // fmu-export's settings: the first step a millionth of the interval, as Hairer's RADAU5,
+        // and no bound on the steps but the interval.
+        let mut m = ImplicitRungeKutta::radau5()
+            .rtol(RTOL)
+            .atol(ATOL)
+            .h0(h * 1e-6)
+            .h_max(f64::MAX)
+            .max_steps(usize::MAX);
+        m.init(ode, 0.0, h, &y0).expect("the crate starts it");
+        for k in 0..n {
+            let end = (k + 1) as f64 * h;
+            loop {
+                let t = m.t();
+                if t + 1.01 * m.h() >= end {
+                    m.set_h(end - t);
+                }
+                let landing = t + m.h() >= end;
+                m.step(ode).expect("the crate solves it");
+                let rejected = matches!(m.status(), SolverStatus::RejectedStep);
+                if landing && !rejected {
+                    break;
+                }
+            }
+        }
+        return *m.y();
+    }
     let mut y = y0;
     let mut next_step: f64 = 0.0;
-    let n = (stop / h).round() as usize;
     for k in 0..n {
         let (t0, t1) = (k as f64 * h, (k + 1) as f64 * h);
-        if radau {
-            // Radau starts afresh at each point, at a millionth of the interval as Hairer's
-            // RADAU5: started from the step size it ended with, this crate's Radau5 stops on
-            // Robertson ("step size became too small" at t = 16.08 s).
-            let first = (t1 - t0) * 1e-6;
-            let mut m = ImplicitRungeKutta::radau5().rtol(RTOL).atol(ATOL).h0(first);
-            solve_ode(&mut m, ode, t0, t1, &y, &mut Nothing).expect("the crate solves it");
-            (y, next_step) = (*m.y(), m.h());
-        } else {
-            let mut m = ExplicitRungeKutta::dopri5()
-                .rtol(RTOL)
-                .atol(ATOL)
-                .h0(next_step.min(t1 - t0));
-            solve_ode(&mut m, ode, t0, t1, &y, &mut Nothing).expect("the crate solves it");
-            (y, next_step) = (*m.y(), m.h());
-        }
+        let mut m = ExplicitRungeKutta::dopri5()
+            .rtol(RTOL)
+            .atol(ATOL)
+            .h0(next_step.min(t1 - t0));
+        solve_ode(&mut m, ode, t0, t1, &y, &mut Nothing).expect("the crate solves it");
+        (y, next_step) = (*m.y(), m.h());
     }
     y
 }
@@ -243,6 +269,186 @@ fn textbook_run_of(
     y
 }
 
+/// A textbook Radau IIA of order 5 on three states (Hairer and Wanner, Solving ODEs II, IV.8),
+/// written plainly: the 3N stage equations solved by simplified Newton on the whole 9 x 9
+/// system (without the book's transformation to one real and one complex system), the
+/// Jacobian by forward differences and kept while Newton converges fast, the stages started
+/// from the last step's collocation polynomial, the book's error estimate (filtered through
+/// (I - h gamma0 J)^-1, once more after a rejection) and step-size rule, RADAU5's reading of the
+/// tolerances; each step cut to land on the next communication point.
+fn textbook_radau_run(
+    f: impl Fn(&[f64; 3]) -> [f64; 3],
+    y0: [f64; 3],
+    stop: f64,
+    h_comm: f64,
+) -> [f64; 3] {
+    use nalgebra::{SMatrix, SVector};
+    type V3 = SVector<f64, 3>;
+    const UROUND: f64 = 1e-16;
+    let s6 = 6f64.sqrt();
+    let c = [(4.0 - s6) / 10.0, (4.0 + s6) / 10.0, 1.0];
+    let a = [
+        [
+            (88.0 - 7.0 * s6) / 360.0,
+            (296.0 - 169.0 * s6) / 1800.0,
+            (-2.0 + 3.0 * s6) / 225.0,
+        ],
+        [
+            (296.0 + 169.0 * s6) / 1800.0,
+            (88.0 + 7.0 * s6) / 360.0,
+            (-2.0 - 3.0 * s6) / 225.0,
+        ],
+        [(16.0 - s6) / 36.0, (16.0 + s6) / 36.0, 1.0 / 9.0],
+    ];
+    // The error estimate's weights and the real eigenvalue of A^-1.
+    let d = [
+        -(13.0 + 7.0 * s6) / 3.0,
+        (-13.0 + 7.0 * s6) / 3.0,
+        -1.0 / 3.0,
+    ];
+    let u1 = 30.0 / (6.0 + 81f64.cbrt() - 9f64.cbrt());
+    // RADAU5 holds its local error to 0.1 rtol^(2/3), the absolute tolerance in proportion.
+    let rtol = 0.1 * RTOL.powf(2.0 / 3.0);
+    let atol = rtol * (ATOL / RTOL);
+    let newton_tol = (10.0 * UROUND / rtol).max(0.03f64.min(rtol.sqrt()));
+    let ev = |y: &V3| V3::from(f(&[y[0], y[1], y[2]]));
+    let jacobian = |y: &V3, fy: &V3| {
+        let mut j = SMatrix::<f64, 3, 3>::zeros();
+        for k in 0..3 {
+            let delta = (UROUND * 1e-5f64.max(y[k].abs())).sqrt();
+            let mut yk = *y;
+            yk[k] += delta;
+            j.set_column(k, &((ev(&yk) - fy) / delta));
+        }
+        j
+    };
+    // The collocation polynomial through (0, 0), (c_i, z_i), at s (in steps).
+    let collocation = |z: &[V3; 3], s: f64| {
+        let nodes = [0.0, c[0], c[1], c[2]];
+        let mut w = V3::zeros();
+        for i in 1..4 {
+            let mut l = 1.0;
+            for (m, &node) in nodes.iter().enumerate() {
+                if m != i {
+                    l *= (s - node) / (nodes[i] - node);
+                }
+            }
+            w += z[i - 1] * l;
+        }
+        w
+    };
+    let (mut t, mut y) = (0.0, V3::from(y0));
+    let mut fy = ev(&y);
+    let mut j = jacobian(&y, &fy);
+    let mut h = h_comm * 1e-6;
+    let mut last: Option<([V3; 3], f64)> = None;
+    let (mut first, mut rejected, mut fresh_jacobian) = (true, false, true);
+    let mut faccon: f64 = 1.0;
+    let n = (stop / h_comm).round() as usize;
+    for k in 0..n {
+        let end = (k + 1) as f64 * h_comm;
+        while t < end {
+            if t + 1.01 * h >= end {
+                h = end - t;
+            }
+            let landing = t + h >= end;
+            let scal = y.map(|v| atol + rtol * v.abs());
+            // I - h (A x J), and E1 = u1 / h - J for the error estimate.
+            let mut newton = SMatrix::<f64, 9, 9>::identity();
+            for (r, row) in a.iter().enumerate() {
+                for (q, &arq) in row.iter().enumerate() {
+                    let mut block = newton.fixed_view_mut::<3, 3>(3 * r, 3 * q);
+                    block -= j * (h * arq);
+                }
+            }
+            let newton = newton.lu();
+            let e1 = (SMatrix::<f64, 3, 3>::identity() * (u1 / h) - j).lu();
+            let mut z = match &last {
+                Some((zl, hl)) => {
+                    let end_old = zl[2];
+                    [0, 1, 2].map(|i| collocation(zl, 1.0 + c[i] * h / hl) - end_old)
+                }
+                None => [V3::zeros(); 3],
+            };
+            // Simplified Newton iterations.
+            faccon = faccon.max(UROUND).powf(0.8);
+            let (mut theta, mut previous, mut converged, mut iterations) = (0.0f64, 0.0, false, 0);
+            while iterations < 7 {
+                iterations += 1;
+                let fz = [0, 1, 2].map(|i| ev(&(y + z[i])));
+                let mut rhs = SVector::<f64, 9>::zeros();
+                for i in 0..3 {
+                    let g = fz[0] * a[i][0] + fz[1] * a[i][1] + fz[2] * a[i][2];
+                    rhs.fixed_rows_mut::<3>(3 * i).copy_from(&(g * h - z[i]));
+                }
+                let Some(dz) = newton.solve(&rhs) else { break };
+                let norm = (0..9).map(|m| (dz[m] / scal[m % 3]).powi(2)).sum::<f64>() / 9.0;
+                let norm = norm.sqrt();
+                for (i, zi) in z.iter_mut().enumerate() {
+                    *zi += dz.fixed_rows::<3>(3 * i);
+                }
+                if iterations > 1 {
+                    theta = norm / previous;
+                    if theta >= 0.99 {
+                        break;
+                    }
+                    faccon = theta / (1.0 - theta);
+                }
+                previous = norm.max(UROUND);
+                if faccon * norm <= newton_tol {
+                    converged = true;
+                    break;
+                }
+            }
+            if !converged {
+                // Newton failed: a new Jacobian and half the step.
+                h *= 0.5;
+                rejected = true;
+                if !fresh_jacobian {
+                    j = jacobian(&y, &fy);
+                    fresh_jacobian = true;
+                }
+                continue;
+            }
+            let filtered = (z[0] * d[0] + z[1] * d[1] + z[2] * d[2]) / h;
+            let mut e = e1.solve(&(fy + filtered)).expect("E1 is regular");
+            let error_of =
+                |e: &V3| ((0..3).map(|m| (e[m] / scal[m]).powi(2)).sum::<f64>() / 3.0).sqrt();
+            let mut err = error_of(&e).max(1e-10);
+            if err >= 1.0 && (first || rejected) {
+                e = e1.solve(&(ev(&(y + e)) + filtered)).expect("E1 is regular");
+                err = error_of(&e).max(1e-10);
+            }
+            let fac = 0.9f64.min(0.9 * 15.0 / (iterations as f64 + 14.0));
+            let quot = (1.0f64 / 8.0).max(5.0f64.min(err.powf(0.25) / fac));
+            let h_new = h / quot;
+            if err < 1.0 {
+                t = if landing { end } else { t + h };
+                y += z[2];
+                fy = ev(&y);
+                last = Some((z, h));
+                h = if rejected { h_new.min(h) } else { h_new };
+                (first, rejected) = (false, false);
+                // The Jacobian stays while Newton converges fast.
+                if theta > 1e-3 {
+                    j = jacobian(&y, &fy);
+                    fresh_jacobian = true;
+                } else {
+                    fresh_jacobian = false;
+                }
+            } else {
+                h = if first { 0.1 * h } else { h_new };
+                rejected = true;
+                if !fresh_jacobian {
+                    j = jacobian(&y, &fy);
+                    fresh_jacobian = true;
+                }
+            }
+        }
+    }
+    [y[0], y[1], y[2]]
+}
+
 /// How many times the textbook run evaluates the equations.
 fn textbook_evaluations(mu: f64, y0: [f64; 2], stop: f64, h_comm: f64) -> usize {
     let count = std::cell::Cell::new(0);
@@ -311,8 +517,12 @@ fn derived(c: &mut Criterion) {
     for h in [0.04, 0.4, 4.0] {
         let fmu = fmu_run(&rob, &y, 40.0, h);
         let floor = crate_run(&Robertson, [1.0, 0.0, 0.0], 40.0, h, true);
+        let book = textbook_radau_run(robertson, [1.0, 0.0, 0.0], 40.0, h);
         for i in 0..3 {
+            // The crate's Radau5 is the least accurate of the three (1.3e-7 off the others at
+            // 4 s, which agree to 6e-12).
             assert!((fmu[i] - floor[i]).abs() < 1e-5, "{h}: {fmu:?} {floor:?}");
+            assert!((fmu[i] - book[i]).abs() < 1e-8, "{h}: {fmu:?} {book:?}");
         }
     }
     let mut g = c.benchmark_group("vanderpol_20s");
@@ -369,6 +579,9 @@ fn derived(c: &mut Criterion) {
         });
         g.bench_with_input(BenchmarkId::new("crate", h), &h, |b, &h| {
             b.iter(|| black_box(crate_run(&Robertson, [1.0, 0.0, 0.0], 40.0, h, true)))
+        });
+        g.bench_with_input(BenchmarkId::new("textbook", h), &h, |b, &h| {
+            b.iter(|| black_box(textbook_radau_run(robertson, [1.0, 0.0, 0.0], 40.0, h)))
         });
     }
     g.finish();

@@ -61,13 +61,19 @@ def test_van_der_pol_follows_its_limit_cycle(vanderpol, fmi_type, kwargs, bound,
     assert np.max(r["x0"][r["time"] > 10]) == pytest.approx(2.0, abs=0.05)
 
 
-def test_a_serialized_state_of_a_derived_model_continues_bit_for_bit(vanderpol):
-    md = read_model_description(vanderpol)
+@pytest.mark.parametrize("fixture,name,states,h", [("vanderpol", "VanDerPol", ["x0", "x1"], 0.01),
+                                                   ("robertson", "Robertson", ["y1", "y2", "y3"], 0.04)])
+def test_a_serialized_state_of_a_derived_model_continues_bit_for_bit(request, fixture, name, states, h):
+    """Dormand-Prince carries its step size and derivative in the state, Radau IIA its whole
+    integration (step, Jacobian, collocation polynomial): restored in another instance, in memory
+    or from bytes, the run goes on as the first one does, to the bit."""
+    path = request.getfixturevalue(fixture)
+    md = read_model_description(path)
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    unzipped = extract(vanderpol)
+    unzipped = extract(path)
     try:
         def start():
-            fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="VanDerPol")
+            fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=name)
             fmu.instantiate()
             fmu.setupExperiment(startTime=0.0)
             fmu.enterInitializationMode()
@@ -76,16 +82,20 @@ def test_a_serialized_state_of_a_derived_model_continues_bit_for_bit(vanderpol):
 
         def run(fmu, t0, steps):
             for k in range(steps):
-                fmu.doStep(t0 + k * 0.01, 0.01)
-            return fmu.getReal([vr["x0"], vr["x1"]])
+                fmu.doStep(t0 + k * h, h)
+            return fmu.getReal([vr[s] for s in states])
 
         a = start()
         run(a, 0.0, 100)
-        saved = a.serializeFMUstate(a.getFMUstate())
-        straight = run(a, 1.0, 100)
+        state = a.getFMUstate()
+        saved = a.serializeFMUstate(state)
+        straight = run(a, 100 * h, 100)
         b = start()
         b.setFMUstate(b.deSerializeFMUstate(saved))
-        assert run(b, 1.0, 100) == straight
+        assert run(b, 100 * h, 100) == straight
+        # The state in memory, set back into the first instance.
+        a.setFMUstate(state)
+        assert run(a, 100 * h, 100) == straight
         for fmu in (a, b):
             fmu.terminate()
             fmu.freeInstance()
@@ -309,12 +319,12 @@ def robertson_reference(times):
     return r.y
 
 
-# The implicit built-in solver at the default 1e-8 with 0.4 s steps (seen: 5.7e-9 in y1, 1.1e-11 in
-# y2) and with 4 s steps (seen: 2.5e-7, 1.8e-11: Radau5 reads the tolerance as Hairer's RADAU5 does,
-# looser over long steps); CVode at 1e-10 (seen: 7e-10, 3.5e-14).
+# The implicit built-in solver at the default 1e-8 with 0.4 s steps (seen: 1.7e-10 in y1, 2.7e-13 in
+# y2; 5.7e-9 and 1.1e-11 when it was the crate's Radau5, restarted at each point) and with 4 s steps
+# (seen: 8.0e-10, 7.0e-14; the crate's 2.5e-7, 1.8e-11); CVode at 1e-10 (seen: 7e-10, 3.5e-14).
 @pytest.mark.parametrize("fmi_type,kwargs,bound,bound_fast", [
-    ("CoSimulation", {}, 2e-8, 1e-10),
-    ("CoSimulation", {"output_interval": 4.0}, 1e-6, 1e-10),
+    ("CoSimulation", {}, 2e-9, 1e-11),
+    ("CoSimulation", {"output_interval": 4.0}, 1e-8, 1e-11),
     ("ModelExchange", {"relative_tolerance": 1e-10}, 5e-9, 1e-12)])
 def test_the_stiff_robertson_kinetics_match_scipys_radau(robertson, fmi_type, kwargs, bound, bound_fast):
     assert validate_fmu(robertson) == []
@@ -333,7 +343,8 @@ def test_the_implicit_solver_takes_the_stiff_model_in_few_steps(robertson):
     assert len(steps) == 100
     # Explicit Dormand-Prince would be held to its stability limit, |h lambda| < 3.3, by the fast
     # mode (|lambda| from 2.2e3 to 3.4e3 1/s after the transient, from the Jacobian along scipy's
-    # solution): about 3.5e4 steps over 40 s. Radau IIA takes a few per 0.4 s step (seen: 805 in all).
+    # solution): about 3.5e4 steps over 40 s. Radau IIA takes about one per 0.4 s step, carrying its
+    # step size across the points (seen: 136 in all; 805 when it started afresh at each point).
     assert steps.sum() < 2000, steps.sum()
 
 

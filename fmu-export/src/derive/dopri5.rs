@@ -2,8 +2,8 @@
 //! Equations I, II.4 and II.5, their code DOPRI5): first same as last, their initial step
 //! (HINIT), their step-size control (without its PI stabilization: one root a step, not two)
 //! and stiffness test, each step cut to land on the end of the
-//! interval. Written here rather than taken from the crate differential-equations, which the
-//! implicit method still comes from: a Co-Simulation step is one short integration, and that
+//! interval. Written here rather than taken from the crate differential-equations (as the
+//! implicit method is: [`super::radau`]): a Co-Simulation step is one short integration, and that
 //! crate starts each afresh (its first evaluation, its set-up, the step size and the last
 //! derivative forgotten): the derived VanDerPol.fmu cost 2.5 to 4.9 times this code for the same
 //! run (tests/benches/derived.rs). The states live on the stack; nothing allocates.
@@ -52,6 +52,9 @@ const GROW_AT_MOST: f64 = 10.0;
 /// without the root, about a tenth of a short Co-Simulation step's arithmetic, where the
 /// communication step is much shorter than the step the tolerance allows.
 const GROWS_MOST_BELOW: f64 = 5.9e-6;
+/// Below this error the proposal is 10 steps, by the clamp: (SAFETY / GROW_AT_MOST)^5 = 5.9049e-6
+/// and a margin. There [`reaches_without_root`] leaves the question to the test on the value.
+const CLAMPED_BELOW: f64 = 5.905e-6;
 /// More accepted steps than this in one call is taken as a failure.
 const MAX_STEPS: u32 = 100_000;
 
@@ -130,9 +133,9 @@ impl Proposal {
 /// [`Proposal::reaches`] for the proposal after an accepted step of size `step` and error `err`,
 /// where the answer is certain without the root; `None` in the band left to the exact test.
 fn reaches_without_root(step: f64, err: f64, t: f64, t1: f64) -> Option<bool> {
-    // Below (SAFETY / GROW_AT_MOST)^5 = 5.9049e-6 the clamp makes the value 10 step: no root
-    // to skip (below GROWS_MOST_BELOW) or the band where the clamp and the root meet.
-    if err < 5.905e-6 {
+    // Below it no root is skipped (below GROWS_MOST_BELOW), or it is the band where the clamp
+    // and the root meet.
+    if err < CLAMPED_BELOW {
         return None;
     }
     let distance = t1 - t;
@@ -243,7 +246,13 @@ pub fn integrate<const N: usize>(
         let h1 = if d1.max(d2) <= 1e-15 {
             (h0 * 1e-3).max(1e-6)
         } else {
-            (0.01 / d1.max(d2)).powf(0.2)
+            let x = 0.01 / d1.max(d2);
+            // The controller's root (the same on every platform) where it is defined.
+            if x.is_normal() {
+                fifth_root(x)
+            } else {
+                x.powf(0.2)
+            }
         };
         Proposal::Step((100.0 * h0).min(h1).min(span))
     };
@@ -425,7 +434,7 @@ mod tests {
         }
         // The bound is where the clamp starts to decide.
         assert!(clamped(bound * (1.0 + 1e-3)) < GROW_AT_MOST);
-        assert!(GROWS_MOST_BELOW < bound);
+        assert!(GROWS_MOST_BELOW < bound && bound < CLAMPED_BELOW);
     }
 
     /// The root is within 7e-8 of libm's power over the range of normal numbers, dense within
