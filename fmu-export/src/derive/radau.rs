@@ -6,7 +6,7 @@
 //! decompositions; each step cut to land on the end of the interval.
 //!
 //! Written here rather than taken from the crate differential-equations (as it was until this
-//! module): that crate's Radau5 keeps its matrices in a general dense type, which is a third of a
+//! module): that crate's Radau5 keeps its matrices in a general dense type, which is a quarter of a
 //! stiff model's run in index arithmetic, and its finite differences perturb a small state
 //! by 1.5e-8 whatever its scale (Robertson's y2 is 1e-5). Here the matrices are nalgebra's
 //! fixed-size ones, on the stack, and the whole integration ([`Radau`]) is kept from one
