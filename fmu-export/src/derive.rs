@@ -59,17 +59,26 @@
 //! an enum with `#[derive(FmuEnum)]` ([`crate::FmuEnum`]) Enumeration.
 
 use crate::bytes::{Reader, Writer};
-use crate::model::{
-    CarriedIntegration, ModelError, ModelResult, SavedIntegration, SolverMemory, SolverStatistics,
-};
+use crate::model::{CarriedIntegration, ModelError, ModelResult, SolverMemory, SolverStatistics};
 use model_description::{Causality, Initial, Variability};
-use std::any::Any;
 use std::cell::RefCell;
 
 mod dopri5;
 mod radau;
 
 pub use dopri5::Proposal;
+/// How many numbers a serialized FMU state holds for Radau IIA's carried integration of a model
+/// of `n` states.
+pub(crate) use radau::words as carried_words;
+
+/// The weighted RMS norm of `v` with the scales `sc` (DOPRI5's and RADAU5's error norm).
+fn weighted_rms<const N: usize>(v: &[f64; N], sc: &[f64; N]) -> f64 {
+    if N == 0 {
+        return 0.0;
+    }
+    let sum: f64 = v.iter().zip(sc).map(|(v, s)| (v / s) * (v / s)).sum();
+    (sum / N as f64).sqrt()
+}
 
 /// A model given by the time derivatives of its states.
 pub trait Continuous {
@@ -486,17 +495,7 @@ fn integrate<M: Continuous + States, const N: usize, const I: usize>(
             // (Robertson at 0.4 s steps: 1.4e-5 off, 7e-10 with this).
             let carried = start
                 .implicit
-                .and_then(|c| {
-                    let c = c as Box<dyn Any>;
-                    match c.downcast::<radau::Radau<N>>() {
-                        Ok(r) => Some(r),
-                        Err(c) => c
-                            .downcast::<SavedIntegration>()
-                            .ok()
-                            .and_then(|saved| radau::Radau::from_words(&saved.0))
-                            .map(Box::new),
-                    }
-                })
+                .and_then(radau::Radau::resumed)
                 .filter(|r| r.at() == (t0, *y0));
             let mut method = match carried {
                 Some(r) => r,
@@ -541,12 +540,6 @@ fn integrate<M: Continuous + States, const N: usize, const I: usize>(
         next_step,
         implicit,
     })
-}
-
-/// How many numbers a serialized FMU state holds for Radau IIA's carried integration of a model
-/// of `states` states.
-pub(crate) fn carried_words(states: usize) -> usize {
-    radau::words(states)
 }
 
 /// A time event this close to the end of a communication step (relative to the larger of the
@@ -698,7 +691,6 @@ pub fn solve<M: Continuous + States + Clone, const N: usize, const I: usize>(
                 }
                 if carry.implicit.is_some() {
                     memory.implicit = carry.implicit;
-                    memory.derivative.clear();
                     memory.derivative_valid = true;
                 }
             }

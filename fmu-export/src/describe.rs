@@ -963,7 +963,7 @@ pub fn describe3<M: FmuModel>(
 
 /// What is derived from a variable table once per process for the instance's calls: the
 /// description and its GUID, and the lookups from value reference to table row. The texts the
-/// packager reads ([`Texts`]) and the FMI 3.0 description ([`Derived3`]) are built apart, when
+/// packager reads ([`Texts`]) and the FMI 3.0 description ([`derived3`]) are built apart, when
 /// first asked for: a host's first fmi2Instantiate builds neither (about 250 us of a cold
 /// process's first run, in which a whole short run of a small model takes 50 us).
 pub struct Derived {
@@ -993,12 +993,6 @@ pub struct Derived {
     pub has_arrays: bool,
 }
 
-/// The FMI 3.0 description of a model and its instantiation token, built on first use.
-pub struct Derived3 {
-    /// The FMI 3.0 description (its `instantiation_token` the one fmi3Instantiate checks).
-    pub description: md::fmi3::ModelDescription3,
-}
-
 /// The texts of an FMU built from a model, for the packager, built on first use.
 pub struct Texts {
     /// modelDescription.xml.
@@ -1009,12 +1003,12 @@ pub struct Texts {
     pub html: std::ffi::CString,
 }
 
-/// Holds [`Derived`], [`Derived3`] and [`Texts`] once computed, or the reason they could not be
-/// (as C text, `error: ...`).
+/// Holds [`Derived`], the FMI 3.0 description ([`derived3`]) and [`Texts`] once computed, or the
+/// reason they could not be (as C text, `error: ...`).
 #[derive(Default)]
 pub struct DerivedCache {
     tables: std::sync::OnceLock<Result<Derived, std::ffi::CString>>,
-    fmi3: std::sync::OnceLock<Result<Derived3, std::ffi::CString>>,
+    fmi3: std::sync::OnceLock<Result<md::fmi3::ModelDescription3, std::ffi::CString>>,
     texts: std::sync::OnceLock<Result<Texts, std::ffi::CString>>,
 }
 
@@ -1062,10 +1056,9 @@ fn unpicked(e: &str) -> String {
     e.strip_prefix("error: ").unwrap_or(e).to_string()
 }
 
-fn derive3<M: FmuModel>() -> Result<Derived3, String> {
+fn derive3<M: FmuModel>() -> Result<md::fmi3::ModelDescription3, String> {
     let d = derived::<M>().map_err(unpicked)?;
-    let description = describe3::<M>(&d.description).map_err(|e| e.to_string())?;
-    Ok(Derived3 { description })
+    describe3::<M>(&d.description).map_err(|e| e.to_string())
 }
 
 fn texts<M: FmuModel>() -> Result<Texts, String> {
@@ -1074,11 +1067,8 @@ fn texts<M: FmuModel>() -> Result<Texts, String> {
     let c = |s: String| std::ffi::CString::new(s).map_err(|e| format!("text contains NUL: {e}"));
     Ok(Texts {
         xml: c(md::to_xml(&d.description).map_err(|e| e.to_string())?)?,
-        xml3: c(md::fmi3::to_xml3(&d3.description).map_err(|e| e.to_string())?)?,
-        html: c(crate::docs::documentation::<M>(
-            &d.description,
-            &d3.description,
-        ))?,
+        xml3: c(md::fmi3::to_xml3(d3).map_err(|e| e.to_string())?)?,
+        html: c(crate::docs::documentation::<M>(&d.description, d3))?,
     })
 }
 
@@ -1101,8 +1091,9 @@ pub fn derived<M: FmuModel>() -> Result<&'static Derived, &'static str> {
     picked(derived_or_reason::<M>())
 }
 
-/// The FMI 3.0 description of `M` and its token, computed on first use.
-pub fn derived3<M: FmuModel>() -> Result<&'static Derived3, &'static str> {
+/// The FMI 3.0 description of `M` (its `instantiation_token` the one fmi3Instantiate checks),
+/// computed on first use.
+pub fn derived3<M: FmuModel>() -> Result<&'static md::fmi3::ModelDescription3, &'static str> {
     picked(
         M::info()
             .derived

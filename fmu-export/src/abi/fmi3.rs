@@ -145,7 +145,7 @@ unsafe fn instantiate<M: FmuModel>(
             return fail(&logger, e);
         }
         let expected = match crate::describe::derived3::<M>() {
-            Ok(d) => d.description.instantiation_token.as_str(),
+            Ok(d) => d.instantiation_token.as_str(),
             Err(e) => {
                 return fail(
                     &logger,

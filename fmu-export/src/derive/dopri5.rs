@@ -8,6 +8,8 @@
 //! derivative forgotten): the derived VanDerPol.fmu cost 2.5 to 4.9 times this code for the same
 //! run (tests/benches/derived.rs). The states live on the stack; nothing allocates.
 
+use super::weighted_rms;
+
 /// The tableau's nodes and coefficients (Dormand and Prince 1980, as in DOPRI5).
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
@@ -73,8 +75,8 @@ pub enum Failure {
 /// The step size the controller proposes, kept as what it comes from until its value is needed.
 /// After a step that lands on a communication point, the proposal is mostly used only to see that
 /// the next step lands on the next point too (`t + 1.01 h >= t1`), which the step and its error
-/// decide without the root `err^(1/5)` ([`fifth_root`], about a tenth of a short Co-Simulation
-/// step's arithmetic); [`Proposal::reaches`] gives the same answer as the test on
+/// decide without the root `err^(1/5)` (`fifth_root`, about a tenth of a short Co-Simulation
+/// step's arithmetic); `Proposal::reaches` gives the same answer as the test on
 /// [`Proposal::value`], bit for bit, so a run is the same whether the value was computed or not
 /// (a restored FMU state carries the value).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -165,15 +167,6 @@ pub struct Reached<const N: usize> {
     pub evaluations: u32,
 }
 
-/// The weighted RMS norm of `v` with the scales `sc` (DOPRI5's error norm).
-fn norm<const N: usize>(v: &[f64; N], sc: &[f64; N]) -> f64 {
-    if N == 0 {
-        return 0.0;
-    }
-    let sum: f64 = v.iter().zip(sc).map(|(v, s)| (v / s) * (v / s)).sum();
-    (sum / N as f64).sqrt()
-}
-
 /// `y + h sum(a_i k_i)`.
 #[inline(always)]
 fn stage<const N: usize>(y: &[f64; N], h: f64, terms: &[(f64, &[f64; N])]) -> [f64; N] {
@@ -229,7 +222,7 @@ pub fn integrate<const N: usize>(
         // HINIT: a first step whose Euler error is about the tolerance, checked against a second
         // derivative from one more evaluation.
         let sc = scale(y0, y0);
-        let (d0, d1) = (norm(y0, &sc), norm(&k1, &sc));
+        let (d0, d1) = (weighted_rms(y0, &sc), weighted_rms(&k1, &sc));
         let h0 = if d0 < 1e-5 || d1 < 1e-5 {
             1e-6
         } else {
@@ -242,7 +235,7 @@ pub fn integrate<const N: usize>(
         for i in 0..N {
             diff[i] = f1[i] - k1[i];
         }
-        let d2 = norm(&diff, &sc) / h0;
+        let d2 = weighted_rms(&diff, &sc) / h0;
         let h1 = if d1.max(d2) <= 1e-15 {
             (h0 * 1e-3).max(1e-6)
         } else {
@@ -315,7 +308,7 @@ pub fn integrate<const N: usize>(
             e[i] = step
                 * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
         }
-        let err = norm(&e, &scale(&y, &y_new));
+        let err = weighted_rms(&e, &scale(&y, &y_new));
         if err <= 1.0 {
             accepted_steps += 1;
             // The stiffness test, every step: h times the eigenvalue the last stages estimate.

@@ -569,6 +569,19 @@ impl<const N: usize> crate::model::CarriedIntegration for Radau<N> {
 }
 
 impl<const N: usize> Radau<N> {
+    /// The integration `carried` holds: kept in memory, or read back from a serialized FMU
+    /// state; none if it is neither (another solver's, another state count).
+    pub fn resumed(carried: Box<dyn crate::model::CarriedIntegration>) -> Option<Box<Self>> {
+        match (carried as Box<dyn std::any::Any>).downcast::<Self>() {
+            Ok(r) => Some(r),
+            Err(other) => other
+                .downcast::<crate::model::SavedIntegration>()
+                .ok()
+                .and_then(|saved| Self::from_words(&saved.0))
+                .map(Box::new),
+        }
+    }
+
     /// The integration [`crate::model::CarriedIntegration::words`] wrote, or none if `w` is not
     /// one (of this state count, its flags 0 or 1, its counts whole, its numbers finite but for
     /// the decompositions' step, NaN when there are none).
@@ -664,11 +677,7 @@ fn transform<const N: usize>(m: &[[f64; 3]; 3], v: &[Vector<N>; 3]) -> [Vector<N
 
 /// The weighted RMS norm of `v` with scales `s`.
 fn norm_of<const N: usize>(v: &Vector<N>, s: &Vector<N>) -> f64 {
-    if N == 0 {
-        return 0.0;
-    }
-    let sum: f64 = (0..N).map(|i| (v[i] / s[i]).powi(2)).sum();
-    (sum / N as f64).sqrt()
+    super::weighted_rms(&(*v).into(), &(*s).into())
 }
 
 /// The collocation polynomial of a step with stage increments `z` (through (0, 0) and
