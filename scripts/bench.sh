@@ -167,11 +167,12 @@ if paired:
 cold = sorted({name.rsplit("/", 1)[1] for name in after if name.startswith("cold/fmu/")}, key=float)
 if cold:
     print()
-    print("| VanDerPol's first run in a cold process, communication step | the FMU | textbook | FMU / textbook (target <= 1.2) |")
-    print("|---|---|---|---|")
+    print("| VanDerPol's first run in a cold process, communication step | the FMU | of which its first fmi2Instantiate | textbook | FMU / textbook (target <= 1.2) |")
+    print("|---|---|---|---|---|")
     for h in cold:
         fmu, book = after[f"cold/fmu/{h}"], after[f"cold/textbook/{h}"]
-        print(f"| {h} s | {fmu / 1e6:.3f} ms | {book / 1e6:.3f} ms | {fmu / book:.2f} |")
+        first = after.get(f"cold/instantiate/{h}", float("nan"))
+        print(f"| {h} s | {fmu / 1e6:.3f} ms | {first / 1e6:.3f} ms | {book / 1e6:.3f} ms | {fmu / book:.2f} |")
 # Where the derived VanDerPol's run goes (tests/benches/derived.rs, vanderpol_profile), per
 # communication step of the 20 s run: the parts are differences of the whole runs above.
 profile = sorted({name.rsplit("/", 1)[1] for name in after

@@ -1247,8 +1247,7 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                 input_rates,
                 None,
                 &mut ::fmu_export::SolverMemory::default(),
-            )
-            .map(|_| ())),
+            )),
             quote!(
                 fn solve_step(
                     &mut self,
@@ -1257,7 +1256,7 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                     input_rates: &[f64],
                     tolerance: ::core::option::Option<f64>,
                     memory: &mut ::fmu_export::SolverMemory,
-                ) -> ::fmu_export::ModelResult<::fmu_export::SolverStatistics> {
+                ) -> ::fmu_export::ModelResult {
                     let tolerance = tolerance.unwrap_or(#tolerance);
                     ::fmu_export::derive::solve::<Self, #n_states, #n_inputs>(
                         self,

@@ -364,59 +364,57 @@ impl Method {
 
 /// What one integration starts from beyond its initial point: the step size to try first (none:
 /// the solver's own guess) and the derivative at the initial point, when it is known; or the
-/// implicit solver's integration that reached it.
-struct Start<const N: usize> {
-    first_step: Proposal,
+/// implicit solver's integration that reached it. The step size is kept where the next step
+/// reads it ([`SolverMemory::next_step`], for the integration that ends a communication step),
+/// not copied there: a proposal just written field by field and then copied as a whole is read
+/// back in one piece, and the read waits until the writes have reached memory (on x86_64 the
+/// store buffer forwards no load wider than the store it reads; some 15 cycles a step).
+struct Start<'p, const N: usize> {
+    first_step: &'p mut Proposal,
     derivative: Option<[f64; N]>,
     /// Radau IIA's integration that reached the initial point ([`radau::Radau`]).
     implicit: Option<Box<dyn CarriedIntegration>>,
 }
 
-impl<const N: usize> Start<N> {
-    const AFRESH: Start<N> = Start {
-        first_step: Proposal::Afresh,
-        derivative: None,
-        implicit: None,
-    };
+impl<const N: usize> Start<'_, N> {
+    /// Forgets what was carried: the next integration starts afresh.
+    fn afresh(&mut self) {
+        *self.first_step = Proposal::Afresh;
+        self.derivative = None;
+        self.implicit = None;
+    }
 }
 
-/// Where one integration got to: the state at its end (or at the first accepted step an
-/// indicator crossed zero across), and, from Dormand-Prince, the derivative there and the step
-/// size its controller proposed from there; from Radau IIA, the integration, to go on from there.
-struct Segment<const N: usize> {
-    y: [f64; N],
-    crossing: Option<Crossing<N>>,
-    derivative: Option<[f64; N]>,
-    next_step: Proposal,
-    implicit: Option<Box<dyn CarriedIntegration>>,
-}
-
-/// Integrates the working model `m`'s equations from (`t0`, `y0`) to `t1`: the state at `t1`, or,
-/// watching the event indicators, the first accepted step that crossed. `m`'s time, inputs and
-/// states are those of the last evaluation afterwards.
+/// Integrates the working model `m`'s equations from (`t0`, `y`) to `t1`, and leaves in `y` the
+/// state at `t1` and in `carried` what the next integration from there starts with (see
+/// [`Start`]); or, watching the event indicators, leaves in `crossing` the first accepted step
+/// that crossed, and returns true (`y` and `carried` then of no use). All are written in place,
+/// not returned: see [`dopri5::integrate`]. `m`'s time, inputs and states are those of the last evaluation
+/// afterwards.
 #[allow(clippy::too_many_arguments)]
 fn integrate<M: Continuous + States, const N: usize, const I: usize>(
     m: &mut M,
     ramp: &Ramp<I>,
     t0: f64,
-    y0: &[f64; N],
+    y: &mut [f64; N],
     t1: f64,
     watch_events: bool,
     tolerance: f64,
-    start: Start<N>,
+    carried: &mut Start<'_, N>,
+    crossing: &mut Crossing<N>,
     work: &mut SolverStatistics,
-) -> ModelResult<Segment<N>> {
+) -> ModelResult<bool> {
     // Not watching events: no indicators (the author's function is only ever given all of them).
     let n = if watch_events { M::INDICATORS } else { 0 };
     let mut watch = Watch {
         before: vec![0.0; n],
         z: vec![0.0; n],
-        last: (t0, *y0),
+        last: (t0, *y),
         crossing: None,
     };
     if n > 0 {
         ramp.at(m, t0);
-        m.set_states(y0);
+        m.set_states(y);
         m.event_indicators(&mut watch.before);
     }
     let (rtol, atol) = (tolerance, tolerance * 1e-2);
@@ -427,8 +425,7 @@ fn integrate<M: Continuous + States, const N: usize, const I: usize>(
             M::METHOD.name()
         ))
     };
-    let mut implicit = None;
-    let (end, derivative, next_step, crossing) = match M::METHOD {
+    match M::METHOD {
         Method::Dopri5 => {
             let model = RefCell::new(m);
             let rhs = RightHandSide {
@@ -443,10 +440,10 @@ fn integrate<M: Continuous + States, const N: usize, const I: usize>(
             let reached = dopri5::integrate(
                 &mut f,
                 t0,
-                y0,
-                start.derivative.as_ref(),
+                y,
+                &mut carried.derivative,
                 t1,
-                start.first_step,
+                carried.first_step,
                 (rtol, atol),
                 &mut accepted,
             )
@@ -467,12 +464,6 @@ fn integrate<M: Continuous + States, const N: usize, const I: usize>(
             work.accepted_steps += reached.accepted;
             work.rejected_steps += reached.rejected;
             work.evaluations += reached.evaluations;
-            (
-                reached.y,
-                Some(reached.f),
-                reached.next_step,
-                watch.crossing,
-            )
         }
         Method::Radau5 => {
             let model = RefCell::new(m);
@@ -493,16 +484,17 @@ fn integrate<M: Continuous + States, const N: usize, const I: usize>(
             // does: from the last step size, after a change of the problem at the point, the
             // first step's error estimate misses what a large step costs on a stiff model
             // (Robertson at 0.4 s steps: 1.4e-5 off, 7e-10 with this).
-            let carried = start
+            let resumed = carried
                 .implicit
+                .take()
                 .and_then(radau::Radau::resumed)
-                .filter(|r| r.at() == (t0, *y0));
-            let mut method = match carried {
+                .filter(|r| r.at() == (t0, *y));
+            let mut method = match resumed {
                 Some(r) => r,
                 None => Box::new(radau::Radau::start(
                     &mut eq,
                     t0,
-                    y0,
+                    y,
                     (t1 - t0) * 1e-6,
                     (rtol, atol),
                     &mut work.evaluations,
@@ -522,24 +514,26 @@ fn integrate<M: Continuous + States, const N: usize, const I: usize>(
             work.accepted_steps += reached.accepted;
             work.rejected_steps += reached.rejected;
             work.evaluations += reached.evaluations;
+            *y = reached.y;
+            *carried.first_step = Proposal::Afresh;
+            carried.derivative = None;
             if !reached.stopped {
-                implicit = Some(method as Box<dyn CarriedIntegration>);
+                carried.implicit = Some(method as Box<dyn CarriedIntegration>);
             }
-            (reached.y, None, Proposal::Afresh, watch.crossing)
         }
-    };
-    if let Some(bad) = end.iter().position(|v| !v.is_finite()) {
+    }
+    if let Some(bad) = y.iter().position(|v| !v.is_finite()) {
         return Err(ModelError(format!(
             "the built-in solver reached a non-finite state {bad} after t = {t0}; the states are kept"
         )));
     }
-    Ok(Segment {
-        y: end,
-        crossing,
-        derivative,
-        next_step,
-        implicit,
-    })
+    match watch.crossing {
+        Some(found) => {
+            *crossing = found;
+            Ok(true)
+        }
+        None => Ok(false),
+    }
 }
 
 /// A time event this close to the end of a communication step (relative to the larger of the
@@ -562,8 +556,8 @@ const SAME_INSTANT: f64 = 1e-12;
 /// integration that reached the point (its step size, Jacobian, decompositions and collocation
 /// polynomial), and each leaves there what the next one needs; after an event, or where the host
 /// set anything the derivatives depend on, they start afresh (Dormand-Prince with Hairer's initial
-/// step, Radau at a millionth of the interval, as RADAU5). Returns what the
-/// solver did; the states are kept when the step fails. `N` is [`States::COUNT`] and `I` the
+/// step, Radau at a millionth of the interval, as RADAU5). Leaves what the
+/// solver did in `memory.last_step`; the states are kept when the step fails. `N` is [`States::COUNT`] and `I` the
 /// number of continuous Real inputs (the derive writes both): the solver's states live on the
 /// stack, and the model is copied once per step (to keep it when the step fails), never per
 /// evaluation.
@@ -574,7 +568,23 @@ pub fn solve<M: Continuous + States + Clone, const N: usize, const I: usize>(
     input_rates: &[f64],
     tolerance: f64,
     memory: &mut SolverMemory,
-) -> ModelResult<SolverStatistics> {
+) -> ModelResult {
+    let solved = advance::<M, N, I>(m, time, step, input_rates, tolerance, memory);
+    if solved.is_err() {
+        memory.forget();
+    }
+    solved
+}
+
+/// [`solve`], but for forgetting what the solver carried when the step fails.
+fn advance<M: Continuous + States + Clone, const N: usize, const I: usize>(
+    m: &mut M,
+    time: f64,
+    step: f64,
+    input_rates: &[f64],
+    tolerance: f64,
+    memory: &mut SolverMemory,
+) -> ModelResult {
     let ramp = Ramp::<I>::new(m, time, input_rates);
     let mut work = SolverStatistics::default();
     let end = time + step;
@@ -583,19 +593,20 @@ pub fn solve<M: Continuous + States + Clone, const N: usize, const I: usize>(
     let mut y = [0.0; N];
     m.states(&mut y);
     let mut start = Start {
-        first_step: memory.next_step,
         derivative: (memory.derivative_valid && memory.derivative.len() == N).then(|| {
             let mut d = [0.0; N];
             d.copy_from_slice(&memory.derivative);
             d
         }),
         implicit: memory.implicit.take().filter(|_| memory.derivative_valid),
+        first_step: &mut memory.next_step,
     };
-    // Until this step has ended well, nothing is carried to the next.
-    memory.forget();
+    // Until this step has ended well, nothing else is carried to the next (and a failure
+    // forgets the step size: see `solve`).
+    memory.derivative_valid = false;
     let mut next = m.clone();
     let mut state_events = 0;
-    let mut carry: Start<N>;
+    let mut crossing: Crossing<N> = (0.0, [0.0; N], 0.0, [0.0; N]);
     loop {
         let timed = crate::model::next_time_event(t, next.next_time_event(t))?
             .filter(|&at| at <= end + same_instant);
@@ -604,22 +615,26 @@ pub fn solve<M: Continuous + States + Clone, const N: usize, const I: usize>(
             Some(at) if at < end - same_instant => at,
             _ => end,
         };
-        let segment = if until - t > same_instant {
-            let from = std::mem::replace(&mut start, Start::AFRESH);
-            integrate(
-                &mut next, &ramp, t, &y, until, true, tolerance, from, &mut work,
-            )?
-        } else {
-            // A time event at the present instant, rounding apart.
-            Segment {
-                y,
-                crossing: None,
-                derivative: None,
-                next_step: Proposal::Afresh,
-                implicit: None,
-            }
-        };
-        if let Some((mut lo, mut y_lo, mut hi, mut y_hi)) = segment.crossing {
+        // A time event at the present instant (rounding apart) needs no integration.
+        let integrates = until - t > same_instant;
+        if !integrates {
+            start.afresh();
+        }
+        let found_crossing = integrates
+            && integrate(
+                &mut next,
+                &ramp,
+                t,
+                &mut y,
+                until,
+                true,
+                tolerance,
+                &mut start,
+                &mut crossing,
+                &mut work,
+            )?;
+        if found_crossing {
+            let (mut lo, mut y_lo, mut hi, mut y_hi) = crossing;
             state_events += 1;
             if state_events > MAX_EVENTS_PER_STEP {
                 return Err(ModelError(format!(
@@ -637,15 +652,30 @@ pub fn solve<M: Continuous + States + Clone, const N: usize, const I: usize>(
             let mut z_lo = indicators(lo, &y_lo, &mut next);
             while hi - lo > 1e-13 * hi.abs().max(1.0) {
                 let mid = 0.5 * (lo + hi);
-                let fresh = Start::AFRESH;
-                let half = integrate(
-                    &mut next, &ramp, lo, &y_lo, mid, false, tolerance, fresh, &mut work,
+                let mut half = y_lo;
+                let (mut proposal, mut unwatched) = (Proposal::Afresh, crossing);
+                let mut fresh = Start {
+                    first_step: &mut proposal,
+                    derivative: None,
+                    implicit: None,
+                };
+                integrate(
+                    &mut next,
+                    &ramp,
+                    lo,
+                    &mut half,
+                    mid,
+                    false,
+                    tolerance,
+                    &mut fresh,
+                    &mut unwatched,
+                    &mut work,
                 )?;
-                let z_mid = indicators(mid, &half.y, &mut next);
+                let z_mid = indicators(mid, &half, &mut next);
                 if crossed(&z_lo, &z_mid) {
-                    (hi, y_hi) = (mid, half.y);
+                    (hi, y_hi) = (mid, half);
                 } else {
-                    (lo, y_lo, z_lo) = (mid, half.y, z_mid);
+                    (lo, y_lo, z_lo) = (mid, half, z_mid);
                 }
             }
             // Just past the crossing: the model handles its event there.
@@ -655,22 +685,16 @@ pub fn solve<M: Continuous + States + Clone, const N: usize, const I: usize>(
             work.events += 1;
             next.states(&mut y);
             t = hi;
-            carry = Start::AFRESH;
+            start.afresh();
         } else {
-            y = segment.y;
             next.set_states(&y);
-            carry = Start {
-                first_step: segment.next_step,
-                derivative: segment.derivative,
-                implicit: segment.implicit,
-            };
             if let Some(at) = timed {
                 // The model sees the instant it asked for, the step's end being the same one.
                 ramp.at(&mut next, at);
                 crate::model::settle_events(at, || Ok(next.on_event(at)))?;
                 work.events += 1;
                 next.states(&mut y);
-                carry = Start::AFRESH;
+                start.afresh();
             }
             t = until;
         }
@@ -682,19 +706,19 @@ pub fn solve<M: Continuous + States + Clone, const N: usize, const I: usize>(
             }
             *m = next;
             // The derivative at the end was the ramped inputs'; the exporter sets them again.
-            memory.next_step = carry.first_step;
             if !ramp.ramped {
-                if let Some(d) = carry.derivative {
+                if let Some(d) = &start.derivative {
                     memory.derivative.clear();
-                    memory.derivative.extend_from_slice(&d);
+                    memory.derivative.extend(d.iter().copied());
                     memory.derivative_valid = true;
                 }
-                if carry.implicit.is_some() {
-                    memory.implicit = carry.implicit;
+                if start.implicit.is_some() {
+                    memory.implicit = start.implicit;
                     memory.derivative_valid = true;
                 }
             }
-            return Ok(work);
+            memory.last_step = work;
+            return Ok(());
         }
     }
 }
@@ -878,14 +902,9 @@ mod tests {
         let mut m = Stiff::<RADAU> { y: [1.0, 0.0] };
         let mut work = SolverStatistics::default();
         for k in 0..10 {
-            let w = solve::<_, 2, 0>(
-                &mut m,
-                k as f64 * 0.1,
-                0.1,
-                &[],
-                1e-8,
-                &mut SolverMemory::default(),
-            )?;
+            let mut memory = SolverMemory::default();
+            solve::<_, 2, 0>(&mut m, k as f64 * 0.1, 0.1, &[], 1e-8, &mut memory)?;
+            let w = memory.last_step;
             work.accepted_steps += w.accepted_steps;
             work.evaluations += w.evaluations;
         }

@@ -495,8 +495,9 @@ impl<M: FmuModel> Instance<M> {
             self.tolerance,
             &mut self.solver,
         ) {
-            Ok(work) => {
+            Ok(()) => {
                 if self.logger.logs(Category::Solver) && M::info().capabilities.solver_statistics {
+                    let work = self.solver.last_step;
                     self.logger.debug(Category::Solver, || {
                         format!("the step from t = {} over {h} s: {work}", self.time)
                     });
@@ -1265,6 +1266,7 @@ impl<M: FmuModel> Instance<M> {
                 Box::new(crate::model::SavedIntegration(words))
                     as Box<dyn crate::model::CarriedIntegration>
             }),
+            last_step: Default::default(),
         };
         let model = M::restore(&mut p, self.resources.as_deref()).map_err(e)?;
         p.finish().map_err(e)?;

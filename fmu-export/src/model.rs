@@ -57,6 +57,7 @@ pub fn settle_events(
 /// The instant a model gave as its next time event at `time` ([`FmuModel::next_time_event`]),
 /// checked: a finite instant later than `time`. One at or before it would hold the host (or the
 /// built-in solver) at the present instant for ever: the model's event handling did not move it on.
+#[inline]
 pub fn next_time_event(time: f64, next: Option<f64>) -> ModelResult<Option<f64>> {
     match next {
         Some(at) if !(at.is_finite() && at > time) => Err(ModelError(format!(
@@ -569,6 +570,10 @@ pub struct SolverMemory {
     /// decompositions and collocation polynomial), to go on from when `derivative_valid`. An FMU
     /// state keeps a copy, and a serialized one its numbers.
     pub implicit: Option<Box<dyn CarriedIntegration>>,
+    /// What the solver did over the last step. Left here, not returned: read right after the
+    /// call as a whole, its parts would still be on their way to memory (on x86_64, a wait of
+    /// some 15 cycles a step).
+    pub last_step: SolverStatistics,
 }
 
 /// A solver's integration kept from one step to the next ([`SolverMemory::implicit`]). The memory
@@ -601,6 +606,7 @@ impl Clone for SolverMemory {
             derivative: self.derivative.clone(),
             derivative_valid: self.derivative_valid,
             implicit: self.implicit.as_ref().map(|c| c.boxed_clone()),
+            last_step: self.last_step,
         }
     }
 }
@@ -612,6 +618,7 @@ impl std::fmt::Debug for SolverMemory {
             .field("derivative", &self.derivative)
             .field("derivative_valid", &self.derivative_valid)
             .field("implicit", &self.implicit.is_some())
+            .field("last_step", &self.last_step)
             .finish()
     }
 }
@@ -669,10 +676,10 @@ pub trait FmuModel: Clone + Sized + 'static {
     fn do_step(&mut self, time: f64, step: f64, input_rates: &[f64]) -> ModelResult;
 
     /// [`FmuModel::do_step`] for a model stepped by a solver: `tolerance` is the relative
-    /// tolerance fmi2SetupExperiment defined, if it did, and the result what the solver did
-    /// (logged under logSolver when [`Capabilities::solver_statistics`] is declared). `memory` is
-    /// what the solver keeps from the last step ([`SolverMemory`]). The exporter steps through
-    /// this; the default is `do_step`, for models with no solver.
+    /// tolerance fmi2SetupExperiment defined, if it did. `memory` is what the solver keeps from
+    /// the last step ([`SolverMemory`]); the solver leaves in its `last_step` what it did (logged
+    /// under logSolver when [`Capabilities::solver_statistics`] is declared). The exporter steps
+    /// through this; the default is `do_step`, for models with no solver.
     fn solve_step(
         &mut self,
         time: f64,
@@ -680,10 +687,9 @@ pub trait FmuModel: Clone + Sized + 'static {
         input_rates: &[f64],
         tolerance: Option<f64>,
         memory: &mut SolverMemory,
-    ) -> ModelResult<SolverStatistics> {
+    ) -> ModelResult {
         let _ = (tolerance, memory);
         self.do_step(time, step, input_rates)
-            .map(|()| SolverStatistics::default())
     }
 
     /// The FMU's time is now `time` (fmi2SetupExperiment's start, fmi2SetTime, the end of a

@@ -651,12 +651,12 @@ pub fn from_xml3(xml: &str) -> Result<ModelDescription3, XmlError> {
     crate::xml::read_xml(xml)
 }
 
-/// The instantiation token of `md`: derived from its XML with an empty token, as the FMI 2.0 GUID
-/// is, so that the same table gives the same token and any change a new one.
+/// The instantiation token of `md`: derived from its content with an empty token, as the FMI 2.0
+/// GUID is ([`crate::guid`]), so that the same table gives the same token and any change a new one.
 pub fn derive_token(md: &ModelDescription3) -> Result<String, XmlError> {
     let mut blank = md.clone();
     blank.instantiation_token.clear();
-    Ok(crate::guid::guid_of(&to_xml3(&blank)?))
+    Ok(crate::guid::guid_of(crate::guid::content_digest(&blank)?))
 }
 
 /// Checks the FMI 3.0 rules this vocabulary can break: unique names and value references, the

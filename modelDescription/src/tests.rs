@@ -212,6 +212,53 @@ fn guid_is_stable_and_content_derived() {
     assert_eq!(&a[15..16], "8", "version nibble: {a}");
 }
 
+/// The content digest tells apart what a stream without names and lengths would not: which of two
+/// optional fields holds a value when the other is left out, and where one string of a sequence
+/// ends and the next begins.
+#[test]
+fn the_content_digest_tells_apart_what_serializes_apart() {
+    use crate::guid::content_digest;
+    #[derive(serde::Serialize)]
+    struct Two {
+        #[serde(skip_serializing_if = "Option::is_none")]
+        a: Option<String>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        b: Option<String>,
+    }
+    let digest = |a: Option<&str>, b: Option<&str>| {
+        content_digest(&Two {
+            a: a.map(Into::into),
+            b: b.map(Into::into),
+        })
+        .unwrap()
+    };
+    assert_ne!(digest(Some("x"), None), digest(None, Some("x")));
+    assert_ne!(digest(None, None), digest(Some(""), None));
+    assert_eq!(digest(Some("x"), None), digest(Some("x"), None));
+    let split = |parts: &[&str]| content_digest(parts).unwrap();
+    assert_ne!(split(&["ab", "c"]), split(&["a", "bc"]));
+    assert_ne!(split(&["ab"]), split(&["ab", ""]));
+    assert_ne!(
+        content_digest(&1.0f64).unwrap(),
+        content_digest(&1u64).unwrap()
+    );
+}
+
+/// Every part of a description counts: the model name, the units, the order of the variables.
+#[test]
+fn the_guid_follows_every_part_of_the_description() {
+    let a = derive_guid(&sample()).unwrap();
+    let mut md = sample();
+    md.model_variables.variables.swap(0, 1);
+    assert_ne!(a, derive_guid(&md).unwrap());
+    let mut md = sample();
+    md.model_name.push('2');
+    assert_ne!(a, derive_guid(&md).unwrap());
+    let mut md = sample();
+    md.unit_definitions = None;
+    assert_ne!(a, derive_guid(&md).unwrap());
+}
+
 fn vars(md: &mut ModelDescription) -> &mut Vec<ScalarVariable> {
     &mut md.model_variables.variables
 }

@@ -612,15 +612,35 @@ fn pair_ns(vdp: &Fmu, h: f64, fmu_first: bool) -> (f64, f64) {
 
 /// A cold process's first run: `--cold H fmu-first|textbook-first` runs the FMU's whole run and
 /// the textbook's once each at communication step H, in the order given, the FMU loaded
-/// beforehand (as a host loads it once), and prints `cold/fmu/H <ns>` and `cold/textbook/H <ns>`.
+/// beforehand (as a host loads it once), and prints `cold/fmu/H <ns>` and `cold/textbook/H <ns>`,
+/// and `cold/instantiate/H <ns>`, the part of the FMU's run that was its first fmi2Instantiate.
 /// The FMU's first run pays what a host's first pays: the model's tables and GUID built on first
 /// use, the first page faults of its code. scripts/bench.sh runs it in fresh processes, each
 /// order as often.
 fn cold(h: f64, fmu_first: bool) {
     let vdp = Fmu::packaged("VanDerPol");
-    let (fmu, book) = pair_ns(&vdp, h, fmu_first);
+    let fmu_timed = || {
+        let start = std::time::Instant::now();
+        let inst = vdp.instantiate("bench", false);
+        let instantiated = start.elapsed().as_nanos() as f64;
+        inst.initialize();
+        for k in 0..(20.0 / h).round() as usize {
+            assert_eq!(inst.do_step(k as f64 * h, h), OK);
+        }
+        black_box(inst.get_real(&["x0", "x1"]));
+        drop(inst);
+        (start.elapsed().as_nanos() as f64, instantiated)
+    };
+    let ((fmu, instantiate), book) = if fmu_first {
+        let f = fmu_timed();
+        (f, whole_run_ns(&vdp, false, h))
+    } else {
+        let b = whole_run_ns(&vdp, false, h);
+        (fmu_timed(), b)
+    };
     println!("cold/fmu/{h} {fmu}");
     println!("cold/textbook/{h} {book}");
+    println!("cold/instantiate/{h} {instantiate}");
 }
 
 /// The FMU against the textbook in pairs: `--paired H N` times N whole runs of each at

@@ -107,8 +107,8 @@ impl Proposal {
     }
 
     /// The step size; 0 for none.
-    pub fn value(self) -> f64 {
-        match self {
+    pub fn value(&self) -> f64 {
+        match *self {
             Proposal::Afresh => 0.0,
             Proposal::Step(h) => h,
             Proposal::After { step, err } => step * accepted_step_growth(err),
@@ -122,8 +122,8 @@ impl Proposal {
     /// a margin of 1e-14 of the times' size on the distance (several hundred times the rounding of
     /// the sum `t + 1.01 h`) and 1e-5 on the fifth power (30 times the root's error there) leaves
     /// the uncertain band to the exact test.
-    fn reaches(self, t: f64, t1: f64) -> bool {
-        if let Proposal::After { step, err } = self {
+    fn reaches(&self, t: f64, t1: f64) -> bool {
+        if let Proposal::After { step, err } = *self {
             if let Some(certain) = reaches_without_root(step, err, t, t1) {
                 return certain;
             }
@@ -153,14 +153,8 @@ fn reaches_without_root(step: f64, err: f64, t: f64, t1: f64) -> Option<bool> {
     }
 }
 
-/// Where an integration got to.
-pub struct Reached<const N: usize> {
-    /// The state at the end of the interval, or at the end of the step `accepted` stopped at.
-    pub y: [f64; N],
-    /// The derivative there (the first stage of a next step from it).
-    pub f: [f64; N],
-    /// The step size the controller proposes from there.
-    pub next_step: Proposal,
+/// What an integration did.
+pub struct Counts {
     /// Steps accepted and rejected, evaluations of `f`.
     pub accepted: u32,
     pub rejected: u32,
@@ -181,22 +175,28 @@ fn stage<const N: usize>(y: &[f64; N], h: f64, terms: &[(f64, &[f64; N])]) -> [f
     out
 }
 
-/// Integrates y' = f(t, y) from (`t0`, `y0`) to `t1` at relative tolerance `rtol` and absolute
-/// tolerance `atol`. `f0` is the derivative at (`t0`, `y0`) when the caller has it (the last
-/// step's end: nothing it depends on changed); `first_step`, when above zero, the step to start
-/// with (the controller's last proposal), else HINIT's guess. After each accepted step,
-/// `accepted(t, y)` may stop the integration there (returning true).
+/// Integrates y' = f(t, y) from (`t0`, `y`) to `t1` at relative tolerance `rtol` and absolute
+/// tolerance `atol`, and leaves in `y`, `f` and `next_step` where it got to: the state at `t1` (or
+/// at the end of the step `accepted` stopped at), the derivative there, and the step size its
+/// controller proposes from there. On entry `f` is the derivative at (`t0`, `y`) when the caller
+/// has it (the last step's end: nothing it depends on changed), and `next_step`, unless
+/// [`Proposal::Afresh`], the step to start with (the controller's last proposal), else HINIT's
+/// guess. After each accepted step, `accepted(t, y)` may stop the integration there (returning
+/// true). On a failure `y` and `f` are as they were, and `next_step` of no use. They are written in place, not
+/// returned: a caller that copied a returned state as a whole read it while its parts were still
+/// being stored, and waited (on x86_64, a load the store buffer cannot forward: a tenth of a short
+/// Co-Simulation step).
 #[allow(clippy::too_many_arguments)]
 pub fn integrate<const N: usize>(
     f: &mut impl FnMut(f64, &[f64; N], &mut [f64; N]),
     t0: f64,
-    y0: &[f64; N],
-    f0: Option<&[f64; N]>,
+    y: &mut [f64; N],
+    derivative: &mut Option<[f64; N]>,
     t1: f64,
-    first_step: Proposal,
+    next_step: &mut Proposal,
     (rtol, atol): (f64, f64),
     accepted: &mut impl FnMut(f64, &[f64; N]) -> bool,
-) -> Result<Reached<N>, Failure> {
+) -> Result<Counts, Failure> {
     let mut evaluations = 0;
     let mut eval = |t: f64, y: &[f64; N], evaluations: &mut u32| {
         let mut d = [0.0; N];
@@ -212,13 +212,12 @@ pub fn integrate<const N: usize>(
         sc
     };
     let span = t1 - t0;
-    let mut k1 = match f0 {
+    let y0 = &*y;
+    let mut k1 = match derivative {
         Some(d) => *d,
         None => eval(t0, y0, &mut evaluations),
     };
-    let mut h = if first_step != Proposal::Afresh {
-        first_step
-    } else {
+    if *next_step == Proposal::Afresh {
         // HINIT: a first step whose Euler error is about the tolerance, checked against a second
         // derivative from one more evaluation.
         let sc = scale(y0, y0);
@@ -247,9 +246,12 @@ pub fn integrate<const N: usize>(
                 x.powf(0.2)
             }
         };
-        Proposal::Step((100.0 * h0).min(h1).min(span))
-    };
-    let (mut t, mut y) = (t0, *y0);
+        *next_step = Proposal::Step((100.0 * h0).min(h1).min(span));
+    }
+    // The proposal is worked on where it is kept: a copy of it, read back while its parts were
+    // still being stored, waited as the state's would have.
+    let h = next_step;
+    let (mut t, mut y_now) = (t0, *y0);
     let (mut accepted_steps, mut rejected_steps) = (0, 0);
     let mut last_rejected = false;
     let (mut stiff_steps, mut nonstiff_steps) = (0, 0);
@@ -258,7 +260,7 @@ pub fn integrate<const N: usize>(
             return Err(Failure::TooManySteps(t));
         }
         // The proposal after an accepted step is at least 0.9 times that step.
-        let at_least = match h {
+        let at_least = match *h {
             Proposal::After { step, .. } => 0.8999 * step,
             other => other.value(),
         };
@@ -272,33 +274,37 @@ pub fn integrate<const N: usize>(
         let step = if last { t1 - t } else { h.value() };
         let k2 = eval(
             t + C2 * step,
-            &stage(&y, step, &[(A21, &k1)]),
+            &stage(&y_now, step, &[(A21, &k1)]),
             &mut evaluations,
         );
         let k3 = eval(
             t + C3 * step,
-            &stage(&y, step, &[(A31, &k1), (A32, &k2)]),
+            &stage(&y_now, step, &[(A31, &k1), (A32, &k2)]),
             &mut evaluations,
         );
         let k4 = eval(
             t + C4 * step,
-            &stage(&y, step, &[(A41, &k1), (A42, &k2), (A43, &k3)]),
+            &stage(&y_now, step, &[(A41, &k1), (A42, &k2), (A43, &k3)]),
             &mut evaluations,
         );
         let k5 = eval(
             t + C5 * step,
-            &stage(&y, step, &[(A51, &k1), (A52, &k2), (A53, &k3), (A54, &k4)]),
+            &stage(
+                &y_now,
+                step,
+                &[(A51, &k1), (A52, &k2), (A53, &k3), (A54, &k4)],
+            ),
             &mut evaluations,
         );
         let y6 = stage(
-            &y,
+            &y_now,
             step,
             &[(A61, &k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)],
         );
         let t_new = if last { t1 } else { t + step };
         let k6 = eval(t_new, &y6, &mut evaluations);
         let y_new = stage(
-            &y,
+            &y_now,
             step,
             &[(A71, &k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)],
         );
@@ -308,7 +314,7 @@ pub fn integrate<const N: usize>(
             e[i] = step
                 * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
         }
-        let err = weighted_rms(&e, &scale(&y, &y_new));
+        let err = weighted_rms(&e, &scale(&y_now, &y_new));
         if err <= 1.0 {
             accepted_steps += 1;
             // The stiffness test, every step: h times the eigenvalue the last stages estimate.
@@ -329,18 +335,17 @@ pub fn integrate<const N: usize>(
                     stiff_steps = 0;
                 }
             }
-            h = if last_rejected {
+            *h = if last_rejected {
                 Proposal::Step((step * accepted_step_growth(err)).min(step))
             } else {
                 Proposal::After { step, err }
             };
             last_rejected = false;
-            (t, y, k1) = (t_new, y_new, k7);
-            if accepted(t, &y) || last {
-                return Ok(Reached {
-                    y,
-                    f: k1,
-                    next_step: h,
+            (t, y_now, k1) = (t_new, y_new, k7);
+            if accepted(t, &y_now) || last {
+                *y = y_now;
+                *derivative = Some(k1);
+                return Ok(Counts {
                     accepted: accepted_steps,
                     rejected: rejected_steps,
                     evaluations,
@@ -349,7 +354,7 @@ pub fn integrate<const N: usize>(
         } else {
             rejected_steps += 1;
             last_rejected = true;
-            h = Proposal::Step(if err.is_finite() {
+            *h = Proposal::Step(if err.is_finite() {
                 step * (SAFETY / fifth_root(err)).max(SHRINK_AT_MOST)
             } else {
                 step * SHRINK_AT_MOST
@@ -507,33 +512,33 @@ mod tests {
     fn it_meets_its_tolerance_and_carries_over() {
         let mut f = |_t: f64, y: &[f64; 1], d: &mut [f64; 1]| d[0] = -y[0];
         let tol = (1e-10, 1e-12);
-        let once = integrate(
+        let mut once = [1.0];
+        integrate(
             &mut f,
             0.0,
-            &[1.0],
-            None,
+            &mut once,
+            &mut None,
             5.0,
-            Proposal::Afresh,
+            &mut Proposal::Afresh,
             tol,
             &mut |_, _| false,
         )
         .unwrap_or_else(|_| panic!("integrates"));
-        assert!((once.y[0] - (-5.0f64).exp()).abs() < 1e-10);
+        assert!((once[0] - (-5.0f64).exp()).abs() < 1e-10);
         let (mut y, mut d, mut h) = ([1.0], None, Proposal::Afresh);
         let (mut evaluations, mut steps) = (0, 0);
         for k in 0..50 {
             let r = integrate(
                 &mut f,
                 k as f64 * 0.1,
-                &y,
-                d.as_ref(),
+                &mut y,
+                &mut d,
                 (k + 1) as f64 * 0.1,
-                h,
+                &mut h,
                 tol,
                 &mut |_, _| false,
             )
             .unwrap_or_else(|_| panic!("integrates"));
-            (y, d, h) = (r.y, Some(r.f), r.next_step);
             evaluations += r.evaluations;
             steps += r.accepted + r.rejected;
         }
@@ -550,10 +555,10 @@ mod tests {
         let r = integrate(
             &mut f,
             0.0,
-            &[0.0],
-            None,
+            &mut [0.0],
+            &mut None,
             10.0,
-            Proposal::Afresh,
+            &mut Proposal::Afresh,
             (1e-6, 1e-8),
             &mut |_, _| false,
         );
