@@ -389,8 +389,8 @@ impl<const N: usize> Start<'_, N> {
 /// state at `t1` and in `carried` what the next integration from there starts with (see
 /// [`Start`]); or, watching the event indicators, leaves in `crossing` the first accepted step
 /// that crossed, and returns true (`y` and `carried` then of no use). All are written in place,
-/// not returned: see [`dopri5::integrate`]. `m`'s time, inputs and states are those of the last evaluation
-/// afterwards.
+/// not returned: see [`dopri5::integrate`]. `m`'s time, inputs and states are those of the last
+/// evaluation afterwards.
 #[allow(clippy::too_many_arguments)]
 fn integrate<M: Continuous + States, const N: usize, const I: usize>(
     m: &mut M,
@@ -556,9 +556,9 @@ const SAME_INSTANT: f64 = 1e-12;
 /// integration that reached the point (its step size, Jacobian, decompositions and collocation
 /// polynomial), and each leaves there what the next one needs; after an event, or where the host
 /// set anything the derivatives depend on, they start afresh (Dormand-Prince with Hairer's initial
-/// step, Radau at a millionth of the interval, as RADAU5). Leaves what the
-/// solver did in `memory.last_step`; the states are kept when the step fails. `N` is [`States::COUNT`] and `I` the
-/// number of continuous Real inputs (the derive writes both): the solver's states live on the
+/// step, Radau at a millionth of the interval, as RADAU5). Leaves what the solver did in
+/// `memory.last_step`; the states are kept when the step fails. `N` is [`States::COUNT`] and `I`
+/// the number of continuous Real inputs (the derive writes both): the solver's states live on the
 /// stack, and the model is copied once per step (to keep it when the step fails), never per
 /// evaluation.
 pub fn solve<M: Continuous + States + Clone, const N: usize, const I: usize>(

@@ -176,16 +176,16 @@ fn stage<const N: usize>(y: &[f64; N], h: f64, terms: &[(f64, &[f64; N])]) -> [f
 }
 
 /// Integrates y' = f(t, y) from (`t0`, `y`) to `t1` at relative tolerance `rtol` and absolute
-/// tolerance `atol`, and leaves in `y`, `f` and `next_step` where it got to: the state at `t1` (or
-/// at the end of the step `accepted` stopped at), the derivative there, and the step size its
-/// controller proposes from there. On entry `f` is the derivative at (`t0`, `y`) when the caller
-/// has it (the last step's end: nothing it depends on changed), and `next_step`, unless
+/// tolerance `atol`, and leaves in `y`, `derivative` and `next_step` where it got to: the state at
+/// `t1` (or at the end of the step `accepted` stopped at), the derivative there, and the step size
+/// its controller proposes from there. On entry `derivative` is the derivative at (`t0`, `y`) when
+/// the caller has it (the last step's end: nothing it depends on changed), and `next_step`, unless
 /// [`Proposal::Afresh`], the step to start with (the controller's last proposal), else HINIT's
 /// guess. After each accepted step, `accepted(t, y)` may stop the integration there (returning
-/// true). On a failure `y` and `f` are as they were, and `next_step` of no use. They are written in place, not
-/// returned: a caller that copied a returned state as a whole read it while its parts were still
-/// being stored, and waited (on x86_64, a load the store buffer cannot forward: a tenth of a short
-/// Co-Simulation step).
+/// true). On a failure `y` and `derivative` are as they were, and `next_step` of no use. They are
+/// written in place, not returned: a caller that copied a returned state as a whole read it while
+/// its parts were still being stored, and waited (on x86_64, a load the store buffer cannot
+/// forward: a tenth of a short Co-Simulation step).
 #[allow(clippy::too_many_arguments)]
 pub fn integrate<const N: usize>(
     f: &mut impl FnMut(f64, &[f64; N], &mut [f64; N]),
