@@ -74,6 +74,9 @@ PY
                 for order in fmu-first textbook-first; do
                     cargo bench -q -p fmu-host-tests --bench derived -- --cold "$h" "$order" |
                         sed "s/^/$side /" >> "$results"
+                    # The same with the library's pages mapped beforehand: what the faults cost.
+                    cargo bench -q -p fmu-host-tests --bench derived -- --cold "$h" "$order" --populated |
+                        sed "s/^/populated /" >> "$results"
                 done
             done
         fi
@@ -167,12 +170,18 @@ if paired:
 cold = sorted({name.rsplit("/", 1)[1] for name in after if name.startswith("cold/fmu/")}, key=float)
 if cold:
     print()
-    print("| VanDerPol's first run in a cold process, communication step | the FMU | of which its first fmi2Instantiate | textbook | FMU / textbook (target <= 1.2) |")
-    print("|---|---|---|---|---|")
+    populated = {name: statistics.median(runs[(name, "populated")])
+                 for name, side in runs if side == "populated"}
+    print("| VanDerPol's first run in a cold process, communication step | the FMU (page faults) | of which its first fmi2Instantiate (faults) | textbook (faults) | FMU / textbook (target <= 1.2) | the same with the library's pages mapped beforehand: FMU, its instantiate, FMU / textbook |")
+    print("|---|---|---|---|---|---|")
     for h in cold:
-        fmu, book = after[f"cold/fmu/{h}"], after[f"cold/textbook/{h}"]
-        first = after.get(f"cold/instantiate/{h}", float("nan"))
-        print(f"| {h} s | {fmu / 1e6:.3f} ms | {first / 1e6:.3f} ms | {book / 1e6:.3f} ms | {fmu / book:.2f} |")
+        def part(table, what):
+            return table.get(f"cold/{what}/{h}", float("nan")), table.get(f"cold/faults/{what}/{h}", float("nan"))
+        (fmu, f_fmu), (first, f_first), (book, f_book) = (part(after, w) for w in ("fmu", "instantiate", "textbook"))
+        (p_fmu, _), (p_first, _), (p_book, _) = (part(populated, w) for w in ("fmu", "instantiate", "textbook"))
+        print(f"| {h} s | {fmu / 1e6:.3f} ms ({f_fmu:.0f}) | {first / 1e6:.3f} ms ({f_first:.0f}) | "
+              f"{book / 1e6:.3f} ms ({f_book:.0f}) | {fmu / book:.2f} | "
+              f"{p_fmu / 1e6:.3f} ms, {p_first / 1e6:.3f} ms, {p_fmu / p_book:.2f} |")
 # Where the derived VanDerPol's run goes (tests/benches/derived.rs, vanderpol_profile), per
 # communication step of the 20 s run: the parts are differences of the whole runs above.
 profile = sorted({name.rsplit("/", 1)[1] for name in after

@@ -113,6 +113,7 @@ fn check(path: &Path) -> Result<String, Vec<String>> {
         }
         if let Some(bytes) = read(&format!("binaries/{entry}")) {
             problems.extend(check_binary(folder, &bytes, expected.as_ref()));
+            problems.extend(stamp_problems(folder, &bytes, &token, fmi3));
         }
     }
     let platforms: Vec<String> = platforms.into_iter().map(|p| p.0).collect();
@@ -153,6 +154,54 @@ fn check(path: &Path) -> Result<String, Vec<String>> {
     } else {
         Err(problems)
     }
+}
+
+/// How the identity stamp of a binary (each slice of a universal one) differs from the archive's
+/// GUID or token (`token`), every page its code signature does not match, and a PE checksum that
+/// is not that of its bytes.
+fn stamp_problems(folder: &str, bytes: &[u8], token: &str, fmi3: bool) -> Vec<String> {
+    let what = if fmi3 { "instantiation token" } else { "GUID" };
+    let stamps = match crate::stamp::read(bytes) {
+        Ok(s) => s,
+        Err(e) => return vec![format!("binaries/{folder}: {e}")],
+    };
+    let mut problems = vec![];
+    for (i, s) in stamps.iter().enumerate() {
+        let slice = if stamps.len() > 1 {
+            format!(" (slice {i})")
+        } else {
+            String::new()
+        };
+        match s {
+            None => problems.push(format!(
+                "binaries/{folder}{slice}: its identity stamp is not written (not packaged by \
+                 cargo fmu?)"
+            )),
+            Some(pair) => {
+                let stamped = if fmi3 { &pair.1 } else { &pair.0 };
+                if stamped != token {
+                    problems.push(format!(
+                        "binaries/{folder}{slice}: its identity stamp says {what} {stamped}, the \
+                         archive {token}"
+                    ));
+                }
+            }
+        }
+    }
+    for (i, slice) in crate::stamp::slice_bytes(bytes)
+        .unwrap_or_default()
+        .into_iter()
+        .enumerate()
+    {
+        let consistency = [
+            crate::stamp::signature_problems(slice),
+            crate::stamp::pe_checksum_problems(slice),
+        ];
+        for p in consistency.into_iter().flatten() {
+            problems.push(format!("binaries/{folder} (slice {i}): {p}"));
+        }
+    }
+    problems
 }
 
 pub fn run(files: &[String]) -> Result<(), String> {

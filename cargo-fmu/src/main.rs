@@ -16,6 +16,7 @@ mod new;
 mod package;
 mod platforms;
 mod ssp;
+mod stamp;
 
 use package::{build, discover, package, run_build, summary, windows_toolchain, WINDOWS_TARGET};
 use platforms::{Linker, Platform};

@@ -317,7 +317,7 @@ pub struct Packaged {
 /// Packages one built crate into `out_dir/<modelIdentifier>.fmu` (FMI 2.0) and
 /// `out_dir/fmi3/<modelIdentifier>.fmu`, with the binaries of the `built` platforms. The platforms
 /// each carries are added to the model's description and to its documentation; the binaries'
-/// GUID is kept.
+/// GUID is kept, and written into each binary's identity stamp with the FMI 3.0 token.
 pub fn package(
     c: &FmuCrate,
     binaries: &Binaries,
@@ -338,15 +338,34 @@ pub fn package(
         ));
     }
     let read = |path: &Path| std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()));
+    // Each binary gets the GUID and token of the descriptions the archives carry, so that its
+    // instantiate compares texts instead of describing the model again (fmu_export::stamp).
+    let (guid, token) = (
+        &described.description.guid,
+        &described.description3.instantiation_token,
+    );
+    let stamped = |folder: &str, mut bytes: Vec<u8>| {
+        crate::stamp::write(&mut bytes, guid, token)
+            .map(|()| bytes)
+            .map_err(|e| format!("binaries/{folder}: {e}"))
+    };
     // (platform folder, file extension, bytes) of each binary, each standard's folders.
     let mut binaries2 = vec![];
     for f in fmi2_folders(built, binaries, &c.lib_name) {
-        binaries2.push((f.name.to_string(), f.extension, f.binary()?));
+        binaries2.push((
+            f.name.to_string(),
+            f.extension,
+            stamped(f.name, f.binary()?)?,
+        ));
     }
     let mut binaries3 = vec![];
     for p in built {
         let path = p.built(binaries, &c.lib_name);
-        binaries3.push((p.name.to_string(), p.extension, read(&path)?));
+        binaries3.push((
+            p.name.to_string(),
+            p.extension,
+            stamped(p.name, read(&path)?)?,
+        ));
     }
     let platforms: Vec<String> = binaries2.iter().map(|b| b.0.clone()).collect();
     let platforms3: Vec<String> = binaries3.iter().map(|b| b.0.clone()).collect();

@@ -961,14 +961,13 @@ pub fn describe3<M: FmuModel>(
     Ok(out)
 }
 
-/// What is derived from a variable table once per process for the instance's calls: the
-/// description and its GUID, and the lookups from value reference to table row. The texts the
-/// packager reads ([`Texts`]) and the FMI 3.0 description ([`derived3`]) are built apart, when
-/// first asked for: a host's first fmi2Instantiate builds neither (about 250 us of a cold
-/// process's first run, in which a whole short run of a small model takes 50 us).
+/// What is derived from a variable table once per process for the instance's calls: the lookups
+/// from value reference to table row. The descriptions of both standards ([`description`],
+/// [`derived3`]) and the texts the packager reads ([`Texts`]) are built apart, when first asked
+/// for: a host's first fmi2Instantiate of a stamped binary builds none of them (see
+/// [`crate::stamp`]; building and hashing the description was 80 to 100 us of a cold process's
+/// first run, in which a whole short run of a small model takes 60 us).
 pub struct Derived {
-    /// The FMI 2.0 description (its `guid` the one the instance checks).
-    pub description: md::ModelDescription,
     /// The base type of each table row (FMI 3.0 references are rows: see [`Fmi3References`]).
     pub types: Vec<BaseType>,
     /// Whether FMI 3.0 reference 0 is the added `time` (false: the table has its own).
@@ -1003,17 +1002,17 @@ pub struct Texts {
     pub html: std::ffi::CString,
 }
 
-/// Holds [`Derived`], the FMI 3.0 description ([`derived3`]) and [`Texts`] once computed, or the
+/// Holds [`Derived`], the descriptions ([`description`], [`derived3`]) and [`Texts`] once computed, or the
 /// reason they could not be (as C text, `error: ...`).
 #[derive(Default)]
 pub struct DerivedCache {
     tables: std::sync::OnceLock<Result<Derived, std::ffi::CString>>,
+    fmi2: std::sync::OnceLock<Result<md::ModelDescription, std::ffi::CString>>,
     fmi3: std::sync::OnceLock<Result<md::fmi3::ModelDescription3, std::ffi::CString>>,
     texts: std::sync::OnceLock<Result<Texts, std::ffi::CString>>,
 }
 
 fn derive<M: FmuModel>() -> Result<Derived, String> {
-    let description = describe::<M>().map_err(|e| e.to_string())?;
     let mut rows: [Vec<usize>; BaseType::ALL.len()] = Default::default();
     for (row, v) in M::info().variables.iter().enumerate() {
         rows[v.value.base_type() as usize].push(row);
@@ -1039,7 +1038,6 @@ fn derive<M: FmuModel>() -> Result<Derived, String> {
     Ok(Derived {
         has_arrays: groups.iter().any(|g| !g.dims.is_empty()),
         elements3,
-        description,
         types: vars.iter().map(|v| v.value.fmi3_type()).collect(),
         added_time: !has_own_time(vars),
         rows,
@@ -1057,18 +1055,18 @@ fn unpicked(e: &str) -> String {
 }
 
 fn derive3<M: FmuModel>() -> Result<md::fmi3::ModelDescription3, String> {
-    let d = derived::<M>().map_err(unpicked)?;
-    describe3::<M>(&d.description).map_err(|e| e.to_string())
+    let d = description::<M>().map_err(unpicked)?;
+    describe3::<M>(d).map_err(|e| e.to_string())
 }
 
 fn texts<M: FmuModel>() -> Result<Texts, String> {
-    let d = derived::<M>().map_err(unpicked)?;
+    let d = description::<M>().map_err(unpicked)?;
     let d3 = derived3::<M>().map_err(unpicked)?;
     let c = |s: String| std::ffi::CString::new(s).map_err(|e| format!("text contains NUL: {e}"));
     Ok(Texts {
-        xml: c(md::to_xml(&d.description).map_err(|e| e.to_string())?)?,
+        xml: c(md::to_xml(d).map_err(|e| e.to_string())?)?,
         xml3: c(md::fmi3::to_xml3(d3).map_err(|e| e.to_string())?)?,
-        html: c(crate::docs::documentation::<M>(&d.description, d3))?,
+        html: c(crate::docs::documentation::<M>(d, d3))?,
     })
 }
 
@@ -1089,6 +1087,17 @@ pub fn derived_or_reason<M: FmuModel>() -> &'static Result<Derived, std::ffi::CS
 /// The derived facts of `M`, computed on first use.
 pub fn derived<M: FmuModel>() -> Result<&'static Derived, &'static str> {
     picked(derived_or_reason::<M>())
+}
+
+/// The FMI 2.0 description of `M` (its `guid` the one an unstamped binary checks: see
+/// [`crate::stamp`]), computed on first use.
+pub fn description<M: FmuModel>() -> Result<&'static md::ModelDescription, &'static str> {
+    picked(
+        M::info()
+            .derived
+            .fmi2
+            .get_or_init(|| describe::<M>().map_err(|e| reason(e.to_string()))),
+    )
 }
 
 /// The FMI 3.0 description of `M` (its `instantiation_token` the one fmi3Instantiate checks),

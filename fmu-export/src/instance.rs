@@ -194,9 +194,13 @@ impl<M: FmuModel> Instance<M> {
         })
     }
 
-    /// The GUID this binary was built for.
+    /// The GUID this binary was built for: the packager's stamp, or where there is none the
+    /// description's (see [`crate::stamp`]).
     pub fn guid() -> CallResult<&'static str> {
-        Ok(derived::<M>()?.description.guid.as_str())
+        match crate::stamp::written().and_then(|s| s.guid()) {
+            Some(guid) => Ok(guid),
+            None => Ok(crate::describe::description::<M>()?.guid.as_str()),
+        }
     }
 
     /// The number of continuous states (Model Exchange).
@@ -1157,7 +1161,7 @@ impl<M: FmuModel> Instance<M> {
         let mut w = Writer::new();
         w.raw(STATE_MAGIC);
         w.u32(STATE_FORMAT_VERSION);
-        w.str(&self.derived.description.guid);
+        w.str(Self::guid()?);
         w.u64(payload.len() as u64);
         w.u64(checksum(&payload));
         w.raw(&payload);
@@ -1185,10 +1189,10 @@ impl<M: FmuModel> Instance<M> {
             ));
         }
         let guid = r.str().map_err(e)?;
-        if guid != self.derived.description.guid {
+        let own = Self::guid()?;
+        if guid != own {
             return Err(format!(
-                "it belongs to the FMU with GUID {guid}, this is {}",
-                self.derived.description.guid
+                "it belongs to the FMU with GUID {guid}, this is {own}"
             ));
         }
         let len = r.u64().map_err(e)?;

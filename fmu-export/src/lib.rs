@@ -17,6 +17,7 @@ pub mod instance;
 pub mod logging;
 pub mod model;
 pub mod resources;
+pub mod stamp;
 pub mod state_machine;
 
 /// `#[derive(FmuEnum)]`: a fieldless enum as an FMI enumeration (see [`FmuEnum`]).

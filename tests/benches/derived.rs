@@ -613,34 +613,98 @@ fn pair_ns(vdp: &Fmu, h: f64, fmu_first: bool) -> (f64, f64) {
 /// A cold process's first run: `--cold H fmu-first|textbook-first` runs the FMU's whole run and
 /// the textbook's once each at communication step H, in the order given, the FMU loaded
 /// beforehand (as a host loads it once), and prints `cold/fmu/H <ns>` and `cold/textbook/H <ns>`,
-/// and `cold/instantiate/H <ns>`, the part of the FMU's run that was its first fmi2Instantiate.
+/// and `cold/instantiate/H <ns>`, the part of the FMU's run that was its first fmi2Instantiate,
+/// and the minor page faults of each (`cold/faults/{fmu,textbook,instantiate}/H`); with
+/// `--populated`, the library's pages all mapped beforehand (see [`populate`]).
 /// The FMU's first run pays what a host's first pays: the model's tables and GUID built on first
 /// use, the first page faults of its code. scripts/bench.sh runs it in fresh processes, each
 /// order as often.
-fn cold(h: f64, fmu_first: bool) {
+fn cold(h: f64, fmu_first: bool, populated: bool) {
     let vdp = Fmu::packaged("VanDerPol");
+    if populated {
+        populate(&vdp.binary);
+    }
+    // The page faults of each part, read from /proc outside the timed spans (once before, so
+    // that the reader's own first faults fall outside too).
+    minor_faults();
     let fmu_timed = || {
+        let before = minor_faults();
         let start = std::time::Instant::now();
         let inst = vdp.instantiate("bench", false);
         let instantiated = start.elapsed().as_nanos() as f64;
+        let at_instantiated = minor_faults();
+        let restart = std::time::Instant::now();
         inst.initialize();
         for k in 0..(20.0 / h).round() as usize {
             assert_eq!(inst.do_step(k as f64 * h, h), OK);
         }
         black_box(inst.get_real(&["x0", "x1"]));
         drop(inst);
-        (start.elapsed().as_nanos() as f64, instantiated)
+        let total = instantiated + restart.elapsed().as_nanos() as f64;
+        let faults = (at_instantiated - before, minor_faults() - before);
+        (total, instantiated, faults)
     };
-    let ((fmu, instantiate), book) = if fmu_first {
+    let book_timed = || {
+        let before = minor_faults();
+        let t = whole_run_ns(&vdp, false, h);
+        (t, minor_faults() - before)
+    };
+    let ((fmu, instantiate, (instantiate_faults, fmu_faults)), (book, book_faults)) = if fmu_first {
         let f = fmu_timed();
-        (f, whole_run_ns(&vdp, false, h))
+        (f, book_timed())
     } else {
-        let b = whole_run_ns(&vdp, false, h);
+        let b = book_timed();
         (fmu_timed(), b)
     };
     println!("cold/fmu/{h} {fmu}");
     println!("cold/textbook/{h} {book}");
     println!("cold/instantiate/{h} {instantiate}");
+    println!("cold/faults/fmu/{h} {fmu_faults}");
+    println!("cold/faults/textbook/{h} {book_faults}");
+    println!("cold/faults/instantiate/{h} {instantiate_faults}");
+}
+
+/// Maps every page of the loaded library `binary` into the process (madvise MADV_POPULATE_READ,
+/// Linux 5.14), so that its first run takes no page fault: `--cold ... --populated` measures what
+/// the first run's faults cost. A measurement only, outside every timed span: it maps all of the
+/// library, which costs more than the faults of a run (about 0.4 us a page here).
+fn populate(binary: &std::path::Path) {
+    extern "C" {
+        fn madvise(
+            addr: *mut std::ffi::c_void,
+            len: usize,
+            advice: std::ffi::c_int,
+        ) -> std::ffi::c_int;
+    }
+    const MADV_POPULATE_READ: std::ffi::c_int = 22;
+    let path = binary.canonicalize().expect("the loaded library's path");
+    let maps = std::fs::read_to_string("/proc/self/maps").expect("/proc/self/maps");
+    let mut mapped = 0;
+    for line in maps
+        .lines()
+        .filter(|l| l.ends_with(&*path.to_string_lossy()))
+    {
+        let range = line.split_whitespace().next().expect("an address range");
+        let (start, end) = range.split_once('-').expect("start-end");
+        let hex = |a: &str| usize::from_str_radix(a, 16).expect("a hex address");
+        let (start, end) = (hex(start), hex(end));
+        // SAFETY: [start, end) is a mapping of this process, as /proc/self/maps lists it; the
+        // advice only reads it in, it changes no byte.
+        let rc = unsafe { madvise(start as *mut _, end - start, MADV_POPULATE_READ) };
+        assert_eq!(rc, 0, "madvise(MADV_POPULATE_READ) of {line}");
+        mapped += 1;
+    }
+    assert!(mapped > 0, "{} is not mapped", path.display());
+}
+
+/// The process's minor page faults so far (/proc/self/stat's tenth field; 0 where there is none).
+fn minor_faults() -> u64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // The command name (field 2) is in parentheses and may hold spaces: count from its end.
+    stat.rsplit_once(')')
+        .and_then(|(_, rest)| rest.split_whitespace().nth(7))
+        .and_then(|f| f.parse().ok())
+        .unwrap_or(0)
 }
 
 /// The FMU against the textbook in pairs: `--paired H N` times N whole runs of each at
@@ -690,14 +754,14 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let step = |h: &f64| *h > 0.0 && h.is_finite();
     if let Some(i) = args.iter().position(|a| a == "--cold") {
-        let usage = "usage: derived --cold STEP fmu-first|textbook-first";
+        let usage = "usage: derived --cold STEP fmu-first|textbook-first [--populated]";
         let h = argument(&args, i + 1, usage, step);
         let fmu_first = match args.get(i + 2).map(String::as_str) {
             Some("fmu-first") => true,
             Some("textbook-first") => false,
             _ => panic!("{usage}"),
         };
-        cold(h, fmu_first);
+        cold(h, fmu_first, args.iter().any(|a| a == "--populated"));
         return;
     }
     if let Some(i) = args.iter().position(|a| a == "--paired") {

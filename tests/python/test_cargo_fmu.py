@@ -3,6 +3,7 @@
 fmpy against the closed form; then, in the same crate, a two-state model of their own and a relay
 whose start contradicts its mode (settled alike at t = 0 in both interfaces and both standards)."""
 import pathlib
+import re
 import shutil
 
 import numpy as np
@@ -215,6 +216,162 @@ def test_cargo_fmu_check_reads_each_platform_folders_binary(cargo_fmu, new_crate
             assert "binaries/x86_64-windows: an ELF binary, where x86_64-windows holds a PE one" in out, out
         else:
             assert "binaries/darwin64: an ELF binary, where darwin64 holds a Mach-O one" in out, out
+
+
+# fmu_export::stamp's layout: the marker, the written flag, then the GUID and the token, each a
+# length byte and 64 bytes of text. Read and written here by this code of the test's own.
+STAMP_MARKER = b"fmu-export:identity:v1\0\x7f"
+STAMP_LEN = len(STAMP_MARKER) + 1 + 2 * 65
+
+
+def stamps(slice_):
+    """(written, GUID, token) of each stamp in a binary's slice."""
+    found, at = [], slice_.find(STAMP_MARKER)
+    while at >= 0:
+        s = slice_[at + len(STAMP_MARKER):]
+        text = lambda k: s[k + 1:k + 1 + s[k]].decode()
+        found.append((s[0] == 1, text(1), text(66)))
+        at = slice_.find(STAMP_MARKER, at + 1)
+    return found
+
+
+def restamped(slice_, guid, token):
+    at = slice_.index(STAMP_MARKER) + len(STAMP_MARKER)
+    out = bytearray(slice_)
+    for k, text in [(1, guid), (66, token)]:
+        out[at + k:at + k + 65] = bytes([len(text)]) + text.encode().ljust(64, b"\0")
+    return bytes(out)
+
+
+def macho_slices(data):
+    """A Mach-O's architecture slices: the universal binary's each, or the thin one itself."""
+    import struct
+    if data[:4] != b"\xca\xfe\xba\xbe":
+        return [data]
+    n = struct.unpack(">I", data[4:8])[0]
+    arches = [struct.unpack(">5I", data[8 + 20 * k:28 + 20 * k]) for k in range(n)]
+    return [data[offset:offset + size] for (_, _, offset, size, _) in arches]
+
+
+def unsigned_pages(slice_):
+    """The pages of a thin Mach-O whose SHA-256 in its code signature's CodeDirectory is not that
+    of their bytes, or None for a binary without LC_CODE_SIGNATURE (Apple's layout: load commands
+    little-endian, the signature's blobs big-endian)."""
+    import hashlib
+    import struct
+    be = lambda at: struct.unpack(">I", slice_[at:at + 4])[0]
+    ncmds, at, signature = struct.unpack("<I", slice_[16:20])[0], 32, None
+    for _ in range(ncmds):
+        cmd, size = struct.unpack("<II", slice_[at:at + 8])
+        if cmd == 0x1D:  # LC_CODE_SIGNATURE
+            signature = struct.unpack("<I", slice_[at + 8:at + 12])[0]
+        at += size
+    if signature is None:
+        return None
+    assert be(signature) == 0xFADE0CC0, "a SuperBlob"
+    wrong, directories = [], 0
+    for k in range(be(signature + 8)):
+        cd = signature + be(signature + 12 + 8 * k + 4)
+        if be(cd) != 0xFADE0C02:
+            continue
+        directories += 1
+        hashes, count, limit = cd + be(cd + 16), be(cd + 28), be(cd + 32)
+        size, kind, page = slice_[cd + 36], slice_[cd + 37], 1 << slice_[cd + 39]
+        assert (size, kind) == (32, 2), "SHA-256 page hashes"
+        for i in range(count):
+            digest = hashlib.sha256(slice_[i * page:min((i + 1) * page, limit)]).digest()
+            if slice_[hashes + 32 * i:hashes + 32 * (i + 1)] != digest:
+                wrong.append(i)
+    assert directories >= 1, "a CodeDirectory"
+    return wrong
+
+
+def identity(archive):
+    """The GUID (FMI 2.0) or instantiation token (FMI 3.0) of an archive's description."""
+    md = read_model_description(str(archive))
+    return md.guid
+
+
+def test_every_binary_carries_its_archives_identity_and_stays_consistent(template_fmus):
+    """`cargo fmu build` writes the description's GUID and FMI 3.0 token into every binary (every
+    slice of darwin64's universal one) after linking; the Mach-O code signatures are mended to
+    the byte (every page hash checked here by this test's own reader) and MinGW's PE checksum
+    written anew (checked by pefile)."""
+    import zipfile
+    import pefile
+    fmu, fmu3 = template_fmus
+    guid, token = identity(fmu), identity(fmu3)
+    assert guid != token
+    seen = set()
+    for archive in template_fmus:
+        with zipfile.ZipFile(archive) as z:
+            for name in [n for n in z.namelist() if n.startswith("binaries/")]:
+                data = z.read(name)
+                for k, slice_ in enumerate(macho_slices(data)):
+                    assert stamps(slice_) == [(True, guid, token)], (archive, name, k)
+                    if name.endswith(".dylib"):
+                        pages = unsigned_pages(slice_)
+                        assert pages in (None, []), (name, k, pages)
+                        seen.add("signed" if pages == [] else "unsigned")
+                    if name.endswith(".dll"):
+                        pe = pefile.PE(data=slice_, fast_load=True)
+                        assert pe.OPTIONAL_HEADER.CheckSum != 0, "MinGW writes a checksum"
+                        assert pe.OPTIONAL_HEADER.CheckSum == pe.generate_checksum(), name
+                        seen.add("pe")
+    if PLATFORMS:
+        assert {"signed", "pe"} <= seen, seen
+
+
+def test_instantiate_compares_the_stamp_and_check_finds_a_broken_one(cargo_fmu, new_crate, template_fmus, tmp_path):
+    """The binaries' instantiate reads the stamp as written into the file (not a copy the compiler
+    kept): a Linux binary restamped here with another GUID and token is instantiated by fmpy
+    under those, and refused under the archive's own, in both standards; `cargo fmu check` names a
+    stamp that differs from the description, a Mach-O page that no longer matches its signature
+    and a wrong PE checksum."""
+    import zipfile
+    fmu, fmu3 = template_fmus
+    guid, token = identity(fmu), identity(fmu3)
+    other_guid, other_token = "{00000000-1111-8222-8333-444444444444}", "{99999999-1111-8222-8333-444444444444}"
+
+    def copy(archive, into, edit_xml, edit):
+        with zipfile.ZipFile(archive) as src, zipfile.ZipFile(into, "w", zipfile.ZIP_DEFLATED) as out:
+            for n in src.namelist():
+                data = src.read(n)
+                if n == "modelDescription.xml":
+                    data = edit_xml(data.decode()).encode()
+                data = edit(n, data)
+                out.writestr(n, data)
+        return into
+
+    linux = lambda n: n in ("binaries/linux64/MyModel.so", "binaries/x86_64-linux/MyModel.so")
+    restamp = lambda n, d: restamped(d, other_guid, other_token) if linux(n) else d
+    for archive, own, other in [(fmu, guid, other_guid), (fmu3, token, other_token)]:
+        stem = f"{archive.parent.name}-{archive.stem}"
+        renamed = copy(archive, tmp_path / f"renamed-{stem}.fmu", lambda x: x.replace(own, other), restamp)
+        r = simulate_fmu(str(renamed), output_interval=1e-2)
+        assert abs(r["y"][-1] - (1 - np.exp(-5.0))) < 1e-8
+        mismatched = copy(archive, tmp_path / f"mismatched-{stem}.fmu", lambda x: x, restamp)
+        with pytest.raises(Exception):
+            simulate_fmu(str(mismatched), output_interval=1e-2)
+        code, out = cargo(cargo_fmu, new_crate, "fmu", "check", str(mismatched))
+        what = "instantiation token" if archive == fmu3 else "GUID"
+        folder = "x86_64-linux" if archive == fmu3 else "linux64"
+        assert code != 0 and f"binaries/{folder}: its identity stamp says {what} {other}, the archive {own}" in out, out
+    if not PLATFORMS:
+        return
+
+    def damage(n, d):
+        if n.endswith("aarch64-darwin/MyModel.dylib") or n.endswith(".dll"):
+            d = bytearray(d)
+            d[0x1100] ^= 0xFF  # inside the code of the second page (4 KiB or 16 KiB pages alike)
+        return bytes(d)
+    broken = copy(fmu3, tmp_path / "broken.fmu", lambda x: x, damage)
+    code, out = cargo(cargo_fmu, new_crate, "fmu", "check", str(broken))
+    assert code != 0, out
+    # Page 1 of 4 KiB pages, page 0 of 16 KiB ones.
+    assert re.search(r"binaries/aarch64-darwin \(slice 0\): code signature: the hash of page \[[01]\] is not that "
+                     r"of its bytes", out), out
+    assert "binaries/x86_64-windows (slice 0): its PE checksum" in out, out
 
 
 def test_every_command_answers_help(cargo_fmu, tmp_path):
