@@ -233,12 +233,15 @@ fn scalar_variable<M>(
             start: *start,
             min: *min,
             max: *max,
+            ..Default::default()
         }),
-        Value::Boolean { start, .. } => {
-            md::VariableKind::Boolean(md::BooleanAttributes { start: *start })
-        }
+        Value::Boolean { start, .. } => md::VariableKind::Boolean(md::BooleanAttributes {
+            start: *start,
+            ..Default::default()
+        }),
         Value::String { start, .. } => md::VariableKind::String(md::StringAttributes {
             start: start.map(str::to_string),
+            ..Default::default()
         }),
     };
     md::ScalarVariable {
@@ -682,7 +685,8 @@ fn variable3<M>(
                 variability,
                 initial,
                 dimensions,
-                $($f: $x),*
+                $($f: $x,)*
+                ..Default::default()
             }
         };
     }
@@ -789,13 +793,7 @@ pub fn describe3<M: FmuModel>(
             variability: Some(md::Variability::Continuous),
             initial: None,
             unit: Some(unit.into()),
-            display_unit: None,
-            min: None,
-            max: None,
-            nominal: None,
-            start: None,
-            derivative: None,
-            dimensions: vec![],
+            ..Default::default()
         })
     };
     let mut variables = vec![];
@@ -951,6 +949,7 @@ pub fn describe3<M: FmuModel>(
                     dependencies_kind: None,
                 })
                 .collect(),
+            ..Default::default()
         },
     };
     out.instantiation_token = derive_token(&out).map_err(DescribeError::Xml)?;

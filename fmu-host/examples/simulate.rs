@@ -173,6 +173,12 @@ impl Driven for fmi3::Instance<'_> {
             Variable3::Enumeration(_) => {
                 self.set_enumeration(&[(name, parsed(name, value, "Enumeration")?)])
             }
+            other => {
+                return Err(format!(
+                    "--set {name}: a {} variable is not set here",
+                    other.type_name()
+                ))
+            }
         }
         .map_err(|e| e.to_string())
     }

@@ -139,7 +139,7 @@ macro_rules! with_fields {
     };
     (@variable $(#[$m:meta])* pub struct $name:ident { $($(#[$fm:meta])* pub $f:ident: $t:ty,)* }) => {
         $(#[$m])*
-        #[derive(Serialize, Debug, Clone, PartialEq)]
+        #[derive(Serialize, Debug, Clone, PartialEq, Default)]
         #[cfg_attr(feature = "read", derive(Deserialize))]
         pub struct $name {
             /// Unique name.
@@ -160,9 +160,57 @@ macro_rules! with_fields {
             /// Initial (default from causality and variability).
             #[serde(rename = "@initial", default, skip_serializing_if = "Option::is_none")]
             pub initial: Option<Initial>,
+            /// Whether it may be set more than once per super-dense time instant (inputs of
+            /// Model Exchange).
+            #[serde(
+                rename = "@canHandleMultipleSetPerTimeInstant",
+                default,
+                skip_serializing_if = "Option::is_none"
+            )]
+            pub can_handle_multiple_set_per_time_instant: Option<bool>,
+            /// The value references of the clocks it belongs to.
+            #[serde(rename = "@clocks", default, skip_serializing_if = "Option::is_none")]
+            pub clocks: Option<SpaceList<u32>>,
+            /// Whether it may be read or written in intermediate update mode.
+            #[serde(
+                rename = "@intermediateUpdate",
+                default,
+                skip_serializing_if = "Option::is_none"
+            )]
+            pub intermediate_update: Option<bool>,
+            /// The value reference of the variable holding its value at the previous clock tick.
+            #[serde(rename = "@previous", default, skip_serializing_if = "Option::is_none")]
+            pub previous: Option<u32>,
             $($(#[$fm])* pub $f: $t,)*
+            /// Other names of the same variable (`<Alias>`).
+            #[serde(rename = "Alias", default, skip_serializing_if = "Vec::is_empty")]
+            pub aliases: Vec<Alias3>,
         }
     };
+}
+
+/// `<Alias>` of an FMI 3.0 variable: another name for the same variable (and, for a float, the
+/// unit it is shown in under that name).
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
+pub struct Alias3 {
+    /// The other name.
+    #[serde(rename = "@name")]
+    pub name: String,
+    /// What it means.
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub description: Option<String>,
+    /// Float variables: the display unit under this name.
+    #[serde(
+        rename = "@displayUnit",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub display_unit: Option<String>,
 }
 
 with_fields!(interface;
@@ -282,6 +330,85 @@ pub struct SimpleType3 {
     /// Nominal value, as written.
     #[serde(rename = "@nominal", default, skip_serializing_if = "Option::is_none")]
     pub nominal: Option<String>,
+    /// Float types: whether values are differences, as written.
+    #[serde(
+        rename = "@relativeQuantity",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub relative_quantity: Option<String>,
+    /// Float types: whether values may grow without bound, as written.
+    #[serde(
+        rename = "@unbounded",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub unbounded: Option<String>,
+    /// BinaryType: the MIME type.
+    #[serde(rename = "@mimeType", default, skip_serializing_if = "Option::is_none")]
+    pub mime_type: Option<String>,
+    /// BinaryType: the most bytes a value has, as written.
+    #[serde(rename = "@maxSize", default, skip_serializing_if = "Option::is_none")]
+    pub max_size: Option<String>,
+    /// ClockType: the clock attributes of [`Clock3`], as written.
+    #[serde(
+        rename = "@canBeDeactivated",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub can_be_deactivated: Option<String>,
+    /// ClockType: priority, as written.
+    #[serde(rename = "@priority", default, skip_serializing_if = "Option::is_none")]
+    pub priority: Option<String>,
+    /// ClockType: how the interval is known (required there).
+    #[serde(
+        rename = "@intervalVariability",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub interval_variability: Option<IntervalVariability>,
+    /// ClockType: the interval in seconds, as written.
+    #[serde(
+        rename = "@intervalDecimal",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub interval_decimal: Option<String>,
+    /// ClockType: the shift in seconds, as written.
+    #[serde(
+        rename = "@shiftDecimal",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub shift_decimal: Option<String>,
+    /// ClockType: whether counters are used, as written.
+    #[serde(
+        rename = "@supportsFraction",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub supports_fraction: Option<String>,
+    /// ClockType: ticks per second of the counters, as written.
+    #[serde(
+        rename = "@resolution",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub resolution: Option<String>,
+    /// ClockType: the interval in ticks, as written.
+    #[serde(
+        rename = "@intervalCounter",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub interval_counter: Option<String>,
+    /// ClockType: the shift in ticks, as written.
+    #[serde(
+        rename = "@shiftCounter",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub shift_counter: Option<String>,
 }
 
 /// `EnumerationType` of FMI 3.0.
@@ -324,53 +451,115 @@ pub struct ModelVariables3 {
     pub variables: Vec<Variable3>,
 }
 
-with_fields!(variable;
-    /// `Float64`.
-    pub struct Float64 {
-        /// Unit, declared in UnitDefinitions.
-        #[serde(rename = "@unit", default, skip_serializing_if = "Option::is_none")]
-        pub unit: Option<String>,
-        /// The unit a tool shows the value in by default: one of the unit's DisplayUnits.
-        #[serde(rename = "@displayUnit", default, skip_serializing_if = "Option::is_none")]
-        pub display_unit: Option<String>,
-        /// Lower bound.
-        #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
-        pub min: Option<f64>,
-        /// Upper bound.
-        #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
-        pub max: Option<f64>,
-        /// Nominal value.
-        #[serde(rename = "@nominal", default, skip_serializing_if = "Option::is_none")]
-        pub nominal: Option<f64>,
-        /// Start value: one per element, in row-major order, for an array.
-        #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
-        pub start: Option<SpaceList<f64>>,
-        /// The value reference of the state this is the derivative of.
-        #[serde(rename = "@derivative", default, skip_serializing_if = "Option::is_none")]
-        pub derivative: Option<u32>,
-        /// Its dimensions, for an array (empty for a scalar).
-        #[serde(rename = "Dimension", default, skip_serializing_if = "Vec::is_empty")]
-        pub dimensions: Vec<Dimension>,
-    }
-);
+/// Declares the float variable types, which differ only in the type of their values.
+macro_rules! float_variables {
+    ($($(#[$m:meta])* $name:ident($t:ty);)*) => {$(
+        with_fields!(variable;
+            $(#[$m])*
+            pub struct $name {
+                /// The type definition it refers to.
+                #[serde(rename = "@declaredType", default, skip_serializing_if = "Option::is_none")]
+                pub declared_type: Option<String>,
+                /// Physical quantity.
+                #[serde(rename = "@quantity", default, skip_serializing_if = "Option::is_none")]
+                pub quantity: Option<String>,
+                /// Unit, declared in UnitDefinitions.
+                #[serde(rename = "@unit", default, skip_serializing_if = "Option::is_none")]
+                pub unit: Option<String>,
+                /// The unit a tool shows the value in by default: one of the unit's DisplayUnits.
+                #[serde(rename = "@displayUnit", default, skip_serializing_if = "Option::is_none")]
+                pub display_unit: Option<String>,
+                /// Whether the value is relative (a difference), so that an offset of a display
+                /// unit does not apply.
+                #[serde(
+                    rename = "@relativeQuantity",
+                    default,
+                    skip_serializing_if = "Option::is_none"
+                )]
+                pub relative_quantity: Option<bool>,
+                /// Whether the value may grow without bound (for a solver's error control).
+                #[serde(rename = "@unbounded", default, skip_serializing_if = "Option::is_none")]
+                pub unbounded: Option<bool>,
+                /// Lower bound.
+                #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
+                pub min: Option<$t>,
+                /// Upper bound.
+                #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
+                pub max: Option<$t>,
+                /// Nominal value.
+                #[serde(rename = "@nominal", default, skip_serializing_if = "Option::is_none")]
+                pub nominal: Option<$t>,
+                /// Start value: one per element, in row-major order, for an array.
+                #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+                pub start: Option<SpaceList<$t>>,
+                /// The value reference of the state this is the derivative of.
+                #[serde(rename = "@derivative", default, skip_serializing_if = "Option::is_none")]
+                pub derivative: Option<u32>,
+                /// Whether the state may be reinitialized at an event (a state only).
+                #[serde(rename = "@reinit", default, skip_serializing_if = "Option::is_none")]
+                pub reinit: Option<bool>,
+                /// Its dimensions, for an array (empty for a scalar).
+                #[serde(rename = "Dimension", default, skip_serializing_if = "Vec::is_empty")]
+                pub dimensions: Vec<Dimension>,
+            }
+        );
+    )*};
+}
 
-with_fields!(variable;
+float_variables! {
+    /// `Float64`.
+    Float64(f64);
+    /// `Float32`.
+    Float32(f32);
+}
+
+/// Declares the integer variable types, which differ only in the type of their values.
+macro_rules! integer_variables {
+    ($($(#[$m:meta])* $name:ident($t:ty);)*) => {$(
+        with_fields!(variable;
+            $(#[$m])*
+            pub struct $name {
+                /// The type definition it refers to.
+                #[serde(rename = "@declaredType", default, skip_serializing_if = "Option::is_none")]
+                pub declared_type: Option<String>,
+                /// Physical quantity.
+                #[serde(rename = "@quantity", default, skip_serializing_if = "Option::is_none")]
+                pub quantity: Option<String>,
+                /// Lower bound.
+                #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
+                pub min: Option<$t>,
+                /// Upper bound.
+                #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
+                pub max: Option<$t>,
+                /// Start value: one per element, in row-major order, for an array.
+                #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+                pub start: Option<SpaceList<$t>>,
+                /// Its dimensions, for an array (empty for a scalar).
+                #[serde(rename = "Dimension", default, skip_serializing_if = "Vec::is_empty")]
+                pub dimensions: Vec<Dimension>,
+            }
+        );
+    )*};
+}
+
+integer_variables! {
+    /// `Int8`.
+    Int8(i8);
+    /// `UInt8`.
+    UInt8(u8);
+    /// `Int16`.
+    Int16(i16);
+    /// `UInt16`.
+    UInt16(u16);
     /// `Int32`.
-    pub struct Int32 {
-        /// Lower bound.
-        #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
-        pub min: Option<i32>,
-        /// Upper bound.
-        #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
-        pub max: Option<i32>,
-        /// Start value: one per element, in row-major order, for an array.
-        #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
-        pub start: Option<SpaceList<i32>>,
-        /// Its dimensions, for an array (empty for a scalar).
-        #[serde(rename = "Dimension", default, skip_serializing_if = "Vec::is_empty")]
-        pub dimensions: Vec<Dimension>,
-    }
-);
+    Int32(i32);
+    /// `UInt32`.
+    UInt32(u32);
+    /// `Int64`.
+    Int64(i64);
+    /// `UInt64`.
+    UInt64(u64);
+}
 
 with_fields!(variable;
     /// `Boolean`.
@@ -417,6 +606,111 @@ with_fields!(variable;
     }
 );
 
+with_fields!(variable;
+    /// `Binary`: its start value is a child element of hex digits (one per element, for an array).
+    pub struct Binary3 {
+        /// The type definition it refers to.
+        #[serde(rename = "@declaredType", default, skip_serializing_if = "Option::is_none")]
+        pub declared_type: Option<String>,
+        /// The MIME type of the bytes (default application/octet-stream).
+        #[serde(rename = "@mimeType", default, skip_serializing_if = "Option::is_none")]
+        pub mime_type: Option<String>,
+        /// The most bytes a value has.
+        #[serde(rename = "@maxSize", default, skip_serializing_if = "Option::is_none")]
+        pub max_size: Option<u64>,
+        /// Its dimensions, for an array (empty for a scalar).
+        #[serde(rename = "Dimension", default, skip_serializing_if = "Vec::is_empty")]
+        pub dimensions: Vec<Dimension>,
+        /// Start value, as hex digits.
+        #[serde(rename = "Start", default, skip_serializing_if = "Vec::is_empty")]
+        pub start: Vec<BinaryStart>,
+    }
+);
+
+/// `<Start value="..."/>` of a Binary: the bytes as hex digits.
+#[derive(Serialize, Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
+pub struct BinaryStart {
+    /// Two hex digits per byte.
+    #[serde(rename = "@value")]
+    pub value: String,
+}
+
+impl BinaryStart {
+    /// The bytes, or None where the text is not an even number of hex digits.
+    pub fn bytes(&self) -> Option<Vec<u8>> {
+        let digits = self.value.trim().as_bytes();
+        if !digits.len().is_multiple_of(2) {
+            return None;
+        }
+        digits
+            .chunks(2)
+            .map(|pair| u8::from_str_radix(std::str::from_utf8(pair).ok()?, 16).ok())
+            .collect()
+    }
+}
+
+/// How a clock's interval is known (FMI 3.0 section 2.4.7.5).
+#[derive(Serialize, Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "read", derive(Deserialize))]
+#[serde(rename_all = "lowercase")]
+pub enum IntervalVariability {
+    /// Periodic, its interval fixed by the description (the default of a [`Clock3`] built in
+    /// code; a description must name one).
+    #[default]
+    Constant,
+    /// Periodic, its interval set once before the run.
+    Fixed,
+    /// Periodic, its interval changed at the clock's ticks.
+    Tunable,
+    /// Aperiodic, the FMU gives each next interval.
+    Changing,
+    /// Aperiodic, counting down to the next tick, which the FMU gives.
+    Countdown,
+    /// Ticking when the host or the FMU triggers it.
+    Triggered,
+}
+
+with_fields!(variable;
+    /// `Clock`: the value is whether it ticks now (fmi3GetClock, fmi3SetClock).
+    pub struct Clock3 {
+        /// The type definition it refers to.
+        #[serde(rename = "@declaredType", default, skip_serializing_if = "Option::is_none")]
+        pub declared_type: Option<String>,
+        /// Whether the host may deactivate it.
+        #[serde(rename = "@canBeDeactivated", default, skip_serializing_if = "Option::is_none")]
+        pub can_be_deactivated: Option<bool>,
+        /// Its priority among the clocks (0 the highest).
+        #[serde(rename = "@priority", default, skip_serializing_if = "Option::is_none")]
+        pub priority: Option<u32>,
+        /// How its interval is known.
+        #[serde(rename = "@intervalVariability")]
+        pub interval_variability: IntervalVariability,
+        /// The interval, in seconds.
+        #[serde(rename = "@intervalDecimal", default, skip_serializing_if = "Option::is_none")]
+        pub interval_decimal: Option<f32>,
+        /// The shift of its first tick, in seconds.
+        #[serde(rename = "@shiftDecimal", default, skip_serializing_if = "Option::is_none")]
+        pub shift_decimal: Option<f32>,
+        /// Whether the interval and shift are given as counters of a resolution.
+        #[serde(rename = "@supportsFraction", default, skip_serializing_if = "Option::is_none")]
+        pub supports_fraction: Option<bool>,
+        /// Ticks per second of the counters.
+        #[serde(rename = "@resolution", default, skip_serializing_if = "Option::is_none")]
+        pub resolution: Option<u64>,
+        /// The interval, in ticks of the resolution.
+        #[serde(rename = "@intervalCounter", default, skip_serializing_if = "Option::is_none")]
+        pub interval_counter: Option<u64>,
+        /// The shift, in ticks of the resolution.
+        #[serde(rename = "@shiftCounter", default, skip_serializing_if = "Option::is_none")]
+        pub shift_counter: Option<u64>,
+        /// Always empty in a valid description: a clock is no array (kept to refuse it with a
+        /// message where a description gives one).
+        #[serde(rename = "Dimension", default, skip_serializing_if = "Vec::is_empty")]
+        pub dimensions: Vec<Dimension>,
+    }
+);
+
 /// The attributes every variable has, whatever its type.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Common3<'a> {
@@ -428,6 +722,8 @@ pub struct Common3<'a> {
     pub variability: Option<Variability>,
     /// Its dimensions (empty for a scalar).
     pub dimensions: &'a [Dimension],
+    /// Its other names.
+    pub aliases: &'a [Alias3],
 }
 
 /// `<Dimension>` of an array variable: its size, given as a number or as the value reference of
@@ -470,6 +766,8 @@ pub struct StringStart {
 #[derive(Serialize, Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "read", derive(Deserialize))]
 pub enum Variable3 {
+    // The first five in this order: the content digest of the instantiation token hashes each
+    // variant's index, and the exporter's descriptions use only these (new types go after them).
     /// `Float64`.
     Float64(Float64),
     /// `Int32`.
@@ -480,27 +778,81 @@ pub enum Variable3 {
     String(String3),
     /// `Enumeration`.
     Enumeration(Enumeration3),
+    /// `Float32`.
+    Float32(Float32),
+    /// `Int8`.
+    Int8(Int8),
+    /// `UInt8`.
+    UInt8(UInt8),
+    /// `Int16`.
+    Int16(Int16),
+    /// `UInt16`.
+    UInt16(UInt16),
+    /// `UInt32`.
+    UInt32(UInt32),
+    /// `Int64`.
+    Int64(Int64),
+    /// `UInt64`.
+    UInt64(UInt64),
+    /// `Binary`.
+    Binary(Binary3),
+    /// `Clock`.
+    Clock(Clock3),
+}
+
+/// `$body` with `$v` bound to the variable of whichever type `$var` is.
+macro_rules! each_type {
+    ($var:expr, $v:ident => $body:expr) => {
+        match $var {
+            Variable3::Float32($v) => $body,
+            Variable3::Float64($v) => $body,
+            Variable3::Int8($v) => $body,
+            Variable3::UInt8($v) => $body,
+            Variable3::Int16($v) => $body,
+            Variable3::UInt16($v) => $body,
+            Variable3::Int32($v) => $body,
+            Variable3::UInt32($v) => $body,
+            Variable3::Int64($v) => $body,
+            Variable3::UInt64($v) => $body,
+            Variable3::Boolean($v) => $body,
+            Variable3::String($v) => $body,
+            Variable3::Binary($v) => $body,
+            Variable3::Enumeration($v) => $body,
+            Variable3::Clock($v) => $body,
+        }
+    };
 }
 
 impl Variable3 {
     /// The attributes every variable has.
     pub fn common(&self) -> Common3<'_> {
-        macro_rules! of {
-            ($v:expr) => {
-                Common3 {
-                    name: &$v.name,
-                    value_reference: $v.value_reference,
-                    variability: $v.variability,
-                    dimensions: &$v.dimensions,
-                }
-            };
-        }
+        each_type!(self, v => Common3 {
+            name: &v.name,
+            value_reference: v.value_reference,
+            variability: v.variability,
+            dimensions: &v.dimensions,
+            aliases: &v.aliases,
+        })
+    }
+
+    /// The element's name: `Float64`, `UInt8`, `Clock`, ...
+    pub fn type_name(&self) -> &'static str {
         match self {
-            Variable3::Float64(v) => of!(v),
-            Variable3::Int32(v) => of!(v),
-            Variable3::Boolean(v) => of!(v),
-            Variable3::String(v) => of!(v),
-            Variable3::Enumeration(v) => of!(v),
+            Variable3::Float32(_) => "Float32",
+            Variable3::Float64(_) => "Float64",
+            Variable3::Int8(_) => "Int8",
+            Variable3::UInt8(_) => "UInt8",
+            Variable3::Int16(_) => "Int16",
+            Variable3::UInt16(_) => "UInt16",
+            Variable3::Int32(_) => "Int32",
+            Variable3::UInt32(_) => "UInt32",
+            Variable3::Int64(_) => "Int64",
+            Variable3::UInt64(_) => "UInt64",
+            Variable3::Boolean(_) => "Boolean",
+            Variable3::String(_) => "String",
+            Variable3::Binary(_) => "Binary",
+            Variable3::Enumeration(_) => "Enumeration",
+            Variable3::Clock(_) => "Clock",
         }
     }
 }
@@ -538,6 +890,13 @@ pub struct ModelStructure3 {
     /// Continuous state derivatives.
     #[serde(rename = "ContinuousStateDerivative", default)]
     pub derivatives: Vec<Unknown3>,
+    /// Clocked states (discrete states of Scheduled Execution and clocked Co-Simulation).
+    #[serde(
+        rename = "ClockedState",
+        default,
+        skip_serializing_if = "Vec::is_empty"
+    )]
+    pub clocked_states: Vec<Unknown3>,
     /// Initial unknowns.
     #[serde(rename = "InitialUnknown", default)]
     pub initial_unknowns: Vec<Unknown3>,
@@ -573,8 +932,25 @@ impl ModelDescription3 {
 impl Variable3 {
     /// The start of an integer variable with one start value, as a size.
     fn integer_start(&self) -> Option<u64> {
+        let one = |x: Option<i128>| x.and_then(|x| u64::try_from(x).ok());
+        macro_rules! single {
+            ($v:expr) => {
+                one($v
+                    .start
+                    .as_ref()
+                    .and_then(|s| s.single())
+                    .map(|&x| i128::from(x)))
+            };
+        }
         match self {
-            Variable3::Int32(i) => u64::try_from(*i.start.as_ref()?.single()?).ok(),
+            Variable3::Int8(v) => single!(v),
+            Variable3::UInt8(v) => single!(v),
+            Variable3::Int16(v) => single!(v),
+            Variable3::UInt16(v) => single!(v),
+            Variable3::Int32(v) => single!(v),
+            Variable3::UInt32(v) => single!(v),
+            Variable3::Int64(v) => single!(v),
+            Variable3::UInt64(v) => single!(v),
             _ => None,
         }
     }
@@ -582,11 +958,21 @@ impl Variable3 {
     /// How many start values it declares.
     fn start_count(&self) -> usize {
         match self {
+            Variable3::Float32(v) => v.start.as_ref().map_or(0, |s| s.0.len()),
             Variable3::Float64(v) => v.start.as_ref().map_or(0, |s| s.0.len()),
+            Variable3::Int8(v) => v.start.as_ref().map_or(0, |s| s.0.len()),
+            Variable3::UInt8(v) => v.start.as_ref().map_or(0, |s| s.0.len()),
+            Variable3::Int16(v) => v.start.as_ref().map_or(0, |s| s.0.len()),
+            Variable3::UInt16(v) => v.start.as_ref().map_or(0, |s| s.0.len()),
             Variable3::Int32(v) => v.start.as_ref().map_or(0, |s| s.0.len()),
+            Variable3::UInt32(v) => v.start.as_ref().map_or(0, |s| s.0.len()),
+            Variable3::Int64(v) => v.start.as_ref().map_or(0, |s| s.0.len()),
+            Variable3::UInt64(v) => v.start.as_ref().map_or(0, |s| s.0.len()),
             Variable3::Boolean(v) => v.start.as_ref().map_or(0, |s| s.0.len()),
             Variable3::Enumeration(v) => v.start.as_ref().map_or(0, |s| s.0.len()),
             Variable3::String(v) => v.start.len(),
+            Variable3::Binary(v) => v.start.len(),
+            Variable3::Clock(_) => 0,
         }
     }
 }
@@ -667,8 +1053,32 @@ pub fn check3(md: &ModelDescription3) -> Vec<String> {
     let mut refs = std::collections::BTreeMap::new();
     for v in &md.model_variables.variables {
         let c = v.common();
-        if !names.insert(c.name) {
-            problems.push(format!("variable name '{}' is used twice", c.name));
+        for name in std::iter::once(c.name).chain(c.aliases.iter().map(|a| a.name.as_str())) {
+            if !names.insert(name) {
+                problems.push(format!("variable name '{name}' is used twice"));
+            }
+        }
+        match v {
+            Variable3::Clock(clock) if !clock.dimensions.is_empty() => problems.push(format!(
+                "Clock '{}' has Dimension elements: a clock is no array",
+                c.name
+            )),
+            Variable3::Binary(b) => {
+                if let Some(bad) = b.start.iter().find(|s| s.bytes().is_none()) {
+                    problems.push(format!(
+                        "Binary '{}': start '{}' is no even number of hex digits",
+                        c.name, bad.value
+                    ));
+                }
+            }
+            _ => {}
+        }
+        let float = matches!(v, Variable3::Float32(_) | Variable3::Float64(_));
+        if c.aliases.iter().any(|a| a.display_unit.is_some()) && !float {
+            problems.push(format!(
+                "'{}': only a float's Alias has a displayUnit",
+                c.name
+            ));
         }
         if let Some(other) = refs.insert(c.value_reference, c.name) {
             problems.push(format!(
@@ -704,39 +1114,37 @@ pub fn check3(md: &ModelDescription3) -> Vec<String> {
             }
         }
         problems.extend(array_problems(md, v));
-        if !matches!(v, Variable3::Float64(_)) && c.variability == Some(Variability::Continuous) {
+        if !float && c.variability == Some(Variability::Continuous) {
             problems.push(format!(
-                "'{}': only Float64 variables can be continuous",
+                "'{}': only Float32 and Float64 variables can be continuous",
                 c.name
             ));
         }
     }
-    let float = |vr: u32| {
-        md.model_variables
-            .variables
-            .iter()
-            .any(|v| matches!(v, Variable3::Float64(_)) && v.common().value_reference == vr)
+    let is_float = |vr: u32| {
+        md.variable(vr)
+            .is_some_and(|v| matches!(v, Variable3::Float32(_) | Variable3::Float64(_)))
     };
     for v in &md.model_variables.variables {
-        if let Variable3::Float64(f) = v {
-            if let Some(d) = f.derivative {
-                if !float(d) {
-                    problems.push(format!(
-                        "'{}': derivative = {d} names no Float64 variable",
-                        f.name
-                    ));
-                } else if let Some(state) = md.variable(d) {
-                    let state = state.common();
-                    if state.dimensions != f.dimensions.as_slice() {
-                        problems.push(format!(
-                            "'{}': its dimensions {:?} differ from those of its state '{}', {:?}",
-                            f.name,
-                            sizes(&f.dimensions),
-                            state.name,
-                            sizes(state.dimensions)
-                        ));
-                    }
-                }
+        let (name, derivative, dimensions) = match v {
+            Variable3::Float64(f) => (&f.name, f.derivative, &f.dimensions),
+            Variable3::Float32(f) => (&f.name, f.derivative, &f.dimensions),
+            _ => continue,
+        };
+        let Some(d) = derivative else { continue };
+        if !is_float(d) {
+            problems.push(format!(
+                "'{name}': derivative = {d} names no Float32 or Float64 variable"
+            ));
+        } else if let Some(state) = md.variable(d) {
+            let state = state.common();
+            if state.dimensions != dimensions.as_slice() {
+                problems.push(format!(
+                    "'{name}': its dimensions {:?} differ from those of its state '{}', {:?}",
+                    sizes(dimensions),
+                    state.name,
+                    sizes(state.dimensions)
+                ));
             }
         }
     }
@@ -744,6 +1152,7 @@ pub fn check3(md: &ModelDescription3) -> Vec<String> {
     for (what, list) in [
         ("Output", &s.outputs),
         ("ContinuousStateDerivative", &s.derivatives),
+        ("ClockedState", &s.clocked_states),
         ("InitialUnknown", &s.initial_unknowns),
         ("EventIndicator", &s.event_indicators),
     ] {
@@ -781,7 +1190,8 @@ mod tests {
                 variability: None,
                 initial: None,
                 dimensions: vec![],
-                $($f: $v),*
+                $($f: $v,)*
+                ..Default::default()
             }
         };
     }
@@ -923,6 +1333,81 @@ mod tests {
     }
 
     #[test]
+    fn every_type_of_the_standard_is_read_and_written_back() {
+        let xml = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="T" instantiationToken="{t}">
+  <CoSimulation modelIdentifier="T"/>
+  <TypeDefinitions>
+    <BinaryType name="Blob" mimeType="text/plain" maxSize="4"/>
+    <ClockType name="Tick" intervalVariability="tunable" intervalDecimal="0.5" resolution="1000"/>
+  </TypeDefinitions>
+  <ModelVariables>
+    <Float32 name="f" valueReference="1" causality="input" start="0.1"/>
+    <UInt64 name="n" valueReference="2" causality="structuralParameter" variability="fixed" start="18446744073709551615"/>
+    <Int8 name="i" valueReference="3" causality="input" variability="discrete" start="-128"><Alias name="j"/></Int8>
+    <Binary name="b" valueReference="4" causality="input" variability="discrete" declaredType="Blob"><Start value="00ff"/></Binary>
+    <Clock name="c" valueReference="5" causality="input" declaredType="Tick" intervalVariability="tunable" canBeDeactivated="true"/>
+    <Float64 name="x" valueReference="6" causality="output" variability="discrete" clocks="5" previous="7"/>
+    <Float64 name="x_previous" valueReference="7" causality="local" variability="discrete"/>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="6"/>
+    <ClockedState valueReference="6"/>
+  </ModelStructure>
+</fmiModelDescription>"#;
+        let md = from_xml3(xml).unwrap();
+        let v = &md.model_variables.variables;
+        let names: Vec<&str> = v.iter().map(Variable3::type_name).collect();
+        assert_eq!(
+            names,
+            ["Float32", "UInt64", "Int8", "Binary", "Clock", "Float64", "Float64"]
+        );
+        assert!(matches!(&v[0], Variable3::Float32(f) if f.start == Some(0.1f32.into())));
+        assert!(
+            matches!(&v[1], Variable3::UInt64(n) if n.start == Some(u64::MAX.into())
+                && n.causality == Some(Causality::StructuralParameter))
+        );
+        assert_eq!(v[2].common().aliases[0].name, "j");
+        assert!(matches!(&v[3], Variable3::Binary(b) if b.start[0].bytes() == Some(vec![0, 255])));
+        assert!(
+            matches!(&v[4], Variable3::Clock(c) if c.interval_variability == IntervalVariability::Tunable
+                && c.can_be_deactivated == Some(true))
+        );
+        assert_eq!(md.model_structure.clocked_states[0].value_reference, 6);
+        let clock_type = match &md.type_definitions.as_ref().unwrap().types[1] {
+            TypeDefinition3::ClockType(t) => t,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(
+            clock_type.interval_variability,
+            Some(IntervalVariability::Tunable)
+        );
+        assert_eq!(check3(&md), Vec::<String>::new());
+        let written = to_xml3(&md).unwrap();
+        assert!(written.contains(r#"start="0.1""#), "{written}");
+        assert!(
+            written.contains(r#"mimeType="text/plain" maxSize="4""#),
+            "{written}"
+        );
+        assert_eq!(from_xml3(&written).unwrap(), md);
+        // Sizes from an unsigned structural parameter.
+        let mut md = md;
+        md.model_variables.variables[0] = Variable3::Float32(Float32 {
+            name: "a".into(),
+            value_reference: 1,
+            dimensions: vec![Dimension {
+                start: None,
+                value_reference: Some(2),
+            }],
+            ..Default::default()
+        });
+        assert_eq!(
+            md.element_count(&md.model_variables.variables[0]),
+            Some(u64::MAX)
+        );
+    }
+
+    #[test]
     fn check3_names_each_broken_rule() {
         let mut md = sample();
         if let Variable3::Int32(i) = &mut md.model_variables.variables[1] {
@@ -952,7 +1437,7 @@ mod tests {
             "{problems}"
         );
         assert!(
-            problems.contains("'n': only Float64 variables can be continuous"),
+            problems.contains("'n': only Float32 and Float64 variables can be continuous"),
             "{problems}"
         );
         assert!(

@@ -16,7 +16,8 @@ pub enum Rule {
     UniqueName,
     /// 2.2.9: names follow the structured naming convention, if declared.
     StructuredName,
-    /// 2.2.7: value references are unique per base type.
+    /// 2.2.7: variables of one base type that share a value reference are aliases, with
+    /// identical values: their start values agree.
     UniqueValueReference,
     /// 2.2.7: the combination of causality and variability is allowed.
     CausalityVariability,
@@ -55,7 +56,9 @@ impl Rule {
             Rule::ModelIdentifier => "modelIdentifier must be a C identifier",
             Rule::UniqueName => "variable names must be unique",
             Rule::StructuredName => "names must follow the structured naming convention",
-            Rule::UniqueValueReference => "value references must be unique per type",
+            Rule::UniqueValueReference => {
+                "variables sharing a value reference of one type are aliases: their starts agree"
+            }
             Rule::CausalityVariability => "causality and variability must be an allowed pair",
             Rule::ContinuousReal => "only Real variables may be continuous",
             Rule::InitialAllowed => "initial must be allowed for the causality and variability",
@@ -224,6 +227,20 @@ impl<'a> Checker<'a> {
         &self.md.model_variables.variables
     }
 
+    /// The unit of the SimpleType a Real declares, where it declares one with a unit.
+    fn declared_unit(&self, r: &RealAttributes) -> Option<&'a String> {
+        let name = r.declared_type.as_ref()?;
+        self.md
+            .type_definitions
+            .iter()
+            .flat_map(|t| &t.types)
+            .find(|t| &t.name == name)
+            .and_then(|t| match &t.kind {
+                SimpleTypeKind::Real(a) => a.unit.as_ref(),
+                _ => None,
+            })
+    }
+
     fn header(&mut self) {
         let md = self.md;
         if md.fmi_version != "2.0" {
@@ -306,7 +323,7 @@ impl<'a> Checker<'a> {
             }
         }
         let mut names = HashSet::new();
-        let mut refs: HashMap<(&str, u32), &str> = HashMap::new();
+        let mut refs: HashMap<(&str, u32), (&str, Option<String>)> = HashMap::new();
         for v in self.vars() {
             let name = Some(v.name.as_str());
             let mut found = vec![];
@@ -317,11 +334,25 @@ impl<'a> Checker<'a> {
                 found.push((Rule::StructuredName, "not a structured name".to_string()));
             }
             let key = (v.kind.type_name(), v.value_reference);
-            if let Some(other) = refs.insert(key, &v.name) {
-                found.push((
-                    Rule::UniqueValueReference,
-                    format!("{} valueReference {} is also '{other}'", key.0, key.1),
-                ));
+            let start = v.kind.start_text();
+            match refs.get(&key) {
+                // An alias of an earlier variable: the same value, so no other start.
+                Some((other, Some(theirs))) if start.as_ref().is_some_and(|s| s != theirs) => {
+                    found.push((
+                        Rule::UniqueValueReference,
+                        format!(
+                            "{} valueReference {} is also '{other}' (an alias), whose start {theirs} \
+                             differs from {}",
+                            key.0,
+                            key.1,
+                            start.as_deref().unwrap_or_default()
+                        ),
+                    ))
+                }
+                Some((_, Some(_))) => {}
+                _ => {
+                    refs.insert(key, (&v.name, start));
+                }
             }
             let (c, var) = (v.causality(), v.variability());
             if !allowed_pair(c, var) {
@@ -402,7 +433,9 @@ impl<'a> Checker<'a> {
                     }
                 }
                 if let Some(d) = &r.display_unit {
-                    let offered = r.unit.as_ref().is_some_and(|u| {
+                    // The unit is the variable's own, else its declared type's.
+                    let unit = r.unit.as_ref().or_else(|| self.declared_unit(r));
+                    let offered = unit.is_some_and(|u| {
                         self.md
                             .unit_definitions
                             .iter()

@@ -103,7 +103,10 @@ fn sample() -> ModelDescription {
                     causality: Some(Parameter),
                     variability: Some(Fixed),
                     initial: None,
-                    kind: VariableKind::Boolean(BooleanAttributes { start: Some(false) }),
+                    kind: VariableKind::Boolean(BooleanAttributes {
+                        start: Some(false),
+                        ..Default::default()
+                    }),
                 },
                 ScalarVariable {
                     name: "mode".into(),
@@ -263,6 +266,15 @@ fn vars(md: &mut ModelDescription) -> &mut Vec<ScalarVariable> {
     &mut md.model_variables.variables
 }
 
+/// FMI 2.0's aliases: variables of one base type that share a value reference.
+#[test]
+fn aliases_are_allowed_where_their_starts_agree() {
+    let mut md = sample();
+    // y2[1] becomes another name of y: neither has a start.
+    vars(&mut md)[3].value_reference = 2;
+    assert_eq!(validate(&md).map_err(|v| v.to_string()), Ok(()));
+}
+
 /// Breaks one rule at a time and expects that rule, for that variable.
 #[test]
 fn each_broken_rule_is_named() {
@@ -285,9 +297,10 @@ fn each_broken_rule_is_named() {
             Some("y..z"),
         ),
         (
-            |md| vars(md)[3].value_reference = 2,
+            // An alias of p.k (start 1.5) whose own start differs.
+            |md| vars(md)[1].value_reference = 0,
             Rule::UniqueValueReference,
-            Some("y2[1]"),
+            Some("u"),
         ),
         (
             |md| vars(md)[0].variability = Some(Variability::Continuous),

@@ -366,6 +366,20 @@ pub struct TypeAttributes {
     /// Nominal value, as written.
     #[serde(rename = "@nominal", default, skip_serializing_if = "Option::is_none")]
     pub nominal: Option<String>,
+    /// Real: whether values are differences, as written.
+    #[serde(
+        rename = "@relativeQuantity",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub relative_quantity: Option<String>,
+    /// Real: whether values may grow without bound, as written.
+    #[serde(
+        rename = "@unbounded",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub unbounded: Option<String>,
 }
 
 /// An enumeration's items (the same `Item` in FMI 2.0 and FMI 3.0).
@@ -476,6 +490,9 @@ pub enum Causality {
     Local,
     /// Time.
     Independent,
+    /// FMI 3.0 only: a parameter that sets the structure, such as an array's size (section
+    /// 2.4.7.4); FMI 2.0 has none, and the FMI 2.0 rules refuse it.
+    StructuralParameter,
 }
 
 /// Variability of a variable.
@@ -587,6 +604,17 @@ impl VariableKind {
         }
     }
 
+    /// The start value as written, where one is given.
+    pub fn start_text(&self) -> Option<String> {
+        match self {
+            VariableKind::Real(r) => r.start.map(|x| x.to_text()),
+            VariableKind::Integer(i) => i.start.map(|x| x.to_text()),
+            VariableKind::Boolean(b) => b.start.map(|x| x.to_text()),
+            VariableKind::String(s) => s.start.clone(),
+            VariableKind::Enumeration(e) => e.start.map(|x| x.to_text()),
+        }
+    }
+
     /// Whether a start value is given.
     pub fn has_start(&self) -> bool {
         match self {
@@ -603,6 +631,13 @@ impl VariableKind {
 #[derive(Serialize, Debug, Clone, PartialEq, Default)]
 #[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct RealAttributes {
+    /// The SimpleType of TypeDefinitions it refers to.
+    #[serde(
+        rename = "@declaredType",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub declared_type: Option<String>,
     /// Physical quantity.
     #[serde(rename = "@quantity", default, skip_serializing_if = "Option::is_none")]
     pub quantity: Option<String>,
@@ -616,6 +651,13 @@ pub struct RealAttributes {
         skip_serializing_if = "Option::is_none"
     )]
     pub display_unit: Option<String>,
+    /// Whether the value is a difference, to which a display unit's offset does not apply.
+    #[serde(
+        rename = "@relativeQuantity",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub relative_quantity: Option<bool>,
     /// Lower bound.
     #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
     pub min: Option<f64>,
@@ -625,6 +667,13 @@ pub struct RealAttributes {
     /// Nominal value.
     #[serde(rename = "@nominal", default, skip_serializing_if = "Option::is_none")]
     pub nominal: Option<f64>,
+    /// Whether the value may grow without bound (for a solver's error control).
+    #[serde(
+        rename = "@unbounded",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub unbounded: Option<bool>,
     /// Start value.
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
     pub start: Option<f64>,
@@ -635,12 +684,25 @@ pub struct RealAttributes {
         skip_serializing_if = "Option::is_none"
     )]
     pub derivative: Option<u32>,
+    /// Whether a state may be reinitialized at an event (a state only).
+    #[serde(rename = "@reinit", default, skip_serializing_if = "Option::is_none")]
+    pub reinit: Option<bool>,
 }
 
 /// Attributes of `Integer`.
 #[derive(Serialize, Debug, Clone, PartialEq, Default)]
 #[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct IntegerAttributes {
+    /// The SimpleType of TypeDefinitions it refers to.
+    #[serde(
+        rename = "@declaredType",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub declared_type: Option<String>,
+    /// Physical quantity.
+    #[serde(rename = "@quantity", default, skip_serializing_if = "Option::is_none")]
+    pub quantity: Option<String>,
     /// Lower bound.
     #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
     pub min: Option<i32>,
@@ -674,6 +736,13 @@ pub struct EnumerationAttributes {
 #[derive(Serialize, Debug, Clone, PartialEq, Default)]
 #[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct BooleanAttributes {
+    /// The SimpleType of TypeDefinitions it refers to.
+    #[serde(
+        rename = "@declaredType",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub declared_type: Option<String>,
     /// Start value.
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
     pub start: Option<bool>,
@@ -683,6 +752,13 @@ pub struct BooleanAttributes {
 #[derive(Serialize, Debug, Clone, PartialEq, Default)]
 #[cfg_attr(feature = "read", derive(Deserialize))]
 pub struct StringAttributes {
+    /// The SimpleType of TypeDefinitions it refers to.
+    #[serde(
+        rename = "@declaredType",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub declared_type: Option<String>,
     /// Start value.
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
     pub start: Option<String>,
@@ -797,38 +873,52 @@ impl<T> SpaceList<T> {
     }
 }
 
+/// A float's text: XML Schema's INF, -INF and NaN, else `finite` (Rust's shortest round-trip text
+/// of the float's own type).
+fn float_text(x: f64, finite: String) -> String {
+    match x {
+        x if x.is_nan() => "NaN".into(),
+        f64::INFINITY => "INF".into(),
+        f64::NEG_INFINITY => "-INF".into(),
+        _ => finite,
+    }
+}
+
 /// XML Schema's `xs:double`: Rust's shortest round-trip text, and INF, -INF, NaN.
 impl ListItem for f64 {
     fn to_text(&self) -> String {
-        match *self {
-            x if x.is_nan() => "NaN".into(),
-            f64::INFINITY => "INF".into(),
-            f64::NEG_INFINITY => "-INF".into(),
-            x => x.to_string(),
+        float_text(*self, self.to_string())
+    }
+    fn from_text(s: &str) -> Option<Self> {
+        s.parse().ok()
+    }
+}
+
+/// XML Schema's `xs:float`, as `xs:double` above.
+impl ListItem for f32 {
+    fn to_text(&self) -> String {
+        float_text(f64::from(*self), self.to_string())
+    }
+    fn from_text(s: &str) -> Option<Self> {
+        s.parse().ok()
+    }
+}
+
+/// The integers, in the decimal text of XML Schema's integer types.
+macro_rules! integer_items {
+    ($($t:ty),*) => {$(
+        impl ListItem for $t {
+            fn to_text(&self) -> String {
+                self.to_string()
+            }
+            fn from_text(s: &str) -> Option<Self> {
+                s.parse().ok()
+            }
         }
-    }
-    fn from_text(s: &str) -> Option<Self> {
-        s.parse().ok()
-    }
+    )*};
 }
 
-impl ListItem for i32 {
-    fn to_text(&self) -> String {
-        self.to_string()
-    }
-    fn from_text(s: &str) -> Option<Self> {
-        s.parse().ok()
-    }
-}
-
-impl ListItem for i64 {
-    fn to_text(&self) -> String {
-        self.to_string()
-    }
-    fn from_text(s: &str) -> Option<Self> {
-        s.parse().ok()
-    }
-}
+integer_items!(i8, u8, i16, u16, i32, u32, i64, u64);
 
 /// XML Schema's `xs:boolean`: written `true`/`false`, read also as `1`/`0`.
 impl ListItem for bool {
@@ -841,15 +931,6 @@ impl ListItem for bool {
             "false" | "0" => Some(false),
             _ => None,
         }
-    }
-}
-
-impl ListItem for u32 {
-    fn to_text(&self) -> String {
-        self.to_string()
-    }
-    fn from_text(s: &str) -> Option<Self> {
-        s.parse().ok()
     }
 }
 

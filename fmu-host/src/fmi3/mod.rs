@@ -1,6 +1,7 @@
 //! FMI 3.0: [`Fmu`] loads an archive, [`Instance`] drives one instance of it (Co-Simulation or
-//! Model Exchange), [`State`] is a saved FMU state. Variables of the types Float64, Int32,
-//! Boolean, String and Enumeration (what the model-description crate reads).
+//! Model Exchange), [`State`] is a saved FMU state. Every variable of the description is known by
+//! its name and its aliases; the get and set calls take Float64, Int32, Boolean, String and
+//! Enumeration.
 
 pub mod abi;
 
@@ -17,18 +18,35 @@ use model_description::fmi3::{ModelDescription3, Variable3};
 use std::ffi::c_char;
 use std::path::Path;
 
+/// The index of a variable's type in [`TYPE_NAMES`]. The first five are those the get and set
+/// calls here take; the others are read from the description (their names and value references
+/// known, a call of another type refused naming theirs).
 fn type_index(v: &Variable3) -> usize {
-    match v {
-        Variable3::Float64(_) => 0,
-        Variable3::Int32(_) => 1,
-        Variable3::Boolean(_) => 2,
-        Variable3::String(_) => 3,
-        Variable3::Enumeration(_) => 4,
-    }
+    let name = v.type_name();
+    TYPE_NAMES
+        .iter()
+        .position(|&t| t == name)
+        .expect("TYPE_NAMES names every type of Variable3")
 }
 
 // An Enumeration is read and set with fmi3GetInt64 and fmi3SetInt64.
-const TYPE_NAMES: [&str; 5] = ["Float64", "Int32", "Boolean", "String", "Enumeration"];
+const TYPE_NAMES: [&str; 15] = [
+    "Float64",
+    "Int32",
+    "Boolean",
+    "String",
+    "Enumeration",
+    "Float32",
+    "Int8",
+    "UInt8",
+    "Int16",
+    "UInt16",
+    "UInt32",
+    "Int64",
+    "UInt64",
+    "Binary",
+    "Clock",
+];
 
 /// An FMI 3.0 FMU, unpacked and loaded. The folder it was unpacked to is removed on drop.
 pub struct Fmu {
@@ -57,12 +75,16 @@ impl Fmu {
         let variables = Variables::new(
             &description.model_name,
             &TYPE_NAMES,
-            description.model_variables.variables.iter().map(|v| {
+            // Each variable by its name and by each of its aliases.
+            description.model_variables.variables.iter().flat_map(|v| {
                 let c = v.common();
                 let size = description
                     .element_count(v)
                     .and_then(|n| usize::try_from(n).ok());
-                (c.name, c.value_reference, type_index(v), size)
+                let (vr, ty) = (c.value_reference, type_index(v));
+                std::iter::once(c.name)
+                    .chain(c.aliases.iter().map(|a| a.name.as_str()))
+                    .map(move |name| (name, vr, ty, size))
             }),
         );
         let loaded = Loaded::new(
