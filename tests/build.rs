@@ -44,6 +44,8 @@ fn main() {
     println!("cargo:rerun-if-changed=c/host3.c");
     println!("cargo:rerun-if-changed=c/host.h");
     println!("cargo:rerun-if-changed=c/euler_vdp.c");
+    println!("cargo:rerun-if-changed=c/every_type3.c");
+    println!("cargo:rerun-if-changed=c/every_type3_stubs.c");
 
     // The C hosts are programs of their own: compile them with the compiler cc selects, each
     // against its standard's headers (both in fmpy's c-code folder).
@@ -72,20 +74,52 @@ fn main() {
 
     // The exact step's yardstick (benches/do_step.rs): an FMU binary in C of the Reference FMUs'
     // kind, optimized as their release builds are.
-    let library = out.join("libeuler_vdp.so");
+    let library = shared_library(
+        &compiler,
+        &include,
+        &out,
+        "libeuler_vdp.so",
+        "-O3",
+        &["c/euler_vdp.c"],
+    );
+    println!("cargo:rustc-env=C_EULER_VDP={}", library.display());
+    // An FMI 3.0 FMU binary of every numeric type (tests/every_type.rs packs it into an archive).
+    let sources = ["c/every_type3.c", "c/every_type3_stubs.c"];
+    let library = shared_library(
+        &compiler,
+        &include,
+        &out,
+        "libevery_type3.so",
+        "-O1",
+        &sources,
+    );
+    println!("cargo:rustc-env=C_EVERY_TYPE3={}", library.display());
+}
+
+/// Compiles `sources` into the shared library `name` in `out`, against the FMI headers in
+/// `include`, warnings as errors, at optimization `opt`.
+fn shared_library(
+    compiler: &cc::Tool,
+    include: &Path,
+    out: &Path,
+    name: &str,
+    opt: &str,
+    sources: &[&str],
+) -> PathBuf {
+    let library = out.join(name);
     let status = compiler
         .to_command()
         .args([
-            "-std=c99", "-Wall", "-Wextra", "-Werror", "-O3", "-fPIC", "-shared",
+            "-std=c99", "-Wall", "-Wextra", "-Werror", opt, "-fPIC", "-shared",
         ])
         .arg("-I")
-        .arg(&include)
-        .arg("c/euler_vdp.c")
+        .arg(include)
+        .args(sources)
         .arg("-o")
         .arg(&library)
         .arg("-lm")
         .status()
         .expect("the C compiler runs");
-    assert!(status.success(), "compiling c/euler_vdp.c failed");
-    println!("cargo:rustc-env=C_EULER_VDP={}", library.display());
+    assert!(status.success(), "compiling {sources:?} failed");
+    library
 }

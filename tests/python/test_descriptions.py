@@ -7,6 +7,7 @@ valid by fmpy against the standard's schema; model-description reads it and writ
 example round_trip), and fmpy finds the result valid and the same in every attribute it reads.
 (fmpy 0.3.32 refuses a BinaryType with mimeType or maxSize, which the schema allows: the Binary
 variable carries them here, and model-description's unit tests the type's.)"""
+import pathlib
 import subprocess
 
 import attrs
@@ -220,3 +221,40 @@ def test_what_the_schema_or_the_rules_forbid_is_named(round_trip, tmp_path):
     program = ROOT / "target" / "debug" / "examples" / "round_trip"
     r = subprocess.run([str(program), str(src), str(tmp_path / "x.xml")], capture_output=True, text=True)
     assert r.returncode != 0 and "256" in r.stderr, r.stderr
+
+
+def test_fmpy_runs_the_c_fmu_of_every_numeric_type_as_fmu_host_does(tmp_path):
+    """tests/c/every_type3.c with tests/c/every_type3.xml, compiled and packed here as
+    tests/tests/every_type.rs packs it for fmu-host: fmpy sets each input to its type's extremes
+    and reads them back from the outputs."""
+    import shutil
+    import zipfile
+    import fmpy
+    import numpy as np
+    from fmpy import simulate_fmu
+    compiler = shutil.which("cc") or shutil.which("gcc")
+    if compiler is None:
+        pytest.fail("no C compiler (cc) to build tests/c/every_type3.c")
+    headers = pathlib.Path(fmpy.__file__).parent / "c-code"
+    binary = tmp_path / "EveryType.so"
+    subprocess.run([compiler, "-std=c99", "-shared", "-fPIC", "-O1", "-I", str(headers),
+                    str(ROOT / "tests/c/every_type3.c"), str(ROOT / "tests/c/every_type3_stubs.c"),
+                    "-o", str(binary)], check=True)
+    fmu = tmp_path / "EveryType.fmu"
+    with zipfile.ZipFile(fmu, "w") as z:
+        z.write(ROOT / "tests/c/every_type3.xml", "modelDescription.xml")
+        z.write(binary, "binaries/x86_64-linux/EveryType.so")
+    extremes = {
+        "Float32": [np.finfo(np.float32).tiny, np.finfo(np.float32).max],
+        "Float64": [-1e308, 5e-324],
+        "Int8": [-128, 127], "UInt8": [0, 255], "Int16": [-32768, 32767], "UInt16": [0, 65535],
+        "Int32": [-2**31, 2**31 - 1], "UInt32": [0, 2**32 - 1],
+        "Int64": [-2**63, 2**63 - 1], "UInt64": [0, 2**64 - 1],
+        "Boolean": [False, True],
+    }
+    for k in range(2):
+        starts = {f"{t}_input": values[k] for t, values in extremes.items()}
+        r = simulate_fmu(str(fmu), start_values=starts, stop_time=1.0, output_interval=0.5)
+        for t, values in extremes.items():
+            column = r[f"{t}_output"]
+            assert all(column == values[k]), (t, column, values[k])

@@ -48,6 +48,20 @@ crate::table::function_table! {
         fmi3UpdateDiscreteStates: fn(fmi3Instance, *mut fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut f64) -> fmi3Status;
     }
     optional {
+        fmi3GetFloat32: fn(fmi3Instance, Vrs, usize, *mut f32, usize) -> fmi3Status;
+        fmi3GetInt8: fn(fmi3Instance, Vrs, usize, *mut i8, usize) -> fmi3Status;
+        fmi3GetUInt8: fn(fmi3Instance, Vrs, usize, *mut u8, usize) -> fmi3Status;
+        fmi3GetInt16: fn(fmi3Instance, Vrs, usize, *mut i16, usize) -> fmi3Status;
+        fmi3GetUInt16: fn(fmi3Instance, Vrs, usize, *mut u16, usize) -> fmi3Status;
+        fmi3GetUInt32: fn(fmi3Instance, Vrs, usize, *mut u32, usize) -> fmi3Status;
+        fmi3GetUInt64: fn(fmi3Instance, Vrs, usize, *mut u64, usize) -> fmi3Status;
+        fmi3SetFloat32: fn(fmi3Instance, Vrs, usize, *const f32, usize) -> fmi3Status;
+        fmi3SetInt8: fn(fmi3Instance, Vrs, usize, *const i8, usize) -> fmi3Status;
+        fmi3SetUInt8: fn(fmi3Instance, Vrs, usize, *const u8, usize) -> fmi3Status;
+        fmi3SetInt16: fn(fmi3Instance, Vrs, usize, *const i16, usize) -> fmi3Status;
+        fmi3SetUInt16: fn(fmi3Instance, Vrs, usize, *const u16, usize) -> fmi3Status;
+        fmi3SetUInt32: fn(fmi3Instance, Vrs, usize, *const u32, usize) -> fmi3Status;
+        fmi3SetUInt64: fn(fmi3Instance, Vrs, usize, *const u64, usize) -> fmi3Status;
         fmi3GetFMUState: fn(fmi3Instance, *mut fmi3FMUState) -> fmi3Status;
         fmi3SetFMUState: fn(fmi3Instance, fmi3FMUState) -> fmi3Status;
         fmi3FreeFMUState: fn(fmi3Instance, *mut fmi3FMUState) -> fmi3Status;

@@ -1,7 +1,7 @@
 //! FMI 3.0: [`Fmu`] loads an archive, [`Instance`] drives one instance of it (Co-Simulation or
 //! Model Exchange), [`State`] is a saved FMU state. Every variable of the description is known by
-//! its name and its aliases; the get and set calls take Float64, Int32, Boolean, String and
-//! Enumeration.
+//! its name and its aliases; the get and set calls take every numeric type (Float32, Float64, Int8
+//! to UInt64), Boolean, String and Enumeration; Binary and Clock variables are named but not read.
 
 pub mod abi;
 
@@ -18,9 +18,8 @@ use model_description::fmi3::{ModelDescription3, Variable3};
 use std::ffi::c_char;
 use std::path::Path;
 
-/// The index of a variable's type in [`TYPE_NAMES`]. The first five are those the get and set
-/// calls here take; the others are read from the description (their names and value references
-/// known, a call of another type refused naming theirs).
+/// The index of a variable's type in [`TYPE_NAMES`], by which each get and set call checks the
+/// references it is given (a call of another type refused naming the variable's).
 fn type_index(v: &Variable3) -> usize {
     let name = v.type_name();
     TYPE_NAMES
@@ -47,6 +46,51 @@ const TYPE_NAMES: [&str; 15] = [
     "Binary",
     "Clock",
 ];
+
+/// The get and set calls of the numeric types beyond Float64 and Int32, by value reference (each
+/// checked to be of the type, the values counted against the references' elements) and by name (an
+/// array's elements in row-major order).
+macro_rules! numeric_access {
+    ($($ty:ident($t:ty, $index:expr, $get:ident, $set:ident):
+        $get_refs:ident, $set_refs:ident, $get_named:ident, $set_named:ident;)*) => {$(
+        #[doc = concat!(stringify!($get), " by value reference into `out`, each checked to be a ",
+            stringify!($ty), "'s.")]
+        pub fn $get_refs(&self, refs: &[u32], out: &mut [$t]) -> Result<(), Error> {
+            self.fmu.loaded.variables.values(stringify!($get), refs, $index, out.len())?;
+            // SAFETY: a live instance; each array holds the length passed with it.
+            self.check(stringify!($get), || unsafe {
+                (self.api.$get)(self.core.component, refs.as_ptr(), refs.len(), out.as_mut_ptr(), out.len())
+            })
+        }
+
+        #[doc = concat!(stringify!($set), " by value reference, each checked to be a ",
+            stringify!($ty), "'s.")]
+        pub fn $set_refs(&self, refs: &[u32], values: &[$t]) -> Result<(), Error> {
+            self.fmu.loaded.variables.values(stringify!($set), refs, $index, values.len())?;
+            // SAFETY: a live instance; each array holds the length passed with it.
+            self.check(stringify!($set), || unsafe {
+                (self.api.$set)(self.core.component, refs.as_ptr(), refs.len(), values.as_ptr(), values.len())
+            })
+        }
+
+        #[doc = concat!(stringify!($get), " of named ", stringify!($ty),
+            " variables: their values in order, an array's elements in row-major order.")]
+        pub fn $get_named(&self, names: &[&str]) -> Result<Vec<$t>, Error> {
+            let variables = &self.fmu.loaded.variables;
+            let refs = variables.all_typed(names, $index)?;
+            let mut out = vec![<$t>::default(); variables.check(&refs, $index)?];
+            self.$get_refs(&refs, &mut out)?;
+            Ok(out)
+        }
+
+        #[doc = concat!(stringify!($set), " of named ", stringify!($ty),
+            " variables, a value each (an array's elements by reference: `", stringify!($set_refs), "`).")]
+        pub fn $set_named(&self, values: &[(&str, $t)]) -> Result<(), Error> {
+            let (refs, values) = split(&self.fmu.loaded.variables, values, $index)?;
+            self.$set_refs(&refs, &values)
+        }
+    )*};
+}
 
 /// An FMI 3.0 FMU, unpacked and loaded. The folder it was unpacked to is removed on drop.
 pub struct Fmu {
@@ -751,6 +795,24 @@ impl<'a> Instance<'a> {
         Ok(self
             .get_string_refs(&[self.fmu.loaded.variables.scalar(name, 3)?])?
             .remove(0))
+    }
+
+    numeric_access! {
+        Float32(f32, 5, fmi3GetFloat32, fmi3SetFloat32):
+            get_float32_refs, set_float32_refs, get_float32, set_float32;
+        Int8(i8, 6, fmi3GetInt8, fmi3SetInt8): get_int8_refs, set_int8_refs, get_int8, set_int8;
+        UInt8(u8, 7, fmi3GetUInt8, fmi3SetUInt8):
+            get_uint8_refs, set_uint8_refs, get_uint8, set_uint8;
+        Int16(i16, 8, fmi3GetInt16, fmi3SetInt16):
+            get_int16_refs, set_int16_refs, get_int16, set_int16;
+        UInt16(u16, 9, fmi3GetUInt16, fmi3SetUInt16):
+            get_uint16_refs, set_uint16_refs, get_uint16, set_uint16;
+        UInt32(u32, 10, fmi3GetUInt32, fmi3SetUInt32):
+            get_uint32_refs, set_uint32_refs, get_uint32, set_uint32;
+        Int64(i64, 11, fmi3GetInt64, fmi3SetInt64):
+            get_int64_refs, set_int64_refs, get_int64, set_int64;
+        UInt64(u64, 12, fmi3GetUInt64, fmi3SetUInt64):
+            get_uint64_refs, set_uint64_refs, get_uint64, set_uint64;
     }
 
     /// fmi3GetFMUState: a copy of the instance's state.

@@ -1,0 +1,77 @@
+//! fmu-host's get and set calls of every FMI 3.0 numeric type, on an FMU this project's exporter
+//! cannot write: tests/c/every_type3.c (each input fed through to its output, compiled by the build
+//! script against fmpy's FMI 3.0 header) with tests/c/every_type3.xml, packed here. Each type's
+//! extremes go in and come out the same; a value of one type on another's reference, and a wrong
+//! count of values, are refused by the host before the FMU is called.
+
+use fmu_host::fmi3::Fmu as Fmu3;
+use fmu_host::Interface;
+use std::io::Write;
+
+/// The archive of the C FMU, in `dir`.
+fn packed(dir: &std::path::Path) -> Fmu3 {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let xml = std::fs::read(root.join("c/every_type3.xml")).expect("the description");
+    let binary = std::fs::read(env!("C_EVERY_TYPE3")).expect("the compiled binary");
+    let path = dir.join("EveryType.fmu");
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).expect("the archive"));
+    for (name, bytes) in [
+        ("modelDescription.xml", &xml),
+        ("binaries/x86_64-linux/EveryType.so", &binary),
+    ] {
+        let options = zip::write::SimpleFileOptions::default().unix_permissions(0o755);
+        zip.start_file(name, options).expect("an entry");
+        zip.write_all(bytes).expect("written");
+    }
+    zip.finish().expect("finished");
+    Fmu3::load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn every_numeric_type_goes_in_and_comes_out_at_its_extremes() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let fmu = packed(dir.path());
+    let inst = fmu
+        .instantiate("every type", Interface::CoSimulation)
+        .expect("instantiated");
+    inst.initialize(0.0, Some(1.0)).expect("initialized");
+    // The start values, fed through at initialization.
+    assert_eq!(inst.get_float32(&["Float32_output"]).unwrap(), [1.5]);
+    assert_eq!(inst.get_float64(&["Float64_output"]).unwrap(), [2.5]);
+    macro_rules! round_trip {
+        ($($set:ident, $get:ident, $input:literal, $output:literal, [$($x:expr),*];)*) => {$(
+            for x in [$($x),*] {
+                inst.$set(&[($input, x)]).unwrap();
+                inst.do_step(0.0, 0.5).unwrap();
+                assert_eq!(inst.$get(&[$output]).unwrap(), [x], "{}", $input);
+            }
+        )*};
+    }
+    round_trip! {
+        set_float32, get_float32, "Float32_input", "Float32_output", [f32::MIN_POSITIVE, f32::MAX, -0.1];
+        set_int8, get_int8, "Int8_input", "Int8_output", [i8::MIN, i8::MAX];
+        set_uint8, get_uint8, "UInt8_input", "UInt8_output", [u8::MIN, u8::MAX];
+        set_int16, get_int16, "Int16_input", "Int16_output", [i16::MIN, i16::MAX];
+        set_uint16, get_uint16, "UInt16_input", "UInt16_output", [u16::MIN, u16::MAX];
+        set_uint32, get_uint32, "UInt32_input", "UInt32_output", [u32::MIN, u32::MAX];
+        set_int64, get_int64, "Int64_input", "Int64_output", [i64::MIN, i64::MAX];
+        set_uint64, get_uint64, "UInt64_input", "UInt64_output", [u64::MIN, u64::MAX];
+    }
+    for x in [i32::MIN, i32::MAX] {
+        inst.set_int32(&[("Int32_input", x)]).unwrap();
+        inst.do_step(0.0, 0.5).unwrap();
+        assert_eq!(inst.int32("Int32_output").unwrap(), x);
+    }
+    // A value of another type, and another count of values, are the host's to refuse.
+    let e = inst
+        .set_uint8(&[("Int8_input", 1)])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("Int8") && e.contains("UInt8"), "{e}");
+    let vr = fmu.value_reference("UInt64_input").unwrap();
+    let e = inst
+        .set_uint64_refs(&[vr], &[1, 2])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("fmi3SetUInt64"), "{e}");
+}
