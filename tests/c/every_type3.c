@@ -1,4 +1,4 @@
-/* An FMI 3.0 Co-Simulation FMU of every numeric type and Boolean, for the tests of fmu-host on
+/* An FMI 3.0 Co-Simulation FMU of every numeric type, Boolean and Binary, for the tests of fmu-host on
  * what this project's exporter does not write (tests/tests/every_type.rs, test_every_type.py):
  * after the Reference FMUs' Feedthrough, each type has an input (value reference 2k + 1) and an
  * output (2k + 2) that equals it after each step; value reference 0 is time. Written against the
@@ -25,6 +25,9 @@ typedef struct {
     fmi3Int64 i64[2];
     fmi3UInt64 u64[2];
     fmi3Boolean b[2];
+    /* The Binary input (value reference 23) and output (24), at most 16 bytes each. */
+    fmi3Byte bin[2][16];
+    size_t bin_size[2];
     fmi3InstanceEnvironment env;
     fmi3LogMessageCallback log;
 } Instance;
@@ -91,6 +94,33 @@ static void feed_through(Instance *s) {
     s->i64[1] = s->i64[0];
     s->u64[1] = s->u64[0];
     s->b[1] = s->b[0];
+    memcpy(s->bin[1], s->bin[0], s->bin_size[0]);
+    s->bin_size[1] = s->bin_size[0];
+}
+
+fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                         size_t sizes[], fmi3Binary values[], size_t n) {
+    Instance *s = instance;
+    if (n != nvr) return refuse(s, "one value per reference");
+    for (size_t i = 0; i < nvr; i++) {
+        if (vr[i] != 23 && vr[i] != 24) return refuse(s, "not a Binary reference");
+        sizes[i] = s->bin_size[vr[i] - 23];
+        values[i] = s->bin[vr[i] - 23];
+    }
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                         const size_t sizes[], const fmi3Binary values[], size_t n) {
+    Instance *s = instance;
+    if (n != nvr) return refuse(s, "one value per reference");
+    for (size_t i = 0; i < nvr; i++) {
+        if (vr[i] != 23) return refuse(s, "not the Binary input");
+        if (sizes[i] > sizeof s->bin[0]) return refuse(s, "a Binary of more than 16 bytes");
+        memcpy(s->bin[0], values[i], sizes[i]);
+        s->bin_size[0] = sizes[i];
+    }
+    return fmi3OK;
 }
 
 const char *fmi3GetVersion(void) { return fmi3Version; }
@@ -121,6 +151,8 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String name, fmi3String token, fmi3
     s->f32[0] = 1.5f;
     s->f64[0] = 2.5;
     s->b[0] = true;
+    memcpy(s->bin[0], "\x0b\xad\xca\xfe", 4);
+    s->bin_size[0] = 4;
     feed_through(s);
     return s;
 }

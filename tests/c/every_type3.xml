@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="3.0" modelName="EveryType" instantiationToken="{every-type-3}"
-    description="Every numeric type and Boolean, each input fed through to its output (tests/c/every_type3.c)"
+    description="Every numeric type, Boolean and Binary, each input fed through to its output (tests/c/every_type3.c)"
     generationTool="the tests of fmu-export" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="EveryType" canHandleVariableCommunicationStepSize="true"/>
   <DefaultExperiment startTime="0" stopTime="1" stepSize="0.5"/>
@@ -28,6 +28,10 @@
     <UInt64 name="UInt64_output" valueReference="20" causality="output" variability="discrete"/>
     <Boolean name="Boolean_input" valueReference="21" causality="input" variability="discrete" start="true"/>
     <Boolean name="Boolean_output" valueReference="22" causality="output" variability="discrete"/>
+    <Binary name="Binary_input" valueReference="23" causality="input" variability="discrete" maxSize="16">
+      <Start value="0badcafe"/>
+    </Binary>
+    <Binary name="Binary_output" valueReference="24" causality="output" variability="discrete" maxSize="16"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="2" dependencies="1"/>
@@ -41,5 +45,6 @@
     <Output valueReference="18" dependencies="17"/>
     <Output valueReference="20" dependencies="19"/>
     <Output valueReference="22" dependencies="21"/>
+    <Output valueReference="24" dependencies="23"/>
   </ModelStructure>
 </fmiModelDescription>

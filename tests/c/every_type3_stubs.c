@@ -12,9 +12,7 @@ void *fmi3InstantiateScheduledExecution(void) { return 0; }
     int name(void);       \
     int name(void) { return 3; }
 
-UNSUPPORTED(fmi3GetBinary)
 UNSUPPORTED(fmi3GetClock)
-UNSUPPORTED(fmi3SetBinary)
 UNSUPPORTED(fmi3SetClock)
 UNSUPPORTED(fmi3GetNumberOfVariableDependencies)
 UNSUPPORTED(fmi3GetVariableDependencies)

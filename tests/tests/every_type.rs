@@ -1,4 +1,4 @@
-//! fmu-host's get and set calls of every FMI 3.0 numeric type, on an FMU this project's exporter
+//! fmu-host's get and set calls of every FMI 3.0 numeric type and Binary, on an FMU this project's exporter
 //! cannot write: tests/c/every_type3.c (each input fed through to its output, compiled by the build
 //! script against fmpy's FMI 3.0 header) with tests/c/every_type3.xml, packed here. Each type's
 //! extremes go in and come out the same; a value of one type on another's reference, and a wrong
@@ -62,6 +62,23 @@ fn every_numeric_type_goes_in_and_comes_out_at_its_extremes() {
         inst.do_step(0.0, 0.5).unwrap();
         assert_eq!(inst.int32("Int32_output").unwrap(), x);
     }
+    // Binary: the start fed through, then values of 0 to 16 bytes; 17 is the FMU's to refuse.
+    assert_eq!(
+        inst.get_binary(&["Binary_output"]).unwrap(),
+        [vec![0x0b, 0xad, 0xca, 0xfe]]
+    );
+    for bytes in [&[][..], &[0u8, 255, 1][..], &[7u8; 16][..]] {
+        inst.set_binary(&[("Binary_input", bytes)]).unwrap();
+        inst.do_step(0.0, 0.5).unwrap();
+        assert_eq!(
+            inst.get_binary(&["Binary_output"]).unwrap(),
+            [bytes.to_vec()]
+        );
+    }
+    let e = inst
+        .set_binary(&[("Binary_input", &[0u8; 17][..])])
+        .unwrap_err();
+    assert!(e.to_string().contains("more than 16 bytes"), "{e}");
     // A value of another type, and another count of values, are the host's to refuse.
     let e = inst
         .set_uint8(&[("Int8_input", 1)])

@@ -62,6 +62,8 @@ crate::table::function_table! {
         fmi3SetUInt16: fn(fmi3Instance, Vrs, usize, *const u16, usize) -> fmi3Status;
         fmi3SetUInt32: fn(fmi3Instance, Vrs, usize, *const u32, usize) -> fmi3Status;
         fmi3SetUInt64: fn(fmi3Instance, Vrs, usize, *const u64, usize) -> fmi3Status;
+        fmi3GetBinary: fn(fmi3Instance, Vrs, usize, *mut usize, *mut *const u8, usize) -> fmi3Status;
+        fmi3SetBinary: fn(fmi3Instance, Vrs, usize, *const usize, *const *const u8, usize) -> fmi3Status;
         fmi3GetFMUState: fn(fmi3Instance, *mut fmi3FMUState) -> fmi3Status;
         fmi3SetFMUState: fn(fmi3Instance, fmi3FMUState) -> fmi3Status;
         fmi3FreeFMUState: fn(fmi3Instance, *mut fmi3FMUState) -> fmi3Status;

@@ -1,7 +1,7 @@
 //! FMI 3.0: [`Fmu`] loads an archive, [`Instance`] drives one instance of it (Co-Simulation or
 //! Model Exchange), [`State`] is a saved FMU state. Every variable of the description is known by
 //! its name and its aliases; the get and set calls take every numeric type (Float32, Float64, Int8
-//! to UInt64), Boolean, String and Enumeration; Binary and Clock variables are named but not read.
+//! to UInt64), Boolean, String, Binary and Enumeration; Clock variables are named but not read.
 
 pub mod abi;
 
@@ -813,6 +813,78 @@ impl<'a> Instance<'a> {
             get_int64_refs, set_int64_refs, get_int64, set_int64;
         UInt64(u64, 12, fmi3GetUInt64, fmi3SetUInt64):
             get_uint64_refs, set_uint64_refs, get_uint64, set_uint64;
+    }
+
+    /// fmi3GetBinary by value reference, each checked to be a Binary's: a copy of each value's
+    /// bytes (an array's elements in row-major order).
+    pub fn get_binary_refs(&self, refs: &[u32]) -> Result<Vec<Vec<u8>>, Error> {
+        let n = self.fmu.loaded.variables.check(refs, 13)?;
+        let mut sizes = vec![0usize; n];
+        let mut values: Vec<*const u8> = vec![std::ptr::null(); n];
+        // SAFETY: a live instance; each array holds the length passed with it.
+        self.check("fmi3GetBinary", || unsafe {
+            (self.api.fmi3GetBinary)(
+                self.core.component,
+                refs.as_ptr(),
+                refs.len(),
+                sizes.as_mut_ptr(),
+                values.as_mut_ptr(),
+                values.len(),
+            )
+        })?;
+        sizes
+            .iter()
+            .zip(&values)
+            .map(|(&size, &p)| match (p.is_null(), size) {
+                (_, 0) => Ok(vec![]),
+                // The FMU broke the call's contract: said so as the host's own log line.
+                (true, _) => Err(Error::Status {
+                    call: "fmi3GetBinary",
+                    status: crate::log::Status::Error,
+                    log: vec![LogLine {
+                        status: crate::log::Status::Error,
+                        category: "fmu-host".into(),
+                        message: format!("the FMU gave a value of {size} bytes at NULL"),
+                    }],
+                }),
+                // SAFETY: the FMU's bytes stay valid until its next call on this instance (the
+                // standard's rule for fmi3GetBinary); copied now.
+                (false, _) => Ok(unsafe { std::slice::from_raw_parts(p, size) }.to_vec()),
+            })
+            .collect()
+    }
+
+    /// fmi3SetBinary by value reference, each checked to be a Binary's.
+    pub fn set_binary_refs(&self, refs: &[u32], values: &[&[u8]]) -> Result<(), Error> {
+        self.fmu
+            .loaded
+            .variables
+            .values("fmi3SetBinary", refs, 13, values.len())?;
+        let sizes: Vec<usize> = values.iter().map(|v| v.len()).collect();
+        let pointers: Vec<*const u8> = values.iter().map(|v| v.as_ptr()).collect();
+        // SAFETY: a live instance; each array holds the length passed with it, each pointer its
+        // size's bytes (the FMU copies them).
+        self.check("fmi3SetBinary", || unsafe {
+            (self.api.fmi3SetBinary)(
+                self.core.component,
+                refs.as_ptr(),
+                refs.len(),
+                sizes.as_ptr(),
+                pointers.as_ptr(),
+                pointers.len(),
+            )
+        })
+    }
+
+    /// fmi3GetBinary of named Binary variables.
+    pub fn get_binary(&self, names: &[&str]) -> Result<Vec<Vec<u8>>, Error> {
+        self.get_binary_refs(&self.fmu.loaded.variables.all_typed(names, 13)?)
+    }
+
+    /// fmi3SetBinary of named Binary variables, a value each.
+    pub fn set_binary(&self, values: &[(&str, &[u8])]) -> Result<(), Error> {
+        let (refs, values) = split(&self.fmu.loaded.variables, values, 13)?;
+        self.set_binary_refs(&refs, &values)
     }
 
     /// fmi3GetFMUState: a copy of the instance's state.
