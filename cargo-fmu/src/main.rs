@@ -5,7 +5,8 @@
 //! - `cargo fmu build` builds the FMU crate you stand in, or every FMU crate of the workspace, and
 //!   writes `<target dir>/fmu/<modelIdentifier>.fmu` and `fmi3/<modelIdentifier>.fmu` with the
 //!   binaries of every platform whose toolchain is there (platforms.rs);
-//! - `cargo fmu check FILE.fmu` checks an archive with the exporter's own rules.
+//! - `cargo fmu check FILE.fmu` checks an archive with the exporter's own rules;
+//! - `cargo fmu simulate FILE.fmu` runs any FMU and writes its outputs as CSV (simulate.rs).
 //!
 //! Inside this repository `cargo run --release -p cargo-fmu -- build` does the same as
 //! `cargo fmu build`.
@@ -15,6 +16,7 @@ mod cross_check;
 mod new;
 mod package;
 mod platforms;
+mod simulate;
 mod ssp;
 mod stamp;
 
@@ -47,11 +49,12 @@ const CHECK_USAGE: &str = "  cargo fmu check FILE.fmu...
       rule of its standard the exporter knows, the binaries it declares, and that the Linux binary
       (linux64, FMI 3.0: x86_64-linux) describes itself with the archive's GUID or instantiation
       token.";
-const COMMANDS: [(&str, &str); 4] = [
+const COMMANDS: [(&str, &str); 5] = [
     ("new", NEW_USAGE),
     ("build", BUILD_USAGE),
     ("package", BUILD_USAGE),
     ("check", CHECK_USAGE),
+    ("simulate", simulate::USAGE),
 ];
 
 /// The usage of one command, or of all (`cargo fmu --help`).
@@ -62,7 +65,7 @@ fn usage(command: Option<&str>) -> String {
             .filter(|(n, _)| *n == c)
             .map(|x| x.1)
             .collect(),
-        None => vec![NEW_USAGE, BUILD_USAGE, CHECK_USAGE],
+        None => vec![NEW_USAGE, BUILD_USAGE, CHECK_USAGE, simulate::USAGE],
     };
     format!(
         "usage:\n{}\n\n`cargo fmu help COMMAND` or `cargo fmu COMMAND --help` shows one command's.",
@@ -245,6 +248,7 @@ fn run(args: &[String]) -> Result<(), String> {
         "build" | "package" => build_command(rest.iter()),
         "new" => new::run(rest),
         "check" => check::run(rest),
+        "simulate" => simulate::run(rest),
         "--help" | "-h" | "help" => match rest.first().map(String::as_str) {
             Some(c) if COMMANDS.iter().any(|(n, _)| *n == c) => {
                 println!("{}", usage(Some(c)));

@@ -117,6 +117,9 @@ pub enum Error {
         /// What the FMU logged during the call (the newest lines, see [`crate::KEPT_LINES`]).
         log: Vec<LogLine>,
     },
+    /// A simulation that cannot run as asked (see [`crate::simulation`]): a start value or input
+    /// that is no value of its variable, a span or tolerance out of range, the solver failing.
+    Simulation(String),
 }
 
 impl Error {
@@ -245,6 +248,7 @@ impl fmt::Display for Error {
                 write!(f, "{call} returned {status}")?;
                 lines(f, log)
             }
+            Error::Simulation(reason) => f.write_str(reason),
         }
     }
 }

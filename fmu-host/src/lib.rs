@@ -13,6 +13,9 @@
 //!   host's own ([`Options::on_message`]) sees each line as it comes. FMI 2.0's logger is
 //!   variadic (printf-style); the crate formats the message with the C library's `vsnprintf`
 //!   through a few instructions of assembly, so no C compiler is needed.
+//! - [`simulation`] runs a whole simulation of either standard in either interface (Model
+//!   Exchange integrated by the host, inputs from a table, every output of every type): what
+//!   `cargo fmu simulate` is made of.
 //! - The raw function table ([`Fmu::api`], [`Instance::raw`]) is there for what the safe API does
 //!   not do on purpose: calling out of order, passing NULL, testing an FMU's refusals.
 //!
@@ -26,6 +29,7 @@ pub mod fmi3;
 mod instance;
 mod loaded;
 mod log;
+pub mod simulation;
 mod table;
 mod variables;
 

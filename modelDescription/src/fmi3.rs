@@ -718,6 +718,8 @@ pub struct Common3<'a> {
     pub name: &'a str,
     /// Its value reference.
     pub value_reference: u32,
+    /// Its causality as written.
+    pub causality: Option<Causality>,
     /// Its variability as written.
     pub variability: Option<Variability>,
     /// Its dimensions (empty for a scalar).
@@ -829,6 +831,7 @@ impl Variable3 {
         each_type!(self, v => Common3 {
             name: &v.name,
             value_reference: v.value_reference,
+            causality: v.causality,
             variability: v.variability,
             dimensions: &v.dimensions,
             aliases: &v.aliases,
@@ -930,8 +933,9 @@ impl ModelDescription3 {
 }
 
 impl Variable3 {
-    /// The start of an integer variable with one start value, as a size.
-    fn integer_start(&self) -> Option<u64> {
+    /// The start of an integer variable with one start value, as a size (`None` for another
+    /// type, or a start that is no size).
+    pub fn integer_start(&self) -> Option<u64> {
         let one = |x: Option<i128>| x.and_then(|x| u64::try_from(x).ok());
         macro_rules! single {
             ($v:expr) => {

@@ -104,6 +104,30 @@ def simulate():
 
 
 @pytest.fixture(scope="session")
+def every_type(tmp_path_factory):
+    """EveryType.fmu: tests/c/every_type3.c (an FMI 3.0 Co-Simulation FMU in C with an input and
+    an output of every numeric type, Boolean and Binary) compiled against fmpy's headers and
+    packed with tests/c/every_type3.xml."""
+    import shutil
+    import zipfile
+    import fmpy
+    compiler = shutil.which("cc") or shutil.which("gcc")
+    if compiler is None:
+        pytest.fail("no C compiler (cc) to build tests/c/every_type3.c")
+    folder = tmp_path_factory.mktemp("every_type")
+    headers = pathlib.Path(fmpy.__file__).parent / "c-code"
+    binary = folder / "EveryType.so"
+    subprocess.run([compiler, "-std=c99", "-shared", "-fPIC", "-O1", "-I", str(headers),
+                    str(ROOT / "tests/c/every_type3.c"), str(ROOT / "tests/c/every_type3_stubs.c"),
+                    "-o", str(binary)], check=True)
+    fmu = folder / "EveryType.fmu"
+    with zipfile.ZipFile(fmu, "w") as z:
+        z.write(ROOT / "tests/c/every_type3.xml", "modelDescription.xml")
+        z.write(binary, "binaries/x86_64-linux/EveryType.so")
+    return str(fmu)
+
+
+@pytest.fixture(scope="session")
 def zqc():
     return _fmu("ZenerQuarterCar")
 

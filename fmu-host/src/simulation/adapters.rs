@@ -1,0 +1,296 @@
+//! The run's calls made by each standard's instance, and its variables read from each standard's
+//! description.
+
+use super::values::{Buffer, Kind};
+use super::{Driver, Update, Var};
+use crate::{fmi2, fmi3, Error};
+use model_description::fmi3::{ModelDescription3, Variable3};
+use model_description::{Causality, ModelDescription, Variability, VariableKind};
+
+/// Every variable of an FMI 2.0 description (aliases are variables of their own there).
+pub(crate) fn variables2(d: &ModelDescription) -> Vec<Var> {
+    d.model_variables
+        .variables
+        .iter()
+        .map(|v| Var {
+            name: v.name.clone(),
+            vr: v.value_reference,
+            kind: match v.kind {
+                VariableKind::Real(_) => Kind::Float64,
+                VariableKind::Integer(_) => Kind::Int32,
+                VariableKind::Boolean(_) => Kind::Boolean,
+                VariableKind::String(_) => Kind::String,
+                VariableKind::Enumeration(_) => Kind::Enumeration,
+            },
+            causality: v.causality(),
+            continuous: v.variability() == Variability::Continuous,
+            elements: Some(1),
+            dims: vec![],
+        })
+        .collect()
+}
+
+/// Every variable of an FMI 3.0 description, and each alias under its own name.
+pub(crate) fn variables3(d: &ModelDescription3) -> Vec<Var> {
+    let mut out = vec![];
+    for v in &d.model_variables.variables {
+        let c = v.common();
+        let kind = match v {
+            Variable3::Float64(_) => Kind::Float64,
+            Variable3::Float32(_) => Kind::Float32,
+            Variable3::Int8(_) => Kind::Int8,
+            Variable3::UInt8(_) => Kind::UInt8,
+            Variable3::Int16(_) => Kind::Int16,
+            Variable3::UInt16(_) => Kind::UInt16,
+            Variable3::Int32(_) => Kind::Int32,
+            Variable3::UInt32(_) => Kind::UInt32,
+            Variable3::Int64(_) => Kind::Int64,
+            Variable3::UInt64(_) => Kind::UInt64,
+            Variable3::Boolean(_) => Kind::Boolean,
+            Variable3::String(_) => Kind::String,
+            Variable3::Binary(_) => Kind::Binary,
+            Variable3::Enumeration(_) => Kind::Enumeration,
+            Variable3::Clock(_) => Kind::Clock,
+        };
+        // The standard's default variability: continuous for a float, discrete otherwise.
+        let continuous = c
+            .variability
+            .map_or(kind.is_float(), |x| x == Variability::Continuous);
+        let dims: Option<Vec<u64>> = c
+            .dimensions
+            .iter()
+            .map(|dim| {
+                dim.start
+                    .or_else(|| d.variable(dim.value_reference?)?.integer_start())
+            })
+            .collect();
+        let elements = d.element_count(v).and_then(|n| usize::try_from(n).ok());
+        let names = std::iter::once(c.name).chain(c.aliases.iter().map(|a| a.name.as_str()));
+        for name in names {
+            out.push(Var {
+                name: name.to_string(),
+                vr: c.value_reference,
+                kind,
+                causality: c.causality.unwrap_or(Causality::Local),
+                continuous,
+                elements,
+                dims: dims.clone().unwrap_or_default(),
+            });
+        }
+    }
+    out
+}
+
+fn unsupported(kind: Kind, fmi3: bool) -> Error {
+    Error::Simulation(format!(
+        "a {} value is not read or set by this run",
+        kind.name(fmi3)
+    ))
+}
+
+/// The calls both standards' instances make by the same names.
+macro_rules! same_calls {
+    ($instance:ty) => {
+        fn exit_initialization(&self) -> Result<(), Error> {
+            self.exit_initialization_mode()
+        }
+
+        fn terminate(&self) -> Result<(), Error> {
+            <$instance>::terminate(self)
+        }
+
+        fn set_time(&self, t: f64) -> Result<(), Error> {
+            <$instance>::set_time(self, t)
+        }
+
+        fn set_states(&self, x: &[f64]) -> Result<(), Error> {
+            self.set_continuous_states(x)
+        }
+
+        fn get_states(&self, x: &mut [f64]) -> Result<(), Error> {
+            self.get_continuous_states(x)
+        }
+
+        fn derivatives(&self, dx: &mut [f64]) -> Result<(), Error> {
+            self.get_derivatives(dx)
+        }
+
+        fn indicators(&self, z: &mut [f64]) -> Result<(), Error> {
+            self.get_event_indicators(z)
+        }
+
+        fn enter_event_mode(&self) -> Result<(), Error> {
+            <$instance>::enter_event_mode(self)
+        }
+
+        fn enter_continuous(&self) -> Result<(), Error> {
+            self.enter_continuous_time_mode()
+        }
+
+        fn completed_step(&self) -> Result<(bool, bool), Error> {
+            self.completed_integrator_step(true)
+        }
+    };
+}
+
+impl Driver for fmi2::Instance<'_> {
+    same_calls!(fmi2::Instance<'_>);
+
+    fn fmi3(&self) -> bool {
+        false
+    }
+
+    fn get(&self, kind: Kind, refs: &[u32], into: &mut Buffer) -> Result<(), Error> {
+        match into {
+            Buffer::F64(v) => self.get_real_refs(refs, v),
+            Buffer::I32(v) => self.get_integer_refs(refs, v),
+            Buffer::Bool(v) => {
+                *v = self.get_boolean_refs(refs)?;
+                Ok(())
+            }
+            Buffer::Text(v) => {
+                *v = self.get_string_refs(refs)?;
+                Ok(())
+            }
+            _ => Err(unsupported(kind, false)),
+        }
+    }
+
+    fn set(&self, kind: Kind, refs: &[u32], from: &Buffer) -> Result<(), Error> {
+        match from {
+            Buffer::F64(v) => self.set_real_refs(refs, v),
+            Buffer::I32(v) => self.set_integer_refs(refs, v),
+            Buffer::Bool(v) => self.set_boolean_refs(refs, v),
+            Buffer::Text(v) => {
+                let texts: Vec<&str> = v.iter().map(String::as_str).collect();
+                self.set_string_refs(refs, &texts)
+            }
+            _ => Err(unsupported(kind, false)),
+        }
+    }
+
+    fn enter_initialization(
+        &self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: f64,
+    ) -> Result<(), Error> {
+        self.setup_experiment(tolerance, start, Some(stop))?;
+        self.enter_initialization_mode()
+    }
+
+    fn do_step(&self, t: f64, h: f64) -> Result<bool, Error> {
+        fmi2::Instance::do_step(self, t, h).map(|()| false)
+    }
+
+    fn counts(&self) -> Result<(usize, usize), Error> {
+        let d = self.fmu().description();
+        let states = d
+            .model_structure
+            .derivatives
+            .as_ref()
+            .map_or(0, |l| l.unknowns.len());
+        Ok((states, d.number_of_event_indicators.unwrap_or(0) as usize))
+    }
+
+    fn update(&self) -> Result<Update, Error> {
+        let info = self.new_discrete_states()?;
+        Ok(Update {
+            again: info.new_discrete_states_needed,
+            terminate: info.terminate_simulation,
+            next_time: info.next_event_time,
+        })
+    }
+}
+
+impl Driver for fmi3::Instance<'_> {
+    same_calls!(fmi3::Instance<'_>);
+
+    fn fmi3(&self) -> bool {
+        true
+    }
+
+    fn get(&self, kind: Kind, refs: &[u32], into: &mut Buffer) -> Result<(), Error> {
+        match (kind, into) {
+            (Kind::Enumeration, Buffer::I64(v)) => self.get_enumeration_refs(refs, v),
+            (_, Buffer::F64(v)) => self.get_float64_refs(refs, v),
+            (_, Buffer::F32(v)) => self.get_float32_refs(refs, v),
+            (_, Buffer::I8(v)) => self.get_int8_refs(refs, v),
+            (_, Buffer::U8(v)) => self.get_uint8_refs(refs, v),
+            (_, Buffer::I16(v)) => self.get_int16_refs(refs, v),
+            (_, Buffer::U16(v)) => self.get_uint16_refs(refs, v),
+            (_, Buffer::I32(v)) => self.get_int32_refs(refs, v),
+            (_, Buffer::U32(v)) => self.get_uint32_refs(refs, v),
+            (_, Buffer::I64(v)) => self.get_int64_refs(refs, v),
+            (_, Buffer::U64(v)) => self.get_uint64_refs(refs, v),
+            (Kind::Boolean, Buffer::Bool(v)) => {
+                *v = self.get_boolean_refs(refs)?;
+                Ok(())
+            }
+            (_, Buffer::Text(v)) => {
+                *v = self.get_string_refs(refs)?;
+                Ok(())
+            }
+            (_, Buffer::Bytes(v)) => {
+                *v = self.get_binary_refs(refs)?;
+                Ok(())
+            }
+            _ => Err(unsupported(kind, true)),
+        }
+    }
+
+    fn set(&self, kind: Kind, refs: &[u32], from: &Buffer) -> Result<(), Error> {
+        match (kind, from) {
+            (Kind::Enumeration, Buffer::I64(v)) => self.set_enumeration_refs(refs, v),
+            (_, Buffer::F64(v)) => self.set_float64_refs(refs, v),
+            (_, Buffer::F32(v)) => self.set_float32_refs(refs, v),
+            (_, Buffer::I8(v)) => self.set_int8_refs(refs, v),
+            (_, Buffer::U8(v)) => self.set_uint8_refs(refs, v),
+            (_, Buffer::I16(v)) => self.set_int16_refs(refs, v),
+            (_, Buffer::U16(v)) => self.set_uint16_refs(refs, v),
+            (_, Buffer::I32(v)) => self.set_int32_refs(refs, v),
+            (_, Buffer::U32(v)) => self.set_uint32_refs(refs, v),
+            (_, Buffer::I64(v)) => self.set_int64_refs(refs, v),
+            (_, Buffer::U64(v)) => self.set_uint64_refs(refs, v),
+            (Kind::Boolean, Buffer::Bool(v)) => self.set_boolean_refs(refs, v),
+            (_, Buffer::Text(v)) => {
+                let texts: Vec<&str> = v.iter().map(String::as_str).collect();
+                self.set_string_refs(refs, &texts)
+            }
+            (_, Buffer::Bytes(v)) => {
+                let bytes: Vec<&[u8]> = v.iter().map(Vec::as_slice).collect();
+                self.set_binary_refs(refs, &bytes)
+            }
+            _ => Err(unsupported(kind, true)),
+        }
+    }
+
+    fn enter_initialization(
+        &self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: f64,
+    ) -> Result<(), Error> {
+        self.enter_initialization_mode(tolerance, start, Some(stop))
+    }
+
+    fn do_step(&self, t: f64, h: f64) -> Result<bool, Error> {
+        fmi3::Instance::do_step(self, t, h).map(|o| o.terminate_simulation)
+    }
+
+    fn counts(&self) -> Result<(usize, usize), Error> {
+        Ok((
+            self.number_of_continuous_states()?,
+            self.number_of_event_indicators()?,
+        ))
+    }
+
+    fn update(&self) -> Result<Update, Error> {
+        let u = self.update_discrete_states()?;
+        Ok(Update {
+            again: u.discrete_states_need_update,
+            terminate: u.terminate_simulation,
+            next_time: u.next_event_time,
+        })
+    }
+}

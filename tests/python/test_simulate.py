@@ -1,0 +1,305 @@
+"""`cargo fmu simulate` (cargo-fmu/src/simulate.rs over fmu_host::simulation), installed as an author
+installs it and run as a user runs it, against fmpy's simulate_fmu on the same FMUs: every type of
+FMI 3.0 (tests/c/every_type3.c), Model Exchange integrated by the host against fmpy's CVode, input
+tables (ramps, steps, held values), an FMU that ends the run with Discard, and the refusals."""
+import csv
+import io
+import subprocess
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+
+from conftest import FMU_DIR
+from test_fmu_host import built, python_host_env
+
+
+# What a host other than Python needs to load pythonfmu's FMUs, on top of cargo fmu's PATH.
+PYTHON_HOST = {k: v for k, v in python_host_env().items() if k in ("LD_PRELOAD", "PYTHONPATH")}
+
+
+def simulate(env, fmu, *args, check=True, extra_env=None):
+    run_env = dict(env, **(extra_env or {}))
+    p = subprocess.run(["cargo", "fmu", "simulate", str(fmu), *args], capture_output=True,
+                       text=True, env=run_env)
+    if check:
+        assert p.returncode == 0, p.stderr
+    return p
+
+
+def columns(stdout):
+    """The CSV as {name: [text, ...]}."""
+    rows = list(csv.reader(io.StringIO(stdout)))
+    return {name: [row[k] for row in rows[1:]] for k, name in enumerate(rows[0])}
+
+
+def numbers(stdout):
+    return {name: np.array([float(x) for x in values]) for name, values in columns(stdout).items()}
+
+
+def path(name, standard):
+    return str(FMU_DIR / name if standard == "fmi2" else FMU_DIR / "fmi3" / name)
+
+
+EXTREMES = {
+    "Float32": [np.finfo(np.float32).tiny, np.finfo(np.float32).max],
+    "Float64": [-1e308, 5e-324],
+    "Int8": [-128, 127], "UInt8": [0, 255], "Int16": [-32768, 32767], "UInt16": [0, 65535],
+    "Int32": [-2**31, 2**31 - 1], "UInt32": [0, 2**32 - 1],
+    "Int64": [-2**63, 2**63 - 1], "UInt64": [0, 2**64 - 1],
+    "Boolean": [False, True],
+}
+
+
+@pytest.mark.parametrize("k", [0, 1])
+def test_every_type_of_fmi3_is_set_and_recorded_as_fmpy_does(cargo_fmu, every_type, k):
+    sets = [a for t, v in EXTREMES.items()
+            for a in ("--set", f"{t}_input={str(v[k]).lower() if t == 'Boolean' else str(v[k])}")]
+    blob = ["00ff10", "c0ffee"][k]
+    p = simulate(cargo_fmu, every_type, "--stop", "1", "--output-interval", "0.5", *sets,
+                 "--set", f"Binary_input={blob}")
+    ours = columns(p.stdout)
+    # Every output, in the description's order, each column of its own type.
+    assert list(ours) == ["time"] + [f"{t}_output" for t in EXTREMES] + ["Binary_output"], list(ours)
+    assert ours["time"] == ["0.0", "0.5", "1.0"]
+    assert ours["Binary_output"] == [blob] * 3
+    fmpy = simulate_fmu(every_type, start_values={f"{t}_input": v[k] for t, v in EXTREMES.items()},
+                        stop_time=1.0, output_interval=0.5)
+    for t, values in EXTREMES.items():
+        # fmpy reads back what it set (tests/tests/every_type.rs checks fmu-host the same way) ...
+        column = fmpy[f"{t}_output"]
+        assert all(column == values[k]), (t, column)
+        text = ours[f"{t}_output"]
+        if t == "Boolean":
+            got = [x == "1" for x in text]
+        elif t.startswith("Float"):
+            got = [np.float32(x) if t == "Float32" else float(x) for x in text]
+        else:
+            got = [int(x) for x in text]  # every integer exact, UInt64's top bit and Int64's sign too
+        # ... and cargo fmu simulate records the same.
+        assert got == list(column), (t, text, column)
+
+
+def test_an_input_table_of_every_numeric_type_reaches_the_fmu_as_fmpys_does(cargo_fmu, every_type, tmp_path):
+    rows = [(0.0, 0.5, -3, 7, True), (0.4, 1.5, -3, 7, True), (0.4, 2.5, 100, 2**64 - 2, False),
+            (1.0, 4.0, 127, 2**64 - 1, True)]
+    table = tmp_path / "in.csv"
+    table.write_text("time,Float32_input,Int8_input,UInt64_input,Boolean_input\n"
+                     + "".join(f"{t},{f},{i},{u},{int(b)}\n" for t, f, i, u, b in rows))
+    p = simulate(cargo_fmu, every_type, "--stop", "1", "--output-interval", "0.1", "--input", str(table))
+    ours = columns(p.stdout)
+    signals = np.array(rows, dtype=[("time", np.float64), ("Float32_input", np.float32),
+                                    ("Int8_input", np.int8), ("UInt64_input", np.uint64),
+                                    ("Boolean_input", np.bool_)])
+    fmpy = simulate_fmu(every_type, stop_time=1.0, output_interval=0.1, input=signals)
+    assert len(ours["time"]) == len(fmpy) == 11
+    # Float32 linear between rows (a step at 0.4), the others held; both hosts set them at the
+    # start of each step, so the outputs are the inputs at the step's start.
+    assert np.allclose([np.float32(x) for x in ours["Float32_output"]], fmpy["Float32_output"], rtol=1e-6)
+    assert [int(x) for x in ours["Int8_output"]] == list(fmpy["Int8_output"])
+    assert [int(x) for x in ours["UInt64_output"]] == [int(x) for x in fmpy["UInt64_output"]]
+    assert [x == "1" for x in ours["Boolean_output"]] == list(fmpy["Boolean_output"])
+    # The table's own values, independently of either host: linear 0.5 -> 1.5 over [0, 0.4],
+    # the output at 0.2 the input set at the step's start, 0.1.
+    assert np.float32(ours["Float32_output"][2]) == pytest.approx(0.5 + 0.1 / 0.4, rel=1e-6)
+
+
+ME_CASES = [("BouncingBall.fmu", 3.0, 0.05, ["h", "v"]), ("VanDerPol.fmu", 20.0, 0.1, ["x0", "x1"]),
+            ("Dahlquist.fmu", 10.0, 0.1, ["x"]), ("Room.fmu", 6000.0, 10.0, ["T", "heater"])]
+
+
+def on_grid(result, times):
+    """fmpy's rows at the output points: at an event fmpy records a row before and one after it,
+    the last row of each time is the one after."""
+    rows = []
+    for t in times:
+        i = np.flatnonzero(np.isclose(result["time"], t, rtol=0, atol=1e-9))
+        assert len(i), t
+        rows.append(result[i[-1]])
+    return np.array(rows, dtype=result.dtype)
+
+
+@pytest.mark.parametrize("standard", ["fmi2", "fmi3"])
+@pytest.mark.parametrize("name,stop,interval,outputs", ME_CASES)
+def test_model_exchange_integrated_by_the_host_matches_fmpys_cvode(cargo_fmu, standard, name, stop, interval,
+                                                                  outputs):
+    fmu = path(name, standard)
+    p = simulate(cargo_fmu, fmu, "--interface", "me", "--stop", str(stop), "--output-interval",
+                 str(interval), "--tolerance", "1e-9")
+    ours = numbers(p.stdout)
+    assert "in Model Exchange:" in p.stderr, p.stderr
+    fmpy = simulate_fmu(fmu, fmi_type="ModelExchange", stop_time=stop, output_interval=interval,
+                        relative_tolerance=1e-9, output=outputs)
+    assert np.allclose(ours["time"], np.arange(len(ours["time"])) * interval, rtol=0, atol=1e-9)
+    theirs = on_grid(fmpy, ours["time"])
+    for o in outputs:
+        scale = max(1.0, float(np.max(np.abs(theirs[o]))))
+        error = np.max(np.abs(ours[o] - theirs[o]))
+        assert error < 1e-5 * scale, (o, error, np.argmax(np.abs(ours[o] - theirs[o])))
+
+
+def test_the_bouncing_balls_state_events_fall_where_its_closed_form_puts_them(cargo_fmu):
+    """Free fall from 1 m at g = -9.81, each bounce leaving at e = 0.7 of the speed: the n-th
+    impact at t1 (1 + 2 e + ... + 2 e^(n-1)), t1 = sqrt(2 / 9.81), in a run that records at each
+    millisecond; the host's events land there to the solver's tolerance."""
+    p = simulate(cargo_fmu, path("BouncingBall.fmu", "fmi2"), "--interface", "me", "--stop", "2",
+                 "--output-interval", "0.001", "--tolerance", "1e-10")
+    ours = numbers(p.stdout)
+    t1 = (2 / 9.81) ** 0.5
+    impacts = [t1 * (1 + 2 * sum(0.7 ** j for j in range(1, n))) for n in range(1, 5)]
+    v = ours["v"]
+    rises = ours["time"][1:][(v[:-1] < 0) & (v[1:] > 0)]
+    assert len(rises) >= 4, rises
+    for expected, row_after in zip(impacts, rises):
+        assert expected < row_after <= expected + 0.001 + 1e-9, (expected, row_after)
+    # Between impacts the ball is in free fall: h at a row from the closed form of the first arc.
+    t = ours["time"][ours["time"] < t1 - 1e-3]
+    assert np.allclose(ours["h"][: len(t)], 1 - 9.81 / 2 * t ** 2, rtol=0, atol=1e-8)
+
+
+FORCE = [(0.0, 0.0), (1.0, 2.0), (1.0, -1.0), (2.0, -1.0), (3.0, 1.0)]
+
+
+def force_table(tmp_path):
+    table = tmp_path / "force.csv"
+    table.write_text("time,F\n" + "".join(f"{t},{f}\n" for t, f in FORCE))
+    return table
+
+
+@pytest.mark.parametrize("standard", ["fmi2", "fmi3"])
+def test_a_ramped_and_stepped_input_drives_the_oscillator_in_co_simulation_as_fmpys_does(
+        cargo_fmu, tmp_path, standard):
+    """Both hosts set the table's value at each communication point (after a step in the table
+    there: fmpy's after_event) and hold it over the step."""
+    fmu = path("DampedOscillator.fmu", standard)
+    p = simulate(cargo_fmu, fmu, "--stop", "4", "--output-interval", "0.01", "--input", str(force_table(tmp_path)))
+    ours = numbers(p.stdout)
+    signals = np.array(FORCE, dtype=[("time", np.float64), ("F", np.float64)])
+    fmpy = simulate_fmu(fmu, stop_time=4.0, output_interval=0.01, input=signals)
+    assert len(fmpy) == len(ours["time"]) == 401
+    for o in ("x", "v", "a"):
+        assert np.max(np.abs(ours[o] - fmpy[o])) < 1e-9, o
+
+
+@pytest.mark.parametrize("standard", ["fmi2", "fmi3"])
+def test_model_exchange_sees_the_input_ramp_within_each_step_and_the_step_as_an_event(
+        cargo_fmu, tmp_path, standard):
+    """In Model Exchange the host sets a continuous input at every evaluation of the derivatives
+    (fmpy holds it over each output interval), so the run follows the ODE with the table's
+    piecewise-linear force: m x'' + c x' + k x = F(t), integrated here by scipy piece by piece."""
+    from fmpy import read_model_description
+    from scipy.integrate import solve_ivp
+    fmu = path("DampedOscillator.fmu", standard)
+    starts = {v.name: float(v.start) for v in read_model_description(fmu).modelVariables
+              if v.name in ("x", "v", "m", "c", "k")}
+    m, c, k = starts["m"], starts["c"], starts["k"]
+    p = simulate(cargo_fmu, fmu, "--interface", "me", "--stop", "4", "--output-interval", "0.01",
+                 "--tolerance", "1e-10", "--input", str(force_table(tmp_path)))
+    ours = numbers(p.stdout)
+    assert "in Model Exchange" in p.stderr and " 0 events" not in p.stderr, p.stderr
+    y, grid, reference = [starts["x"], starts["v"]], ours["time"], {}
+    pieces = [(0.0, 1.0, 0.0, 2.0), (1.0, 2.0, -1.0, -1.0), (2.0, 3.0, -1.0, 1.0), (3.0, 4.0, 1.0, 1.0)]
+    for t0, t1, f0, f1 in pieces:
+        force = (lambda t, t0=t0, t1=t1, f0=f0, f1=f1: f0 + (f1 - f0) * (t - t0) / (t1 - t0))
+        sol = solve_ivp(lambda t, s: [s[1], (force(t) - c * s[1] - k * s[0]) / m], (t0, t1), y,
+                        method="DOP853", rtol=1e-12, atol=1e-12, dense_output=True)
+        for t in grid[(grid >= t0) & (grid <= t1)]:
+            reference[round(t, 6)] = sol.sol(t)
+        y = sol.y[:, -1]
+    expected = np.array([reference[round(t, 6)] for t in grid])
+    assert np.max(np.abs(ours["x"] - expected[:, 0])) < 1e-7
+    assert np.max(np.abs(ours["v"] - expected[:, 1])) < 1e-7
+
+
+def test_a_held_integer_input_steps_the_damper_at_an_input_event(cargo_fmu, tmp_path):
+    """ZenerCorner's damper.setting is a discrete Integer input: held between rows, its change a
+    time event of Model Exchange at which the host enters event mode, as the road's step at a
+    repeated time is (fmpy does the same; the road is stepped, not ramped, because fmpy holds a
+    continuous input over each output interval)."""
+    table = tmp_path / "road.csv"
+    rows = [(0, 0, 11), (0.25, 0, 11), (0.25, 0.01, 11), (0.5, 0.01, 0), (1, 0.01, 0)]
+    table.write_text("time,road.z,damper.setting\n" + "".join(f"{t},{z},{s}\n" for t, z, s in rows))
+    fmu = path("ZenerCorner.fmu", "fmi2")
+    outputs = ["tyre.force", "mount.force"]
+    p = simulate(cargo_fmu, fmu, "--interface", "me", "--stop", "1", "--output-interval", "0.001",
+                 "--tolerance", "1e-9", "--input", str(table), *[a for o in outputs for a in ("--output", o)])
+    ours = numbers(p.stdout)
+    assert "events" in p.stderr and " 0 events" not in p.stderr, p.stderr
+    signals = np.array(rows, dtype=[("time", np.float64), ("road.z", np.float64), ("damper.setting", np.int32)])
+    fmpy = simulate_fmu(fmu, fmi_type="ModelExchange", stop_time=1.0, output_interval=0.001,
+                        relative_tolerance=1e-8, input=signals, output=outputs)
+    theirs = on_grid(fmpy, ours["time"])
+    for o in outputs:
+        scale = max(1.0, float(np.max(np.abs(theirs[o]))))
+        assert np.max(np.abs(ours[o] - theirs[o])) < 1e-5 * scale, o
+
+
+@pytest.fixture(scope="module")
+def foreign_oscillator(tmp_path_factory):
+    """pythonfmu's Oscillator (tests/python/foreign/Oscillator.py), which refuses a step with
+    Discard where k < 0."""
+    return built(tmp_path_factory, "pythonfmu", "Oscillator")
+
+
+def test_an_fmus_discard_ends_the_run_cleanly_with_its_message(cargo_fmu, foreign_oscillator):
+    oscillator = foreign_oscillator
+    p = simulate(cargo_fmu, oscillator, "--set", "k=-1", "--log", extra_env=PYTHON_HOST)
+    rows = columns(p.stdout)
+    assert rows["time"] == ["0.0"], rows
+    assert "Oscillator ended at t = 0: the step from t = 0: fmi2DoStep returned Discard" in p.stderr, p.stderr
+    p = simulate(cargo_fmu, oscillator, "--interface", "me", extra_env=PYTHON_HOST, check=False)
+    assert p.returncode == 1 and "Oscillator has no Model Exchange interface" in p.stderr, p.stderr
+
+
+def test_an_fmus_error_fails_the_run_naming_the_call_and_what_the_fmu_logged(cargo_fmu):
+    p = simulate(cargo_fmu, path("ExactOscillator.fmu", "fmi2"), "--set", "k=-1", check=False)
+    assert p.returncode == 1, p.stderr
+    assert ("ExactOscillator.fmu: fmi2SetReal returned Error\n  [Error] logStatusError: fmi2SetReal: "
+            "'k' = -1 is outside its range (0, inf)") in p.stderr, p.stderr
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--set", "h=high"], 'start value h=high: "high" is not a value of its type (a Real)'),
+    (["--set", "nothing=1"], 'the model has no variable named "nothing"'),
+    (["--output", "nothing"], 'the model has no variable named "nothing"'),
+    (["--stop", "-1"], "the run from 0 to -1: the stop time must be finite and after the start"),
+    (["--output-interval", "0"], "the output interval 0 must be a positive number"),
+    (["--tolerance", "x"], '--tolerance "x" is not a number'),
+    (["--interface", "hybrid"], '--interface "hybrid": cs (Co-Simulation) or me (Model Exchange)'),
+    (["--frobnicate"], "unknown option '--frobnicate'"),
+])
+def test_a_wrong_request_is_refused_naming_the_value_and_the_rule(cargo_fmu, args, message):
+    p = simulate(cargo_fmu, path("BouncingBall.fmu", "fmi2"), *args, check=False)
+    assert p.returncode == 1 and message in p.stderr, p.stderr
+
+
+def test_an_input_that_is_no_value_of_its_variable_is_refused_before_the_run(cargo_fmu, tmp_path):
+    table = tmp_path / "bad.csv"
+    table.write_text("time,damper.setting\n0,11\n1,2.5\n")
+    p = simulate(cargo_fmu, path("ZenerCorner.fmu", "fmi2"), "--input", str(table), check=False)
+    assert p.returncode == 1 and "input damper.setting: 2.5 (row 2 of the table) is no Integer" in p.stderr, p.stderr
+    table.write_text("time,m_u\n0,30\n")
+    p = simulate(cargo_fmu, path("ZenerCorner.fmu", "fmi2"), "--input", str(table), check=False)
+    assert p.returncode == 1 and "input m_u: the variable's causality is parameter, not input" in p.stderr, p.stderr
+    p = simulate(cargo_fmu, tmp_path / "none.fmu", check=False)
+    assert p.returncode == 1 and "none.fmu" in p.stderr, p.stderr
+
+
+def test_the_readmes_command_runs_as_written_and_the_ball_falls_as_its_closed_form_says(cargo_fmu):
+    import re
+    import shlex
+    from author import ROOT
+    command = re.search(r"^cargo fmu simulate target/fmu/BouncingBall\.fmu .*$",
+                        (ROOT / "README.md").read_text(), re.M).group(0)
+    p = subprocess.run(shlex.split(command), capture_output=True, text=True, env=cargo_fmu, cwd=ROOT)
+    assert p.returncode == 0, p.stderr
+    ours = numbers(p.stdout)
+    assert len(ours["time"]) == 21
+    # Before the first impact at sqrt(2 / 9.81) = 0.4515 s: h = 1 - 9.81 t^2 / 2, v = -9.81 t.
+    before = ours["time"] < 0.45
+    t = ours["time"][before]
+    assert np.allclose(ours["h"][before], 1 - 9.81 / 2 * t ** 2, rtol=0, atol=1e-8)
+    assert np.allclose(ours["v"][before], -9.81 * t, rtol=0, atol=1e-8)
+    # After it, rising at 0.7 of the impact speed: at 0.5 s, v = 0.7 sqrt(2 9.81) - 9.81 (0.5 - t1).
+    t1 = (2 / 9.81) ** 0.5
+    assert ours["v"][5] == pytest.approx(0.7 * 9.81 * t1 - 9.81 * (0.5 - t1), abs=1e-7)
