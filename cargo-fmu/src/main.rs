@@ -16,6 +16,7 @@ mod cross_check;
 mod new;
 mod package;
 mod platforms;
+mod plot;
 mod simulate;
 mod ssp;
 mod stamp;

@@ -7,7 +7,7 @@ use fmu_host::{Interface, LogLine, Options};
 pub(crate) const USAGE: &str =
     "  cargo fmu simulate FILE.fmu [--interface cs|me] [--start s] [--stop s]
       [--output-interval s] [--tolerance x] [--set name=value]... [--input FILE.csv]
-      [--output name]... [--csv FILE] [--log]
+      [--output name]... [--csv FILE] [--plot FILE.png] [--log]
       Runs an FMU of either standard from any exporter and writes its outputs as CSV (to stdout,
       or FILE): a row per output point, a column per output of every type (or each --output
       named; an array's elements as name[i]). Co-Simulation where the FMU has it (--interface me:
@@ -18,7 +18,8 @@ pub(crate) const USAGE: &str =
       array's elements separated by spaces, a Boolean true or false, a Binary in hex). --input
       reads fmpy's input format: a header time,name,..., then rows of numbers; a float input
       of continuous variability is interpolated linearly, the others held; a time given twice
-      is a step. --log turns the FMU's debug logging on and prints its messages to stderr. An
+      is a step. --plot draws each numeric output over time into a PNG, a panel each (the
+      same bytes for the same run on any machine: the font is embedded). --log turns the FMU's debug logging on and prints its messages to stderr. An
       FMU that asks to terminate, or refuses a step with Discard, ends the run there: said on
       stderr, the rows until then written, and the exit status 0.";
 
@@ -26,12 +27,13 @@ struct Args {
     path: String,
     settings: Settings,
     csv: Option<String>,
+    plot: Option<String>,
 }
 
 fn parse(args: &[String]) -> Result<Args, String> {
     let mut it = args.iter();
     let mut s = Settings::default();
-    let (mut path, mut csv, mut log) = (None, None, false);
+    let (mut path, mut csv, mut plot, mut log) = (None, None, None, false);
     let value = |flag: &str, v: Option<&String>| -> Result<String, String> {
         v.cloned().ok_or(format!("{flag} needs a value"))
     };
@@ -71,6 +73,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
             }
             "--output" => s.outputs.push(value(a, it.next())?),
             "--csv" => csv = Some(value(a, it.next())?),
+            "--plot" => plot = Some(value(a, it.next())?),
             "--log" => log = true,
             flag if flag.starts_with('-') => {
                 return Err(format!("unknown option '{flag}'\nusage:\n{USAGE}"))
@@ -90,6 +93,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
         path: path.ok_or(format!("which FMU?\nusage:\n{USAGE}"))?,
         settings: s,
         csv,
+        plot,
     })
 }
 
@@ -98,6 +102,7 @@ pub(crate) fn run(args: &[String]) -> Result<(), String> {
         path,
         settings,
         csv,
+        plot,
     } = parse(args)?;
     let run = simulate(&path, settings).map_err(|e| format!("{path}: {e}"))?;
     let write = |out: &mut dyn std::io::Write| -> std::io::Result<()> {
@@ -111,6 +116,9 @@ pub(crate) fn run(args: &[String]) -> Result<(), String> {
             write(&mut f).map_err(|e| format!("{file}: {e}"))?;
         }
         None => write(&mut std::io::stdout().lock()).map_err(|e| format!("stdout: {e}"))?,
+    }
+    if let Some(file) = &plot {
+        crate::plot::plot(&run, file.as_ref())?;
     }
     if let Some(why) = &run.ended_early {
         let last = run.time.last().copied().unwrap_or(f64::NAN);

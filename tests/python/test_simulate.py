@@ -303,3 +303,25 @@ def test_the_readmes_command_runs_as_written_and_the_ball_falls_as_its_closed_fo
     # After it, rising at 0.7 of the impact speed: at 0.5 s, v = 0.7 sqrt(2 9.81) - 9.81 (0.5 - t1).
     t1 = (2 / 9.81) ** 0.5
     assert ours["v"][5] == pytest.approx(0.7 * 9.81 * t1 - 9.81 * (0.5 - t1), abs=1e-7)
+
+
+def test_the_plot_draws_each_output_in_its_panel_and_is_the_same_bytes_every_time(cargo_fmu, tmp_path):
+    from PIL import Image
+    pictures = []
+    for k in range(2):
+        picture = tmp_path / f"ball{k}.png"
+        simulate(cargo_fmu, path("BouncingBall.fmu", "fmi3"), "--interface", "me", "--stop", "3",
+                 "--output-interval", "0.01", "--plot", str(picture))
+        pictures.append(picture.read_bytes())
+    assert pictures[0] == pictures[1]
+    image = Image.open(tmp_path / "ball0.png").convert("RGB")
+    assert image.size == (960, 2 * 170)  # a panel per output: h and v
+    pixels = np.array(image)
+    blue = (pixels[:, :, 2] > 200) & (pixels[:, :, 0] < 60) & (pixels[:, :, 1] < 60)
+    rows = np.flatnonzero(blue.any(axis=1))
+    assert rows.min() < 170 < rows.max(), "a curve in each panel"
+    # In h's panel the curve is highest at the start (h = 1) and lowest at the first impact.
+    columns = np.flatnonzero(blue[:170].any(axis=0))
+    top_at = lambda x: np.flatnonzero(blue[:170, x]).min()
+    left, impact = columns.min(), columns.min() + int(0.45 / 3 * (columns.max() - columns.min()))
+    assert top_at(left + 1) < top_at(impact) - 60, (top_at(left + 1), top_at(impact))
