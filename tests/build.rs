@@ -46,6 +46,7 @@ fn main() {
     println!("cargo:rerun-if-changed=c/euler_vdp.c");
     println!("cargo:rerun-if-changed=c/every_type3.c");
     println!("cargo:rerun-if-changed=c/every_type3_stubs.c");
+    println!("cargo:rerun-if-changed=c/clocks3.c");
 
     // The C hosts are programs of their own: compile them with the compiler cc selects, each
     // against its standard's headers (both in fmpy's c-code folder).
@@ -94,6 +95,16 @@ fn main() {
         &sources,
     );
     println!("cargo:rustc-env=C_EVERY_TYPE3={}", library.display());
+    // An FMI 3.0 Model Exchange FMU binary with clocks (tests/clocks.rs).
+    let library = shared_library(
+        &compiler,
+        &include,
+        &out,
+        "libclocks3.so",
+        "-O1",
+        &["c/clocks3.c"],
+    );
+    println!("cargo:rustc-env=C_CLOCKS3={}", library.display());
 }
 
 /// Compiles `sources` into the shared library `name` in `out`, against the FMI headers in

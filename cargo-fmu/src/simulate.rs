@@ -12,7 +12,9 @@ pub(crate) const USAGE: &str =
       or FILE): a row per output point, a column per output of every type (or each --output
       named; an array's elements as name[i]). Co-Simulation where the FMU has it (--interface me:
       Model Exchange, integrated here by Dormand-Prince 5(4) at the relative tolerance, default
-      the FMU's default experiment's or 1e-6, state events located by the event indicators).
+      the FMU's default experiment's or 1e-6, state events located by the event indicators;
+      an FMI 3.0 FMU's time-based input clocks activated at their ticks, its output clocks'
+      ticks listed on stderr).
       The start, stop time and output interval default to the default experiment's (else 0,
       1 s, a 500th of the run). --set gives a start value, parsed by the variable's type (an
       array's elements separated by spaces, a Boolean true or false, a Binary in hex). --input
@@ -125,6 +127,15 @@ pub(crate) fn run(args: &[String]) -> Result<(), String> {
         eprintln!(
             "cargo fmu simulate: {} ended at t = {last}: {why}",
             run.model
+        );
+    }
+    for (clock, ticks) in &run.ticks {
+        let shown: Vec<String> = ticks.iter().take(10).map(|t| t.to_string()).collect();
+        let more = if ticks.len() > 10 { ", ..." } else { "" };
+        eprintln!(
+            "cargo fmu simulate: output clock {clock} ticked {} times: {}{more}",
+            ticks.len(),
+            shown.join(", ")
         );
     }
     if run.interface == Interface::ModelExchange {

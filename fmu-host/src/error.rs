@@ -254,3 +254,19 @@ impl fmt::Display for Error {
 }
 
 impl std::error::Error for Error {}
+
+impl Error {
+    /// The error of an FMU that broke a call's contract (a value the standard does not define),
+    /// as the host's own log line of that call.
+    pub(crate) fn broken(call: &'static str, message: String) -> Error {
+        Error::Status {
+            call,
+            status: Status::Error,
+            log: vec![LogLine {
+                status: Status::Error,
+                category: "fmu-host".into(),
+                message,
+            }],
+        }
+    }
+}

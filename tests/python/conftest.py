@@ -103,28 +103,38 @@ def simulate():
     return str(ROOT / "target" / "release" / "examples" / "simulate")
 
 
-@pytest.fixture(scope="session")
-def every_type(tmp_path_factory):
-    """EveryType.fmu: tests/c/every_type3.c (an FMI 3.0 Co-Simulation FMU in C with an input and
-    an output of every numeric type, Boolean and Binary) compiled against fmpy's headers and
-    packed with tests/c/every_type3.xml."""
-    import shutil
-    import zipfile
+def c_fmu(tmp_path_factory, name, sources, description):
+    """NAME.fmu: the C sources of tests/c compiled against fmpy's FMI 3.0 headers into its x86_64
+    Linux binary, packed with the description tests/c/DESCRIPTION."""
     import fmpy
     compiler = shutil.which("cc") or shutil.which("gcc")
     if compiler is None:
-        pytest.fail("no C compiler (cc) to build tests/c/every_type3.c")
-    folder = tmp_path_factory.mktemp("every_type")
+        pytest.fail(f"no C compiler (cc) to build {sources}")
+    folder = tmp_path_factory.mktemp(name)
     headers = pathlib.Path(fmpy.__file__).parent / "c-code"
-    binary = folder / "EveryType.so"
+    binary = folder / f"{name}.so"
     subprocess.run([compiler, "-std=c99", "-shared", "-fPIC", "-O1", "-I", str(headers),
-                    str(ROOT / "tests/c/every_type3.c"), str(ROOT / "tests/c/every_type3_stubs.c"),
-                    "-o", str(binary)], check=True)
-    fmu = folder / "EveryType.fmu"
+                    *[str(ROOT / "tests" / "c" / s) for s in sources], "-o", str(binary), "-lm"],
+                   check=True)
+    fmu = folder / f"{name}.fmu"
     with zipfile.ZipFile(fmu, "w") as z:
-        z.write(ROOT / "tests/c/every_type3.xml", "modelDescription.xml")
-        z.write(binary, "binaries/x86_64-linux/EveryType.so")
+        z.write(ROOT / "tests" / "c" / description, "modelDescription.xml")
+        z.write(binary, f"binaries/x86_64-linux/{name}.so")
     return str(fmu)
+
+
+@pytest.fixture(scope="session")
+def every_type(tmp_path_factory):
+    """EveryType.fmu: tests/c/every_type3.c (an FMI 3.0 Co-Simulation FMU in C with an input and
+    an output of every numeric type, Boolean and Binary) with tests/c/every_type3.xml."""
+    return c_fmu(tmp_path_factory, "EveryType", ["every_type3.c", "every_type3_stubs.c"], "every_type3.xml")
+
+
+@pytest.fixture(scope="session")
+def ticker(tmp_path_factory):
+    """Ticker.fmu: tests/c/clocks3.c (FMI 3.0 Model Exchange, a periodic input clock and an output
+    clock) with tests/c/clocks3.xml."""
+    return c_fmu(tmp_path_factory, "Ticker", ["clocks3.c"], "clocks3.xml")
 
 
 @pytest.fixture(scope="session")

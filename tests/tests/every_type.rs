@@ -4,26 +4,14 @@
 //! extremes go in and come out the same; a value of one type on another's reference, and a wrong
 //! count of values, are refused by the host before the FMU is called.
 
+mod c_fmu;
+
 use fmu_host::fmi3::Fmu as Fmu3;
 use fmu_host::Interface;
-use std::io::Write;
 
 /// The archive of the C FMU, in `dir`.
 fn packed(dir: &std::path::Path) -> Fmu3 {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let xml = std::fs::read(root.join("c/every_type3.xml")).expect("the description");
-    let binary = std::fs::read(env!("C_EVERY_TYPE3")).expect("the compiled binary");
-    let path = dir.join("EveryType.fmu");
-    let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).expect("the archive"));
-    for (name, bytes) in [
-        ("modelDescription.xml", &xml),
-        ("binaries/x86_64-linux/EveryType.so", &binary),
-    ] {
-        let options = zip::write::SimpleFileOptions::default().unix_permissions(0o755);
-        zip.start_file(name, options).expect("an entry");
-        zip.write_all(bytes).expect("written");
-    }
-    zip.finish().expect("finished");
+    let path = c_fmu::pack(dir, "every_type3.xml", env!("C_EVERY_TYPE3"), "EveryType");
     Fmu3::load(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 

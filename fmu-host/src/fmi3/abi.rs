@@ -18,6 +18,8 @@ pub type fmi3FMUState = *mut c_void;
 pub type fmi3ValueReference = u32;
 /// fmi3Boolean (C's bool: one byte).
 pub type fmi3Boolean = bool;
+/// fmi3IntervalQualifier (a C enum: 0 not yet known, 1 unchanged, 2 changed).
+pub type fmi3IntervalQualifier = c_int;
 /// fmi3LogMessageCallback.
 pub type fmi3LogMessageCallback =
     unsafe extern "C" fn(*mut c_void, fmi3Status, *const c_char, *const c_char);
@@ -71,6 +73,16 @@ crate::table::function_table! {
         fmi3SerializeFMUState: fn(fmi3Instance, fmi3FMUState, *mut u8, usize) -> fmi3Status;
         fmi3DeserializeFMUState: fn(fmi3Instance, *const u8, usize, *mut fmi3FMUState) -> fmi3Status;
         fmi3GetDirectionalDerivative: fn(fmi3Instance, Vrs, usize, Vrs, usize, *const f64, usize, *mut f64, usize) -> fmi3Status;
+        fmi3GetClock: fn(fmi3Instance, Vrs, usize, *mut fmi3Boolean) -> fmi3Status;
+        fmi3SetClock: fn(fmi3Instance, Vrs, usize, *const fmi3Boolean) -> fmi3Status;
+        fmi3GetIntervalDecimal: fn(fmi3Instance, Vrs, usize, *mut f64, *mut fmi3IntervalQualifier) -> fmi3Status;
+        fmi3GetIntervalFraction: fn(fmi3Instance, Vrs, usize, *mut u64, *mut u64, *mut fmi3IntervalQualifier) -> fmi3Status;
+        fmi3GetShiftDecimal: fn(fmi3Instance, Vrs, usize, *mut f64) -> fmi3Status;
+        fmi3GetShiftFraction: fn(fmi3Instance, Vrs, usize, *mut u64, *mut u64) -> fmi3Status;
+        fmi3SetIntervalDecimal: fn(fmi3Instance, Vrs, usize, *const f64) -> fmi3Status;
+        fmi3SetIntervalFraction: fn(fmi3Instance, Vrs, usize, *const u64, *const u64) -> fmi3Status;
+        fmi3SetShiftDecimal: fn(fmi3Instance, Vrs, usize, *const f64) -> fmi3Status;
+        fmi3SetShiftFraction: fn(fmi3Instance, Vrs, usize, *const u64, *const u64) -> fmi3Status;
     }
     cs {
         fmi3InstantiateCoSimulation: fn(*const c_char, *const c_char, *const c_char, fmi3Boolean, fmi3Boolean, fmi3Boolean, fmi3Boolean, Vrs, usize, *mut c_void, Option<fmi3LogMessageCallback>, *const c_void) -> fmi3Instance;

@@ -4,6 +4,7 @@
 //! to UInt64), Boolean, String, Binary and Enumeration; Clock variables are named but not read.
 
 pub mod abi;
+mod clocks;
 
 use crate::archive::{self, Unpacked};
 use crate::fmi2::abi::text;
@@ -14,6 +15,7 @@ use crate::log::{LogLine, LogStore};
 use crate::variables::{split, Variables};
 use crate::{c_string, Error, Interface, Options};
 use abi::*;
+pub use clocks::IntervalQualifier;
 use model_description::fmi3::{ModelDescription3, Variable3};
 use std::ffi::c_char;
 use std::path::Path;
@@ -838,15 +840,10 @@ impl<'a> Instance<'a> {
             .map(|(&size, &p)| match (p.is_null(), size) {
                 (_, 0) => Ok(vec![]),
                 // The FMU broke the call's contract: said so as the host's own log line.
-                (true, _) => Err(Error::Status {
-                    call: "fmi3GetBinary",
-                    status: crate::log::Status::Error,
-                    log: vec![LogLine {
-                        status: crate::log::Status::Error,
-                        category: "fmu-host".into(),
-                        message: format!("the FMU gave a value of {size} bytes at NULL"),
-                    }],
-                }),
+                (true, _) => Err(Error::broken(
+                    "fmi3GetBinary",
+                    format!("the FMU gave a value of {size} bytes at NULL"),
+                )),
                 // SAFETY: the FMU's bytes stay valid until its next call on this instance (the
                 // standard's rule for fmi3GetBinary); copied now.
                 (false, _) => Ok(unsafe { std::slice::from_raw_parts(p, size) }.to_vec()),

@@ -26,6 +26,7 @@ pub(crate) fn variables2(d: &ModelDescription) -> Vec<Var> {
             continuous: v.variability() == Variability::Continuous,
             elements: Some(1),
             dims: vec![],
+            clock: None,
         })
         .collect()
 }
@@ -65,6 +66,10 @@ pub(crate) fn variables3(d: &ModelDescription3) -> Vec<Var> {
             })
             .collect();
         let elements = d.element_count(v).and_then(|n| usize::try_from(n).ok());
+        let clock = match v {
+            Variable3::Clock(k) => Some(k.interval_variability),
+            _ => None,
+        };
         let names = std::iter::once(c.name).chain(c.aliases.iter().map(|a| a.name.as_str()));
         for name in names {
             out.push(Var {
@@ -75,10 +80,15 @@ pub(crate) fn variables3(d: &ModelDescription3) -> Vec<Var> {
                 continuous,
                 elements,
                 dims: dims.clone().unwrap_or_default(),
+                clock,
             });
         }
     }
     out
+}
+
+fn no_clocks() -> Error {
+    Error::Simulation("FMI 2.0 has no clocks".into())
 }
 
 fn unsupported(kind: Kind, fmi3: bool) -> Error {
@@ -193,6 +203,22 @@ impl Driver for fmi2::Instance<'_> {
         Ok((states, d.number_of_event_indicators.unwrap_or(0) as usize))
     }
 
+    fn clock_interval(&self, _: u32) -> Result<(f64, fmi3::IntervalQualifier), Error> {
+        Err(no_clocks())
+    }
+
+    fn clock_shift(&self, _: u32) -> Result<f64, Error> {
+        Err(no_clocks())
+    }
+
+    fn set_clock(&self, _: u32, _: bool) -> Result<(), Error> {
+        Err(no_clocks())
+    }
+
+    fn get_clock(&self, _: u32) -> Result<bool, Error> {
+        Err(no_clocks())
+    }
+
     fn update(&self) -> Result<Update, Error> {
         let info = self.new_discrete_states()?;
         Ok(Update {
@@ -283,6 +309,22 @@ impl Driver for fmi3::Instance<'_> {
             self.number_of_continuous_states()?,
             self.number_of_event_indicators()?,
         ))
+    }
+
+    fn clock_interval(&self, vr: u32) -> Result<(f64, fmi3::IntervalQualifier), Error> {
+        Ok(self.get_interval_decimal_refs(&[vr])?[0])
+    }
+
+    fn clock_shift(&self, vr: u32) -> Result<f64, Error> {
+        Ok(self.get_shift_decimal_refs(&[vr])?[0])
+    }
+
+    fn set_clock(&self, vr: u32, active: bool) -> Result<(), Error> {
+        self.set_clock_refs(&[vr], &[active])
+    }
+
+    fn get_clock(&self, vr: u32) -> Result<bool, Error> {
+        Ok(self.get_clock_refs(&[vr])?[0])
     }
 
     fn update(&self) -> Result<Update, Error> {

@@ -13,6 +13,7 @@
 //! ```
 
 mod adapters;
+mod clocks;
 mod inputs;
 mod values;
 
@@ -72,9 +73,11 @@ pub struct Run {
     pub ended_early: Option<String>,
     /// Model Exchange: the solver's accepted steps.
     pub steps: u64,
-    /// Model Exchange: the events handled after initialization (state, time, step and input
-    /// events).
+    /// Model Exchange: the events handled after initialization (state, time, step, input and
+    /// clock events).
     pub events: u64,
+    /// Model Exchange: each output clock of an FMI 3.0 FMU with the times it ticked.
+    pub ticks: Vec<(String, Vec<f64>)>,
 }
 
 impl Run {
@@ -221,6 +224,8 @@ pub(crate) struct Var {
     pub(crate) elements: Option<usize>,
     /// An FMI 3.0 array's fixed dimensions, for the names of its elements.
     pub(crate) dims: Vec<u64>,
+    /// A clock's interval variability.
+    pub(crate) clock: Option<model_description::fmi3::IntervalVariability>,
 }
 
 impl Var {
@@ -297,6 +302,11 @@ pub(crate) trait Driver {
     fn enter_continuous(&self) -> Result<(), Error>;
     /// fmi*CompletedIntegratorStep: (enter event mode, terminate).
     fn completed_step(&self) -> Result<(bool, bool), Error>;
+    /// FMI 3.0's clocks (an FMI 2.0 FMU has none for a run to call these on).
+    fn clock_interval(&self, vr: u32) -> Result<(f64, crate::fmi3::IntervalQualifier), Error>;
+    fn clock_shift(&self, vr: u32) -> Result<f64, Error>;
+    fn set_clock(&self, vr: u32, active: bool) -> Result<(), Error>;
+    fn get_clock(&self, vr: u32) -> Result<bool, Error>;
 }
 
 /// The outputs to record, in groups of one type read in one call each.
@@ -492,6 +502,7 @@ fn run(
         ended_early: None,
         steps: 0,
         events: 0,
+        ticks: vec![],
     };
     let ended = match interface {
         Interface::CoSimulation => co_simulation(d, &span, &mut recorder, inputs.as_mut())?,
@@ -505,9 +516,16 @@ fn run(
                 since: std::cell::Cell::new(span.start),
                 steps: 0,
                 events: 0,
+                clocks: clocks::Clocks::new(variables),
             };
             let ended = me.run(&mut recorder)?;
             (outcome.steps, outcome.events) = (me.steps, me.events);
+            outcome.ticks = me
+                .clocks
+                .outputs
+                .into_iter()
+                .map(|(name, _, ticks)| (name, ticks))
+                .collect();
             ended
         }
     };
@@ -578,6 +596,7 @@ struct ModelExchange<'a> {
     since: std::cell::Cell<f64>,
     steps: u64,
     events: u64,
+    clocks: clocks::Clocks,
 }
 
 impl ODE<f64, Vec<f64>> for ModelExchange<'_> {
@@ -673,10 +692,16 @@ impl ModelExchange<'_> {
     fn run(&mut self, recorder: &mut Recorder) -> Result<Option<String>, Error> {
         let d = self.d;
         let (n, m) = d.counts()?;
+        if self.clocks.any() {
+            self.clocks.start(d, self.span.start)?;
+        }
         let mut next_time = match self.iterate()? {
             Ok(next) => next,
             Err(why) => return Ok(Some(why)),
         };
+        if self.clocks.any() {
+            self.clocks.after_iteration(d, self.span.start)?;
+        }
         d.enter_continuous()?;
         let mut x = vec![0.0; n];
         d.get_states(&mut x)?;
@@ -695,12 +720,16 @@ impl ModelExchange<'_> {
         while !self.span.done(t) {
             let t_out = self.span.point(k);
             let input_event = self.inputs.borrow().as_ref().and_then(|i| i.next_event(t));
-            let target = [next_time, input_event]
+            let tick = self.clocks.next();
+            let close = 1e-12 * t_out.abs().max(1.0);
+            // An event within rounding of the output point happens at it (a clock's tick at
+            // 0.05 + 0.1 and the output point 0.15 are one instant), recorded after it.
+            let target = [next_time, input_event, tick]
                 .into_iter()
                 .flatten()
-                .filter(|&e| e > t)
+                .filter(|&e| e > t && e < t_out - close)
                 .fold(t_out, f64::min);
-            let close = 1e-12 * target.abs().max(1.0);
+            let at_target = |e: Option<f64>| e.is_some_and(|e| (e - target).abs() <= close);
             // Integrate to `target`, or to the first state or step event before it.
             let mut event = false;
             while t < target - close {
@@ -744,7 +773,7 @@ impl ModelExchange<'_> {
             if !event && t >= target - close {
                 t = target;
                 self.evaluate(t, &x)?;
-                event = Some(t) == next_time || Some(t) == input_event;
+                event = [next_time, input_event, tick].into_iter().any(at_target);
             }
             if event {
                 self.events += 1;
@@ -753,10 +782,14 @@ impl ModelExchange<'_> {
                 if let Some(inputs) = self.inputs.borrow_mut().as_mut() {
                     inputs.apply(d, t, true, true, true)?;
                 }
+                self.clocks.activate(d, t, close)?;
                 next_time = match self.iterate()? {
                     Ok(next) => next,
                     Err(why) => return Ok(Some(format!("{why} at t = {t}"))),
                 };
+                if self.clocks.any() {
+                    self.clocks.after_iteration(d, t)?;
+                }
                 d.enter_continuous()?;
                 d.get_states(&mut x)?;
                 self.evaluate(t, &x)?;

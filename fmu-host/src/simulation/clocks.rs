@@ -1,0 +1,142 @@
+//! The clocks of an FMI 3.0 run in Model Exchange: the time-based input clocks the host activates
+//! at their ticks (periodic ones at shift + k interval, aperiodic ones at the interval the FMU
+//! gives after each tick), and the output clocks whose ticks it records.
+
+use super::values::Kind;
+use super::{Driver, Var};
+use crate::fmi3::IntervalQualifier;
+use crate::Error;
+use model_description::fmi3::IntervalVariability;
+use model_description::Causality;
+
+/// An input clock the host schedules.
+struct InputClock {
+    name: String,
+    vr: u32,
+    periodic: bool,
+    /// Start plus shift: the first tick of a periodic clock.
+    first: f64,
+    interval: Option<f64>,
+    /// The ticks so far (a periodic clock's next is `first + ticks interval`, without drift).
+    ticks: u64,
+    next: Option<f64>,
+}
+
+/// The clocks of a run.
+pub(crate) struct Clocks {
+    inputs: Vec<InputClock>,
+    /// Each output clock's name, reference and the times it ticked.
+    pub(crate) outputs: Vec<(String, u32, Vec<f64>)>,
+}
+
+impl Clocks {
+    /// The input clocks with a time-based schedule (a triggered one has no source in a run) and
+    /// the output clocks of `variables`.
+    pub(crate) fn new(variables: &[Var]) -> Clocks {
+        let mut inputs = vec![];
+        let mut outputs: Vec<(String, u32, Vec<f64>)> = vec![];
+        for v in variables.iter().filter(|v| v.kind == Kind::Clock) {
+            match (v.causality, v.clock) {
+                (Causality::Input, Some(schedule))
+                    if schedule != IntervalVariability::Triggered
+                        && !inputs.iter().any(|c: &InputClock| c.vr == v.vr) =>
+                {
+                    inputs.push(InputClock {
+                        name: v.name.clone(),
+                        vr: v.vr,
+                        periodic: matches!(
+                            schedule,
+                            IntervalVariability::Constant
+                                | IntervalVariability::Fixed
+                                | IntervalVariability::Tunable
+                        ),
+                        first: 0.0,
+                        interval: None,
+                        ticks: 0,
+                        next: None,
+                    })
+                }
+                (Causality::Output, _) if !outputs.iter().any(|c| c.1 == v.vr) => {
+                    outputs.push((v.name.clone(), v.vr, vec![]))
+                }
+                _ => {}
+            }
+        }
+        Clocks { inputs, outputs }
+    }
+
+    /// Whether the run has any clock to handle.
+    pub(crate) fn any(&self) -> bool {
+        !self.inputs.is_empty() || !self.outputs.is_empty()
+    }
+
+    /// In the Event Mode after initialization: each input clock's interval and shift asked of the
+    /// FMU, and the clocks due at the start activated.
+    pub(crate) fn start(&mut self, d: &dyn Driver, start: f64) -> Result<(), Error> {
+        for c in &mut self.inputs {
+            let (interval, qualifier) = d.clock_interval(c.vr)?;
+            c.interval = (qualifier != IntervalQualifier::NotYetKnown).then_some(interval);
+            c.first = start
+                + if c.periodic {
+                    d.clock_shift(c.vr)?
+                } else {
+                    0.0
+                };
+            c.next = match (c.periodic, c.interval) {
+                (true, Some(_)) => Some(c.first),
+                (false, Some(h)) => Some(start + h),
+                (_, None) => None,
+            };
+            if let (Some(h), true) = (c.interval, c.periodic) {
+                if !(h > 0.0 && h.is_finite()) {
+                    return Err(Error::Simulation(format!(
+                        "input clock {}: the FMU gave the interval {h}, which is no positive number",
+                        c.name
+                    )));
+                }
+            }
+        }
+        self.activate(d, start, 0.0)?;
+        Ok(())
+    }
+
+    /// The next tick of an input clock.
+    pub(crate) fn next(&self) -> Option<f64> {
+        self.inputs.iter().filter_map(|c| c.next).reduce(f64::min)
+    }
+
+    /// Activates the input clocks due at `t` (within `close`); whether any was.
+    pub(crate) fn activate(&mut self, d: &dyn Driver, t: f64, close: f64) -> Result<bool, Error> {
+        let mut any = false;
+        for c in &mut self.inputs {
+            if c.next.is_some_and(|next| (next - t).abs() <= close) {
+                d.set_clock(c.vr, true)?;
+                c.ticks += 1;
+                c.next = match (c.periodic, c.interval) {
+                    (true, Some(h)) => Some(c.first + c.ticks as f64 * h),
+                    // An aperiodic clock's next interval is asked after the event iteration.
+                    _ => None,
+                };
+                any = true;
+            }
+        }
+        Ok(any)
+    }
+
+    /// After an event iteration at `t`: the output clocks that ticked recorded, each aperiodic
+    /// input clock's next tick asked.
+    pub(crate) fn after_iteration(&mut self, d: &dyn Driver, t: f64) -> Result<(), Error> {
+        for (_, vr, ticks) in &mut self.outputs {
+            if d.get_clock(*vr)? {
+                ticks.push(t);
+            }
+        }
+        for c in self.inputs.iter_mut().filter(|c| !c.periodic) {
+            let (interval, qualifier) = d.clock_interval(c.vr)?;
+            if qualifier == IntervalQualifier::Changed {
+                c.next = Some(t + interval);
+            }
+        }
+        Ok(())
+    }
+}
