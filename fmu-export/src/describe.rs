@@ -603,6 +603,7 @@ pub fn describe<M: FmuModel>() -> Result<md::ModelDescription, DescribeError> {
         }),
         model_variables: md::ModelVariables { variables },
         model_structure: structure(info)?,
+        annotations: Default::default(),
     };
     out.guid = md::derive_guid(&out).map_err(DescribeError::Xml)?;
     md::validate(&out).map_err(DescribeError::Rules)?;
@@ -951,6 +952,7 @@ pub fn describe3<M: FmuModel>(
                 .collect(),
             ..Default::default()
         },
+        annotations: Default::default(),
     };
     out.instantiation_token = derive_token(&out).map_err(DescribeError::Xml)?;
     let problems = check3(&out);

@@ -102,6 +102,10 @@ pub struct ModelDescription3 {
     /// Outputs, derivatives, initial unknowns and event indicators, by value reference.
     #[serde(rename = "ModelStructure")]
     pub model_structure: ModelStructure3,
+    /// The annotations of the model and of its variables, as their XML: read by [`from_xml3`]
+    /// and written back by [`to_xml3`].
+    #[serde(skip)]
+    pub annotations: crate::annotations::Annotations,
 }
 
 /// Declares an FMI 3.0 element struct with the attributes every variable (or every interface)
@@ -1032,13 +1036,20 @@ fn array_problems(md: &ModelDescription3, v: &Variable3) -> Vec<String> {
 
 /// Serializes to indented XML with the declaration.
 pub fn to_xml3(md: &ModelDescription3) -> Result<String, XmlError> {
-    crate::xml::write_xml(md)
+    Ok(crate::annotations::write(
+        crate::xml::write_xml(md)?,
+        &md.annotations,
+        true,
+    ))
 }
 
 /// Parses an FMI 3.0 modelDescription.xml.
 #[cfg(feature = "read")]
 pub fn from_xml3(xml: &str) -> Result<ModelDescription3, XmlError> {
-    crate::xml::read_xml(xml)
+    let (annotations, rest) = crate::annotations::read(xml);
+    let mut md: ModelDescription3 = crate::xml::read_xml(&rest)?;
+    md.annotations = annotations;
+    Ok(md)
 }
 
 /// The instantiation token of `md`: derived from its content with an empty token, as the FMI 2.0
@@ -1303,6 +1314,7 @@ mod tests {
                 }],
                 ..Default::default()
             },
+            annotations: Default::default(),
         }
     }
 

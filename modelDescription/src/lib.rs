@@ -2,6 +2,7 @@
 //! standard's rules checked in code ([`rules`]), units in the Modelica/FMI syntax, parsed ([`units`]), and a GUID derived from the content ([`guid`]).
 //! No physics and no FFI.
 
+pub mod annotations;
 pub mod fmi3;
 pub mod guid;
 pub mod rules;

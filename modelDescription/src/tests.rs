@@ -154,6 +154,7 @@ fn sample() -> ModelDescription {
                 ],
             }),
         },
+        annotations: Default::default(),
     }
 }
 

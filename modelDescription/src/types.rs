@@ -101,6 +101,10 @@ pub struct ModelDescription {
     /// Outputs, derivatives and initial unknowns by index.
     #[serde(rename = "ModelStructure")]
     pub model_structure: ModelStructure,
+    /// The vendor annotations of the model and of its variables, as their XML: read by
+    /// [`crate::from_xml`] and written back by [`crate::to_xml`].
+    #[serde(skip)]
+    pub annotations: crate::annotations::Annotations,
 }
 
 /// Variable naming convention.
@@ -960,8 +964,15 @@ impl<'de, T: ListItem> Deserialize<'de> for SpaceList<T> {
         let text = String::deserialize(d)?;
         text.split_whitespace()
             .map(|w| {
-                T::from_text(w)
-                    .ok_or_else(|| serde::de::Error::custom(format!("bad list item '{w}'")))
+                T::from_text(w).ok_or_else(|| {
+                    let ty = std::any::type_name::<T>()
+                        .rsplit("::")
+                        .next()
+                        .unwrap_or("item");
+                    serde::de::Error::custom(format!(
+                        "'{w}' is no {ty} (an item of a space-separated list)"
+                    ))
+                })
             })
             .collect::<Result<Vec<T>, _>>()
             .map(SpaceList)

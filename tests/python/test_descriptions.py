@@ -44,9 +44,12 @@ FMI3 = """<?xml version="1.0" encoding="UTF-8"?>
     <Float32 name="Float32_continuous_input" valueReference="1" causality="input" start="1.5"/>
     <Float32 name="Float32_continuous_output" valueReference="2" causality="output" declaredType="Ratio"/>
     <Float64 name="h" valueReference="3" causality="output" declaredType="Height" initial="exact" start="1">
+      <Annotations><Annotation type="org.example.layout"><Place x="1" y="2"/></Annotation></Annotations>
       <Alias name="h_ft" description="the same height in feet" displayUnit="ft"/>
     </Float64>
-    <Float64 name="der(h)" valueReference="4" causality="local" derivative="3" unit="m"/>
+    <Float64 name="der(h)" valueReference="4" causality="local" derivative="3" unit="m">
+      <Annotations><Annotation type="org.example.note">the rate of h &amp; more</Annotation></Annotations>
+    </Float64>
     <Int8 name="Int8_input" valueReference="5" causality="input" variability="discrete" start="-128"/>
     <UInt8 name="UInt8_input" valueReference="6" causality="input" variability="discrete" start="255"/>
     <Int16 name="Int16_input" valueReference="7" causality="input" variability="discrete" start="-32768"/>
@@ -87,6 +90,7 @@ FMI3 = """<?xml version="1.0" encoding="UTF-8"?>
     <ContinuousStateDerivative valueReference="4"/>
     <InitialUnknown valueReference="2" dependencies="1" dependenciesKind="dependent"/>
   </ModelStructure>
+  <Annotations><Annotation type="org.example.tool"><Settings solver="any"/></Annotation></Annotations>
 </fmiModelDescription>
 """
 
@@ -112,6 +116,7 @@ FMI2 = """<?xml version="1.0" encoding="UTF-8"?>
   <ModelVariables>
     <ScalarVariable name="h" valueReference="0" causality="output" variability="continuous" initial="exact">
       <Real declaredType="Height" start="1"/>
+      <Annotations><Tool name="SomeTool"><Place x="1"/></Tool></Annotations>
     </ScalarVariable>
     <ScalarVariable name="height" valueReference="0" description="an alias of h" causality="output" variability="continuous" initial="exact">
       <Real declaredType="Height" displayUnit="ft" start="1"/>
@@ -191,6 +196,12 @@ def test_a_description_of_every_type_is_read_and_written_back_valid_and_the_same
     assert round_trip(original, written) == ""  # no rule broken
     after = read_model_description(str(written), validate=True)
     assert described(after) == described(before)
+    # The vendor annotations, of the model and of variables, written back as they were read.
+    text = written.read_text()
+    annotations = (['<Place x="1" y="2"/>', "the rate of h &amp; more", '<Settings solver="any"/>']
+                   if standard == "3.0" else ['<Anything at="all"/>', '<Place x="1"/>'])
+    for a in annotations:
+        assert a in text, (a, text)
     if standard == "3.0":
         kinds = {v.type for v in before.modelVariables}
         assert kinds == {"Float32", "Float64", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32",
@@ -215,9 +226,22 @@ def test_what_the_schema_or_the_rules_forbid_is_named(round_trip, tmp_path):
         src.write_text(xml)
         out = round_trip(src, tmp_path / f"bad{k}-written.xml")
         assert message in out, (message, out)
-    # What cannot be read at all is refused with the element named.
-    src = tmp_path / "unreadable.xml"
-    src.write_text(FMI3.replace('start="255"', 'start="256"'))
+    # What cannot be read at all is refused with its line and element named, and the rule.
     program = ROOT / "target" / "debug" / "examples" / "round_trip"
-    r = subprocess.run([str(program), str(src), str(tmp_path / "x.xml")], capture_output=True, text=True)
-    assert r.returncode != 0 and "256" in r.stderr, r.stderr
+    unreadable = [
+        ('start="255"', 'start="256"', "<UInt8 name=\"UInt8_input\">: '256' is no u8"),
+        ("<ModelVariables>", '<ModelVariables>\n    <Float99 name="q" valueReference="99"/>',
+         '<Float99 name="q">: unknown variant `Float99`, expected one of `Float64`'),
+        ('canHandleVariableCommunicationStepSize="true"', 'canHandleVariableCommunicationStepSize="yes"',
+         '<CoSimulation>: invalid type: string "yes", expected a boolean'),
+        ('valueReference="3"', 'valueReference="-3"', 'invalid type: string "-3", expected u32'),
+    ]
+    for k, (old, new, message) in enumerate(unreadable):
+        xml = FMI3.replace(old, new, 1)
+        assert xml != FMI3, old
+        line = next(i + 1 for i, text in enumerate(xml.splitlines()) if new.splitlines()[-1] in text)
+        src = tmp_path / f"unreadable{k}.xml"
+        src.write_text(xml)
+        r = subprocess.run([str(program), str(src), str(tmp_path / "x.xml")], capture_output=True, text=True)
+        assert r.returncode != 0 and f"modelDescription.xml: line {line}, " in r.stderr and message in r.stderr, \
+            (line, r.stderr)
