@@ -117,6 +117,14 @@ pub enum Error {
         /// What the FMU logged during the call (the newest lines, see [`crate::KEPT_LINES`]).
         log: Vec<LogLine>,
     },
+    /// A call not made because an earlier one returned Fatal: the standards allow no other call
+    /// to the FMU after that (the instance is not freed either).
+    AfterFatal {
+        /// The call not made.
+        call: &'static str,
+        /// The call that returned Fatal.
+        earlier: &'static str,
+    },
     /// A simulation that cannot run as asked (see [`crate::simulation`]): a start value or input
     /// that is no value of its variable, a span or tolerance out of range, the solver failing.
     Simulation(String),
@@ -248,6 +256,11 @@ impl fmt::Display for Error {
                 write!(f, "{call} returned {status}")?;
                 lines(f, log)
             }
+            Error::AfterFatal { call, earlier } => write!(
+                f,
+                "{call} not called: {earlier} returned Fatal, after which the standard allows no \
+                 other call to the FMU (the instance is left allocated)"
+            ),
             Error::Simulation(reason) => f.write_str(reason),
         }
     }

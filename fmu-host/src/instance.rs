@@ -32,6 +32,10 @@ pub(crate) struct Core<'a> {
     fmi3: bool,
     states: StateFunctions,
     free_instance: unsafe extern "C" fn(*mut c_void),
+    /// The call that returned Fatal, after which the standards allow no other call to the FMU,
+    /// not even the one that frees the instance (FMI 2.0 section 2.1.3, FMI 3.0 section 2.2.3):
+    /// the host refuses every later call itself and leaves the instance allocated.
+    fatal: std::cell::Cell<Option<&'static str>>,
     /// The FMU (and so the binary) the instance borrows.
     _fmu: std::marker::PhantomData<&'a ()>,
 }
@@ -59,6 +63,9 @@ impl State<'_, '_> {
 
 impl Drop for State<'_, '_> {
     fn drop(&mut self) {
+        if self.core.fatal.get().is_some() {
+            return;
+        }
         let mut pointer = self.pointer;
         // SAFETY: the instance is live (borrowed) and the state is its own, freed only here.
         unsafe { (self.core.states.free)(self.core.component, &mut pointer) };
@@ -88,6 +95,7 @@ impl<'a> Core<'a> {
             fmi3,
             states,
             free_instance,
+            fatal: std::cell::Cell::new(None),
             _fmu: std::marker::PhantomData,
         }
     }
@@ -100,9 +108,21 @@ impl<'a> Core<'a> {
         self.log.clear()
     }
 
-    /// Makes a call: a status other than OK is an error with the lines logged during it.
+    /// Makes a call: a status other than OK is an error with the lines logged during it. After a
+    /// call returned Fatal, none is made: each is an error naming that call.
     pub(crate) fn check(&self, call: &'static str, f: impl FnOnce() -> c_int) -> Result<(), Error> {
-        self.log.call(call, self.fmi3, f)
+        if let Some(earlier) = self.fatal.get() {
+            return Err(Error::AfterFatal { call, earlier });
+        }
+        let result = self.log.call(call, self.fmi3, f);
+        if let Err(Error::Status {
+            status: crate::log::Status::Fatal,
+            ..
+        }) = &result
+        {
+            self.fatal.set(Some(call));
+        }
+        result
     }
 
     pub(crate) fn plain(&self, call: &'static str, f: Plain) -> Result<(), Error> {
@@ -193,6 +213,10 @@ impl<'a> Core<'a> {
 
 impl Drop for Core<'_> {
     fn drop(&mut self) {
+        if self.fatal.get().is_some() {
+            // The standards forbid even fmiXFreeInstance after Fatal: the instance is leaked.
+            return;
+        }
         // SAFETY: the component is live and not used after this; its states borrowed it and are gone.
         unsafe { (self.free_instance)(self.component) }
     }

@@ -138,6 +138,13 @@ def ticker(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
+def unruly(tmp_path_factory):
+    """Unruly.fmu: tests/c/unruly3.c (FMI 3.0 Model Exchange, der(x) = -x, then the fault asked
+    for: NaN, Fatal, Error or a request to terminate) with tests/c/unruly3.xml."""
+    return c_fmu(tmp_path_factory, "Unruly", ["unruly3.c"], "unruly3.xml")
+
+
+@pytest.fixture(scope="session")
 def zqc():
     return _fmu("ZenerQuarterCar")
 

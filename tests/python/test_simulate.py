@@ -1,7 +1,8 @@
 """`cargo fmu simulate` (cargo-fmu/src/simulate.rs over fmu_host::simulation), installed as an author
 installs it and run as a user runs it, against fmpy's simulate_fmu on the same FMUs: every type of
 FMI 3.0 (tests/c/every_type3.c), Model Exchange integrated by the host against fmpy's CVode, input
-tables (ramps, steps, held values), an FMU that ends the run with Discard, and the refusals."""
+tables (ramps, steps, held values), clocks (tests/c/clocks3.c), FMUs that end the run with Discard,
+NaN, Error, Fatal or a request to terminate (tests/c/unruly3.c), the plot, and the refusals."""
 import csv
 import io
 import subprocess
@@ -347,3 +348,29 @@ def test_an_input_clock_ticks_where_the_fmu_schedules_it_and_its_output_clock_is
     line = next(l for l in p.stderr.splitlines() if "output clock third" in l)
     listed = [float(x) for x in line.split(": ")[-1].split(", ")]
     assert f"ticked {len(ticks)} times" in line and np.allclose(listed, ticks, rtol=0, atol=1e-12), line
+
+
+@pytest.mark.parametrize("fault,message", [
+    (1, "the FMU's derivatives at t = 0.5"),
+    (2, "fmi3GetContinuousStateDerivatives returned Fatal\n  [Fatal] logStatusError: the model is beyond repair"),
+    (3, "fmi3GetContinuousStateDerivatives returned Error\n  [Error] logStatusError: the derivative cannot be computed here"),
+])
+def test_an_fmu_that_gives_nan_fatal_or_error_fails_the_run_cleanly_with_what_it_said(cargo_fmu, unruly, fault,
+                                                                                      message):
+    """tests/c/unruly3.c: der(x) = -x until t = 0.5, then the fault. The run stops with the reason
+    and exit status 1, no crash; after Fatal the host makes no further call, not even
+    fmi3FreeInstance (the FMU aborts the process on any: a host that made one would die of
+    SIGABRT here)."""
+    p = simulate(cargo_fmu, unruly, "--set", f"fault={fault}", check=False)
+    assert p.returncode == 1, (p.returncode, p.stderr)
+    assert message in p.stderr, p.stderr
+    assert p.stdout == "", p.stdout  # nothing half-written: the run failed
+
+
+def test_an_fmu_that_asks_to_terminate_at_its_time_event_ends_the_run_there(cargo_fmu, unruly):
+    p = simulate(cargo_fmu, unruly, "--set", "fault=4", "--tolerance", "1e-10")
+    ours = numbers(p.stdout)
+    # The rows up to the event at 0.5 (an output point: the default experiment steps 0.05 s).
+    assert np.allclose(ours["time"], np.arange(11) * 0.05, rtol=0, atol=1e-12), ours["time"]
+    assert np.allclose(ours["x"], np.exp(-ours["time"]), rtol=0, atol=1e-9)
+    assert "Unruly ended at t = 0.5: the FMU asked to terminate in an event iteration at t = 0.5" in p.stderr, p.stderr

@@ -605,7 +605,17 @@ impl ODE<f64, Vec<f64>> for ModelExchange<'_> {
             dydt.fill(f64::NAN);
             return;
         }
-        let result = self.evaluate(t, y).and_then(|()| self.d.derivatives(dydt));
+        let result = self
+            .evaluate(t, y)
+            .and_then(|()| self.d.derivatives(dydt))
+            .and_then(|()| match dydt.iter().position(|d| !d.is_finite()) {
+                None => Ok(()),
+                Some(k) => Err(Error::Simulation(format!(
+                    "the FMU's derivatives at t = {t} are not finite: derivative {k} of the \
+                     continuous states is {} (a solver cannot go on)",
+                    dydt[k]
+                ))),
+            });
         if let Err(e) = result {
             // NaN fails the solver's step; the FMU's error is what is reported.
             dydt.fill(f64::NAN);
@@ -760,6 +770,7 @@ impl ModelExchange<'_> {
                 }
                 let (step_event, terminate) = d.completed_step()?;
                 if terminate {
+                    recorder.record(d, t)?;
                     return Ok(Some(format!(
                         "the FMU asked to terminate after the integrator's step to t = {t}"
                     )));
@@ -785,7 +796,11 @@ impl ModelExchange<'_> {
                 self.clocks.activate(d, t, close)?;
                 next_time = match self.iterate()? {
                     Ok(next) => next,
-                    Err(why) => return Ok(Some(format!("{why} at t = {t}"))),
+                    Err(why) => {
+                        // The values at the end, as the FMU left them, are the last row.
+                        recorder.record(d, t)?;
+                        return Ok(Some(format!("{why} at t = {t}")));
+                    }
                 };
                 if self.clocks.any() {
                     self.clocks.after_iteration(d, t)?;
