@@ -103,6 +103,29 @@ def simulate():
     return str(ROOT / "target" / "release" / "examples" / "simulate")
 
 
+def built(tmp_path_factory, builder, source):
+    """The FMU of foreign/SOURCE.py, built by the exporter's own builder (pythonfmu, pythonfmu3)."""
+    import sys
+    out = tmp_path_factory.mktemp(builder)
+    here = pathlib.Path(__file__).resolve().parent
+    subprocess.run([sys.executable, "-m", builder, "build", "-f", str(here / "foreign" / f"{source}.py"),
+                    "-d", str(out)], check=True, capture_output=True)
+    return str(out / f"{source}.fmu")
+
+
+@pytest.fixture(scope="session")
+def pythonfmu_oscillator(tmp_path_factory):
+    """pythonfmu's Oscillator (FMI 2.0 Co-Simulation, foreign/Oscillator.py): a step with k < 0
+    is refused with Discard."""
+    return built(tmp_path_factory, "pythonfmu", "Oscillator")
+
+
+@pytest.fixture(scope="session")
+def masses(tmp_path_factory):
+    """pythonfmu3's Masses (FMI 3.0 Co-Simulation, foreign/Masses.py): arrays."""
+    return built(tmp_path_factory, "pythonfmu3", "Masses")
+
+
 def c_fmu(tmp_path_factory, name, sources, description):
     """NAME.fmu: the C sources of tests/c compiled against fmpy's FMI 3.0 headers into its x86_64
     Linux binary, packed with the description tests/c/DESCRIPTION."""

@@ -21,25 +21,12 @@ from fmpy import simulate_fmu
 from test_ride import container
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-HERE = pathlib.Path(__file__).resolve().parent
-
-
-def built(tmp_path_factory, builder, source):
-    """The FMU of foreign/SOURCE.py, built by the exporter's own builder (pythonfmu, pythonfmu3)."""
-    out = tmp_path_factory.mktemp(builder)
-    subprocess.run([sys.executable, "-m", builder, "build", "-f", str(HERE / "foreign" / f"{source}.py"),
-                    "-d", str(out)], check=True, capture_output=True)
-    return str(out / f"{source}.fmu")
 
 
 @pytest.fixture(scope="session")
-def oscillator(tmp_path_factory):
-    return built(tmp_path_factory, "pythonfmu", "Oscillator")
-
-
-@pytest.fixture(scope="session")
-def masses(tmp_path_factory):
-    return built(tmp_path_factory, "pythonfmu3", "Masses")
+def oscillator(pythonfmu_oscillator):
+    """In this module, the oscillator is pythonfmu's (conftest's own is the exporter's)."""
+    return pythonfmu_oscillator
 
 
 def python_host_env():

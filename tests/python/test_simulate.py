@@ -12,7 +12,7 @@ import pytest
 from fmpy import simulate_fmu
 
 from conftest import FMU_DIR
-from test_fmu_host import built, python_host_env
+from test_fmu_host import MASS_SETS, MASSES, python_host_env
 
 
 # What a host other than Python needs to load pythonfmu's FMUs, on top of cargo fmu's PATH.
@@ -235,15 +235,9 @@ def test_a_held_integer_input_steps_the_damper_at_an_input_event(cargo_fmu, tmp_
         assert np.max(np.abs(ours[o] - theirs[o])) < 1e-5 * scale, o
 
 
-@pytest.fixture(scope="module")
-def foreign_oscillator(tmp_path_factory):
-    """pythonfmu's Oscillator (tests/python/foreign/Oscillator.py), which refuses a step with
-    Discard where k < 0."""
-    return built(tmp_path_factory, "pythonfmu", "Oscillator")
-
-
-def test_an_fmus_discard_ends_the_run_cleanly_with_its_message(cargo_fmu, foreign_oscillator):
-    oscillator = foreign_oscillator
+def test_an_fmus_discard_ends_the_run_cleanly_with_its_message(cargo_fmu, pythonfmu_oscillator):
+    """pythonfmu's Oscillator refuses a step with Discard where k < 0."""
+    oscillator = pythonfmu_oscillator
     p = simulate(cargo_fmu, oscillator, "--set", "k=-1", "--log", extra_env=PYTHON_HOST)
     rows = columns(p.stdout)
     assert rows["time"] == ["0.0"], rows
@@ -374,3 +368,16 @@ def test_an_fmu_that_asks_to_terminate_at_its_time_event_ends_the_run_there(carg
     assert np.allclose(ours["time"], np.arange(11) * 0.05, rtol=0, atol=1e-12), ours["time"]
     assert np.allclose(ours["x"], np.exp(-ours["time"]), rtol=0, atol=1e-9)
     assert "Unruly ended at t = 0.5: the FMU asked to terminate in an event iteration at t = 0.5" in p.stderr, p.stderr
+
+
+def test_a_pythonfmu3_fmus_array_outputs_are_a_column_per_element_as_fmpy_gives_them(cargo_fmu, masses):
+    p = simulate(cargo_fmu, masses, "--stop", "0.5", "--output-interval", "0.01", *MASS_SETS,
+                 extra_env=PYTHON_HOST)
+    ours = numbers(p.stdout)
+    assert list(ours)[:7] == ["time", "x[1]", "x[2]", "x[3]", "v[1]", "v[2]", "v[3]"], list(ours)
+    fmpy = simulate_fmu(masses, stop_time=0.5, step_size=0.01, output_interval=0.01, output=["x", "v"],
+                        start_values={name: np.array(values) for name, values in MASSES.items()})
+    assert fmpy["x"].shape == (51, 3) and len(ours["time"]) == 51
+    for i in range(3):
+        assert np.array_equal(ours[f"x[{i + 1}]"], fmpy["x"][:, i]), i
+        assert np.array_equal(ours[f"v[{i + 1}]"], fmpy["v"][:, i]), i
