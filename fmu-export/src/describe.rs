@@ -1003,8 +1003,8 @@ pub struct Texts {
     pub html: std::ffi::CString,
 }
 
-/// Holds [`Derived`], the descriptions ([`description`], [`derived3`]) and [`Texts`] once computed, or the
-/// reason they could not be (as C text, `error: ...`).
+/// Holds [`Derived`], the descriptions ([`description`], [`derived3`]) and [`Texts`] once
+/// computed, or the reason they could not be (as C text, `error: ...`).
 #[derive(Default)]
 pub struct DerivedCache {
     tables: std::sync::OnceLock<Result<Derived, std::ffi::CString>>,

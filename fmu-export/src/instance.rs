@@ -203,6 +203,17 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
+    /// The FMI 3.0 instantiation token: the stamp's, else derived from the FMI 3.0 description
+    /// (see [`Self::guid`]).
+    pub fn token() -> CallResult<&'static str> {
+        match crate::stamp::written().and_then(|s| s.token()) {
+            Some(token) => Ok(token),
+            None => Ok(crate::describe::derived3::<M>()?
+                .instantiation_token
+                .as_str()),
+        }
+    }
+
     /// The number of continuous states (Model Exchange).
     pub fn number_of_states(&self) -> usize {
         self.derived.states.len()

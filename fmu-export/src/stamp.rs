@@ -37,8 +37,8 @@ const fn blank() -> [u8; LEN] {
     s
 }
 
-/// The stamp, blank as linked. `#[used]` keeps it in a binary that never reads it (none does
-/// today, but the packager must find it wherever the crate is linked).
+/// The stamp, blank as linked. `#[used]` keeps it even in a binary whose code never calls
+/// [`written`]: the packager must find it wherever the crate is linked.
 #[used]
 static STAMP: [u8; LEN] = blank();
 
@@ -82,7 +82,8 @@ pub fn written() -> Option<&'static Written> {
 }
 
 /// Reads a stamp's bytes (`stamp` starts at the marker, which the caller found it by) as
-/// [`written`] does: None where the packager has not written it. For `cargo fmu check`.
+/// [`written`] does: None where the packager has not written it. For `cargo fmu check`, which so
+/// reads a binary's stamp with the run time's own parser.
 pub fn read(stamp: &[u8]) -> Option<(String, String)> {
     let bytes: [u8; LEN] = stamp.get(..LEN)?.try_into().ok()?;
     let w = Written { bytes };

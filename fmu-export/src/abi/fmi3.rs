@@ -144,11 +144,7 @@ unsafe fn instantiate<M: FmuModel>(
         if let Err(e) = bool3(logging_on, "loggingOn").and_then(|_| interface_checks()) {
             return fail(&logger, e);
         }
-        let stamped = crate::stamp::written().and_then(|s| s.token());
-        let expected = match stamped.map_or_else(
-            || crate::describe::derived3::<M>().map(|d| d.instantiation_token.as_str()),
-            Ok,
-        ) {
+        let expected = match Instance::<M>::token() {
             Ok(t) => t,
             Err(e) => {
                 return fail(
