@@ -1,8 +1,8 @@
 /* An FMI 3.0 Model Exchange FMU that misbehaves on request, for the tests of what a host must
- * survive (test_simulate.py): der(x) = -x from x(0) = 1 (value references 1 and 2) until the time
- * `at` (4, default 0.5); from then on, by the parameter `fault` (3): 1 its derivative is NaN, 2 the
- * derivatives call returns fmi3Fatal, 3 it returns fmi3Error, 4 a time event at `at` asks to
- * terminate. After fmi3Fatal it aborts the process on any further call, fmi3FreeInstance
+ * survive (test_simulate.py): der(x) = -x from x(0) = `scale` (value references 1, 2 and 5; the
+ * state's nominal is `scale` too, default 1) until the time `at` (4, default 0.5); from then on,
+ * by the parameter `fault` (3): 1 its derivative is NaN, 2 the derivatives call returns
+ * fmi3Fatal, 3 it returns fmi3Error, 4 a time event at `at` asks to terminate. After fmi3Fatal it aborts the process on any further call, fmi3FreeInstance
  * included: the standard allows none, and a test sees a host that makes one. Written against the
  * standard's header (fmi3Functions.h, from fmpy); its description is tests/c/unruly3.xml. */
 #include <math.h>
@@ -13,7 +13,7 @@
 #include "fmi3Functions.h"
 
 typedef struct {
-    double time, x, at;
+    double time, x, at, scale;
     fmi3Int32 fault;
     bool fatal;
     fmi3InstanceEnvironment env;
@@ -49,7 +49,7 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String name, fmi3String token, fmi
     if (!s) return NULL;
     s->env = env;
     s->log = log;
-    s->x = 1.0;
+    s->scale = 1.0;
     s->at = 0.5;
     return s;
 }
@@ -64,7 +64,11 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean tolera
     return fmi3OK;
 }
 
-fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) { (void)live(instance); return fmi3OK; }
+fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) {
+    Instance *s = live(instance);
+    s->x = s->scale;
+    return fmi3OK;
+}
 fmi3Status fmi3EnterEventMode(fmi3Instance instance) { (void)live(instance); return fmi3OK; }
 fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) { (void)live(instance); return fmi3OK; }
 fmi3Status fmi3Terminate(fmi3Instance instance) { (void)live(instance); return fmi3OK; }
@@ -116,7 +120,7 @@ fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 x[], size_
 fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 x[], size_t n) {
     Instance *s = live(instance);
     if (n != 1) return say(s, fmi3Error, "one state");
-    x[0] = 1.0;
+    x[0] = s->scale;
     return fmi3OK;
 }
 
@@ -155,6 +159,7 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], 
         case 1: values[i] = s->x; break;
         case 2: values[i] = -s->x; break;
         case 4: values[i] = s->at; break;
+        case 5: values[i] = s->scale; break;
         default: return say(s, fmi3Error, "not a Float64 reference");
         }
     }
@@ -166,8 +171,9 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], 
     Instance *s = live(instance);
     if (n != nvr) return say(s, fmi3Error, "one value per reference");
     for (size_t i = 0; i < nvr; i++) {
-        if (vr[i] != 4) return say(s, fmi3Error, "at is the only Float64 parameter");
-        s->at = values[i];
+        if (vr[i] == 4) s->at = values[i];
+        else if (vr[i] == 5) s->scale = values[i];
+        else return say(s, fmi3Error, "at and scale are the Float64 parameters");
     }
     return fmi3OK;
 }

@@ -381,3 +381,20 @@ def test_a_pythonfmu3_fmus_array_outputs_are_a_column_per_element_as_fmpy_gives_
     for i in range(3):
         assert np.array_equal(ours[f"x[{i + 1}]"], fmpy["x"][:, i]), i
         assert np.array_equal(ours[f"v[{i + 1}]"], fmpy["v"][:, i]), i
+
+
+def test_the_solvers_absolute_tolerance_scales_with_the_states_nominal(cargo_fmu, unruly):
+    """tests/c/unruly3.c with fault 0: x = scale exp(-t), its nominal `scale`. The host's absolute
+    tolerance is the relative one times the nominal (as fmpy's CVode has it), so a state of 1e-8
+    is integrated exactly as one of 1, scaled: the same relative errors (with an absolute
+    tolerance of 1e-6 the error control would not see a state of 1e-8, and take steps of a whole
+    output interval)."""
+    relative = []
+    for scale in (1.0, 1e-8):
+        p = simulate(cargo_fmu, unruly, "--set", f"scale={scale}", "--stop", "10", "--output-interval", "1",
+                     "--tolerance", "1e-6")
+        ours = numbers(p.stdout)
+        relative.append(ours["x"] / (scale * np.exp(-ours["time"])) - 1)
+    assert np.allclose(relative[0], relative[1], rtol=0, atol=1e-12), relative
+    # Where the state is well above the absolute tolerance (t <= 3), the relative one holds.
+    assert np.max(np.abs(relative[1][:4])) < 1e-5, relative[1]

@@ -129,6 +129,10 @@ macro_rules! same_calls {
             self.get_event_indicators(z)
         }
 
+        fn nominals(&self, x: &mut [f64]) -> Result<(), Error> {
+            self.get_nominals_of_continuous_states(x)
+        }
+
         fn enter_event_mode(&self) -> Result<(), Error> {
             <$instance>::enter_event_mode(self)
         }

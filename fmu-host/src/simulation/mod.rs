@@ -297,6 +297,8 @@ pub(crate) trait Driver {
     fn get_states(&self, x: &mut [f64]) -> Result<(), Error>;
     fn derivatives(&self, dx: &mut [f64]) -> Result<(), Error>;
     fn indicators(&self, z: &mut [f64]) -> Result<(), Error>;
+    /// The continuous states' nominal values (their scale).
+    fn nominals(&self, x: &mut [f64]) -> Result<(), Error>;
     fn enter_event_mode(&self) -> Result<(), Error>;
     fn update(&self) -> Result<Update, Error>;
     fn enter_continuous(&self) -> Result<(), Error>;
@@ -514,6 +516,7 @@ fn run(
                 inputs: RefCell::new(inputs),
                 failure: RefCell::new(None),
                 since: std::cell::Cell::new(span.start),
+                atol: vec![],
                 steps: 0,
                 events: 0,
                 clocks: clocks::Clocks::new(variables),
@@ -591,6 +594,9 @@ struct ModelExchange<'a> {
     inputs: RefCell<Option<inputs::Bound>>,
     /// The first failure of a call inside the solver's evaluations, reported after its step.
     failure: RefCell<Option<Error>>,
+    /// Each state's absolute tolerance: the relative one times the state's nominal (as fmpy's
+    /// CVode has it), set after initialization and after each event.
+    atol: Vec<f64>,
     /// The time of the last event (or the start): an evaluation there sees the inputs after a
     /// step of the table at that time, every later one the values before the next.
     since: std::cell::Cell<f64>,
@@ -679,8 +685,22 @@ impl ModelExchange<'_> {
     fn solver(&self) -> Dopri {
         ExplicitRungeKutta::dopri5()
             .rtol(self.tolerance)
-            .atol(self.tolerance)
+            .atol(self.atol.clone())
             .max_steps(usize::MAX)
+    }
+
+    /// The absolute tolerances from the FMU's nominals of its `n` states; a nominal that is no
+    /// positive number (or an FMU that gives none) counts as 1.
+    fn scale(&mut self, n: usize) -> Result<(), Error> {
+        let mut nominals = vec![1.0; n];
+        if n > 0 {
+            self.d.nominals(&mut nominals)?;
+        }
+        self.atol = nominals
+            .iter()
+            .map(|&x| self.tolerance * if x.is_finite() && x > 0.0 { x } else { 1.0 })
+            .collect();
+        Ok(())
     }
 
     /// The error of a failed solver step: the FMU's, if a call failed inside it.
@@ -720,6 +740,7 @@ impl ModelExchange<'_> {
         self.evaluate(t, &x)?;
         d.indicators(&mut z)?;
         recorder.record(d, t)?;
+        self.scale(n)?;
         let mut solver = self.solver();
         if n > 0 {
             solver
@@ -810,6 +831,7 @@ impl ModelExchange<'_> {
                 self.evaluate(t, &x)?;
                 d.indicators(&mut z)?;
                 if n > 0 && !self.span.done(t) {
+                    self.scale(n)?;
                     solver = self.solver();
                     solver
                         .init(&*self, t, self.span.stop, &x)
