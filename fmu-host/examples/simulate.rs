@@ -203,21 +203,7 @@ impl Driven for fmi3::Instance<'_> {
                         .collect()
                 })
                 .unwrap_or_default();
-            if dims.is_empty() {
-                out.push(name.to_string());
-                continue;
-            }
-            // Row-major, 1-based: the names FMI 2.0 gives the same elements.
-            let count: u64 = dims.iter().product();
-            for k in 0..count {
-                let (mut rest, mut index) = (k, vec![0; dims.len()]);
-                for (slot, &n) in index.iter_mut().zip(&dims).rev() {
-                    *slot = rest % n + 1;
-                    rest /= n;
-                }
-                let index: Vec<String> = index.iter().map(u64::to_string).collect();
-                out.push(format!("{name}[{}]", index.join(",")));
-            }
+            out.extend(fmu_host::simulation::element_names(name, &dims));
         }
         out
     }

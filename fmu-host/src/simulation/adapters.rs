@@ -15,6 +15,7 @@ pub(crate) fn variables2(d: &ModelDescription) -> Vec<Var> {
         .map(|v| Var {
             name: v.name.clone(),
             vr: v.value_reference,
+            type_name: v.kind.type_name(),
             kind: match v.kind {
                 VariableKind::Real(_) => Kind::Float64,
                 VariableKind::Integer(_) => Kind::Int32,
@@ -76,6 +77,7 @@ pub(crate) fn variables3(d: &ModelDescription3) -> Vec<Var> {
                 name: name.to_string(),
                 vr: c.value_reference,
                 kind,
+                type_name: v.type_name(),
                 causality: c.causality.unwrap_or(Causality::Local),
                 continuous,
                 elements,
@@ -91,11 +93,9 @@ fn no_clocks() -> Error {
     Error::Simulation("FMI 2.0 has no clocks".into())
 }
 
-fn unsupported(kind: Kind, fmi3: bool) -> Error {
-    Error::Simulation(format!(
-        "a {} value is not read or set by this run",
-        kind.name(fmi3)
-    ))
+/// A buffer of another type than the call's (none is made: each comes from its kind).
+fn unsupported(kind: Kind) -> Error {
+    Error::Simulation(format!("a {kind:?} value is not read or set by this run"))
 }
 
 /// The calls both standards' instances make by the same names.
@@ -166,7 +166,7 @@ impl Driver for fmi2::Instance<'_> {
                 *v = self.get_string_refs(refs)?;
                 Ok(())
             }
-            _ => Err(unsupported(kind, false)),
+            _ => Err(unsupported(kind)),
         }
     }
 
@@ -179,7 +179,7 @@ impl Driver for fmi2::Instance<'_> {
                 let texts: Vec<&str> = v.iter().map(String::as_str).collect();
                 self.set_string_refs(refs, &texts)
             }
-            _ => Err(unsupported(kind, false)),
+            _ => Err(unsupported(kind)),
         }
     }
 
@@ -265,7 +265,7 @@ impl Driver for fmi3::Instance<'_> {
                 *v = self.get_binary_refs(refs)?;
                 Ok(())
             }
-            _ => Err(unsupported(kind, true)),
+            _ => Err(unsupported(kind)),
         }
     }
 
@@ -291,7 +291,7 @@ impl Driver for fmi3::Instance<'_> {
                 let bytes: Vec<&[u8]> = v.iter().map(Vec::as_slice).collect();
                 self.set_binary_refs(refs, &bytes)
             }
-            _ => Err(unsupported(kind, true)),
+            _ => Err(unsupported(kind)),
         }
     }
 

@@ -190,7 +190,7 @@ impl Bound {
             if matches!(v.kind, Kind::String | Kind::Binary | Kind::Clock) {
                 return Err(refuse(format!(
                     "a {} input is not given in a table of numbers",
-                    v.kind.name(fmi3)
+                    v.type_name
                 )));
             }
             let mut probe = v.kind.buffer(1, fmi3);
@@ -203,7 +203,7 @@ impl Bound {
                     refuse(format!(
                         "{x} (row {} of the table) is no {}: {rule}",
                         row + 1,
-                        v.kind.name(fmi3)
+                        v.type_name
                     ))
                 })?;
             }

@@ -216,6 +216,8 @@ pub(crate) struct Var {
     pub(crate) name: String,
     pub(crate) vr: u32,
     pub(crate) kind: Kind,
+    /// The type's name in the FMU's own standard (`Real`, `UInt8`, ...), for messages.
+    pub(crate) type_name: &'static str,
     pub(crate) causality: Causality,
     /// Of continuous variability (a float input then varies between rows).
     pub(crate) continuous: bool,
@@ -241,24 +243,30 @@ impl Var {
         }
     }
 
-    /// The columns of its values: its name, or an array's elements row-major, 1-based.
+    /// The columns of its values: its name, or an array's elements.
     fn column_names(&self) -> Vec<String> {
-        if self.dims.is_empty() {
-            return vec![self.name.clone()];
-        }
-        let count: u64 = self.dims.iter().product();
-        (0..count)
-            .map(|k| {
-                let (mut rest, mut index) = (k, vec![0; self.dims.len()]);
-                for (slot, &n) in index.iter_mut().zip(&self.dims).rev() {
-                    *slot = rest % n + 1;
-                    rest /= n;
-                }
-                let index: Vec<String> = index.iter().map(u64::to_string).collect();
-                format!("{}[{}]", self.name, index.join(","))
-            })
-            .collect()
+        element_names(&self.name, &self.dims)
     }
+}
+
+/// The names of the elements of an array `name` of dimensions `dims`, row-major and 1-based as
+/// FMI 2.0 names them (`x[1,2]`); `name` itself for a scalar (no dimensions).
+pub fn element_names(name: &str, dims: &[u64]) -> Vec<String> {
+    if dims.is_empty() {
+        return vec![name.to_string()];
+    }
+    let count: u64 = dims.iter().product();
+    (0..count)
+        .map(|k| {
+            let (mut rest, mut index) = (k, vec![0; dims.len()]);
+            for (slot, &n) in index.iter_mut().zip(dims).rev() {
+                *slot = rest % n + 1;
+                rest /= n;
+            }
+            let index: Vec<String> = index.iter().map(u64::to_string).collect();
+            format!("{name}[{}]", index.join(","))
+        })
+        .collect()
 }
 
 pub(crate) fn find<'v>(variables: &'v [Var], name: &str) -> Result<&'v Var, Error> {
@@ -480,7 +488,7 @@ fn run(
             Error::Simulation(format!(
                 "start value {name}={text}: {rule} ({} {})",
                 if n == 1 { "a" } else { "an array of" },
-                v.kind.name(fmi3)
+                v.type_name
             ))
         })?;
         d.set(v.kind, &[v.vr], &buffer)?;

@@ -111,29 +111,6 @@ impl Series {
 }
 
 impl Kind {
-    /// The name of the type in the FMU's own standard.
-    pub(crate) fn name(self, fmi3: bool) -> &'static str {
-        match (self, fmi3) {
-            (Kind::Float64, false) => "Real",
-            (Kind::Int32, false) => "Integer",
-            (Kind::Float64, true) => "Float64",
-            (Kind::Float32, _) => "Float32",
-            (Kind::Int8, _) => "Int8",
-            (Kind::UInt8, _) => "UInt8",
-            (Kind::Int16, _) => "Int16",
-            (Kind::UInt16, _) => "UInt16",
-            (Kind::Int32, true) => "Int32",
-            (Kind::UInt32, _) => "UInt32",
-            (Kind::Int64, _) => "Int64",
-            (Kind::UInt64, _) => "UInt64",
-            (Kind::Boolean, _) => "Boolean",
-            (Kind::String, _) => "String",
-            (Kind::Binary, _) => "Binary",
-            (Kind::Enumeration, _) => "Enumeration",
-            (Kind::Clock, _) => "Clock",
-        }
-    }
-
     /// A float type: an input of it may vary continuously (interpolated linearly).
     pub(crate) fn is_float(self) -> bool {
         matches!(self, Kind::Float64 | Kind::Float32)
