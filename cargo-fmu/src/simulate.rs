@@ -20,10 +20,13 @@ pub(crate) const USAGE: &str =
       array's elements separated by spaces, a Boolean true or false, a Binary in hex). --input
       reads fmpy's input format: a header time,name,..., then rows of numbers; a float input
       of continuous variability is interpolated linearly, the others held; a time given twice
-      is a step. --plot draws each numeric output over time into a PNG, a panel each (the
-      same bytes for the same run on any machine: the font is embedded). --log turns the FMU's debug logging on and prints its messages to stderr. An
-      FMU that asks to terminate, or refuses a step with Discard, ends the run there: said on
-      stderr, the rows until then written, and the exit status 0.";
+      is a step; in Co-Simulation a jump between output points is a communication point (and a
+      row) of its own where the FMU takes steps of any size. --plot draws each numeric output
+      over time into a PNG, a panel each (the same bytes for the same run on any machine: the
+      font is embedded). --log turns the FMU's debug logging on and prints its messages to
+      stderr. An FMU that asks to terminate (FMI 2.0: Discard and fmi2Terminated; the values at
+      its last successful time the last row), or refuses a step with Discard, ends the run
+      there: said on stderr, the rows until then written, and the exit status 0.";
 
 struct Args {
     path: String,

@@ -127,8 +127,8 @@ def masses(tmp_path_factory):
 
 
 def c_fmu(tmp_path_factory, name, sources, description):
-    """NAME.fmu: the C sources of tests/c compiled against fmpy's FMI 3.0 headers into its x86_64
-    Linux binary, packed with the description tests/c/DESCRIPTION."""
+    """NAME.fmu: the C sources of tests/c compiled against fmpy's FMI headers into its x86_64
+    Linux binary, packed with the description tests/c/DESCRIPTION (of either standard)."""
     import fmpy
     compiler = shutil.which("cc") or shutil.which("gcc")
     if compiler is None:
@@ -142,7 +142,8 @@ def c_fmu(tmp_path_factory, name, sources, description):
     fmu = folder / f"{name}.fmu"
     with zipfile.ZipFile(fmu, "w") as z:
         z.write(ROOT / "tests" / "c" / description, "modelDescription.xml")
-        z.write(binary, f"binaries/x86_64-linux/{name}.so")
+        fmi2 = 'fmiVersion="2.0"' in (ROOT / "tests" / "c" / description).read_text()
+        z.write(binary, f"binaries/{'linux64' if fmi2 else 'x86_64-linux'}/{name}.so")
     return str(fmu)
 
 
@@ -151,6 +152,13 @@ def every_type(tmp_path_factory):
     """EveryType.fmu: tests/c/every_type3.c (an FMI 3.0 Co-Simulation FMU in C with an input and
     an output of every numeric type, Boolean and Binary) with tests/c/every_type3.xml."""
     return c_fmu(tmp_path_factory, "EveryType", ["every_type3.c", "every_type3_stubs.c"], "every_type3.xml")
+
+
+@pytest.fixture(scope="session")
+def limiter(tmp_path_factory):
+    """Limiter.fmu: tests/c/limiter2.c (FMI 2.0 Co-Simulation, y integrates the held input u and
+    the FMU asks to terminate where y reaches `limit`) with tests/c/limiter2.xml."""
+    return c_fmu(tmp_path_factory, "Limiter", ["limiter2.c"], "limiter2.xml")
 
 
 @pytest.fixture(scope="session")

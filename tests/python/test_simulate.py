@@ -1,8 +1,10 @@
 """`cargo fmu simulate` (cargo-fmu/src/simulate.rs over fmu_host::simulation), installed as an author
 installs it and run as a user runs it, against fmpy's simulate_fmu on the same FMUs: every type of
 FMI 3.0 (tests/c/every_type3.c), Model Exchange integrated by the host against fmpy's CVode, input
-tables (ramps, steps, held values), clocks (tests/c/clocks3.c), FMUs that end the run with Discard,
-NaN, Error, Fatal or a request to terminate (tests/c/unruly3.c), the plot, and the refusals."""
+tables (ramps, steps, held values; a jump between output points a communication point of its
+own, tests/c/limiter2.c), clocks (tests/c/clocks3.c), FMUs that end the run with Discard (with and
+without FMI 2.0's fmi2Terminated, tests/c/limiter2.c), NaN, Error, Fatal or a request to terminate
+(tests/c/unruly3.c), the plot, and the refusals."""
 import csv
 import io
 import subprocess
@@ -244,6 +246,51 @@ def test_an_fmus_discard_ends_the_run_cleanly_with_its_message(cargo_fmu, python
     assert "Oscillator ended at t = 0: the step from t = 0: fmi2DoStep returned Discard" in p.stderr, p.stderr
     p = simulate(cargo_fmu, oscillator, "--interface", "me", extra_env=PYTHON_HOST, check=False)
     assert p.returncode == 1 and "Oscillator has no Model Exchange interface" in p.stderr, p.stderr
+
+
+# u of tests/c/limiter2.c: held values that jump between the output points (0.25, and 0.55 by a
+# repeated time) and on one (0.8).
+HELD_U = [(0.0, 1.0), (0.25, 2.0), (0.55, 2.0), (0.55, -1.0), (0.8, 0.5), (1.0, 0.5)]
+
+
+def held_u_integral(t):
+    """The closed form of y = the integral of HELD_U's u from 0."""
+    return np.where(t < 0.25, t, np.where(t < 0.55, 0.25 + 2 * (t - 0.25),
+                    np.where(t < 0.8, 0.85 - (t - 0.55), 0.6 + 0.5 * (t - 0.8))))
+
+
+def test_a_jump_of_a_held_input_between_output_points_is_a_communication_point_as_fmpy_makes_it(
+        cargo_fmu, limiter, tmp_path):
+    """An FMU that takes steps of any size gets a communication point (and a row) where a held
+    input jumps: the integral of the table is exact, as its closed form and fmpy have it."""
+    table = tmp_path / "u.csv"
+    table.write_text("time,u\n" + "".join(f"{t},{u}\n" for t, u in HELD_U))
+    ours = numbers(simulate(cargo_fmu, limiter, "--input", str(table)).stdout)
+    expected_times = sorted({round(0.1 * k, 10) for k in range(11)} | {0.25, 0.55})
+    assert np.allclose(ours["time"], expected_times, rtol=0, atol=1e-12), ours["time"]
+    assert np.max(np.abs(ours["y"] - held_u_integral(ours["time"]))) < 1e-12
+    signals = np.array(HELD_U, dtype=[("time", np.float64), ("u", np.float64)])
+    fmpy = simulate_fmu(limiter, input=signals, output=["y"])
+    assert np.array_equal(fmpy["time"], ours["time"]), fmpy["time"]
+    assert np.max(np.abs(fmpy["y"] - ours["y"])) < 1e-15
+
+
+def test_an_fmi2_discard_with_fmi2terminated_ends_the_run_at_the_last_successful_time(cargo_fmu, limiter):
+    """FMI 2.0's request to stop inside a step: Discard, fmi2Terminated true, and the values at
+    fmi2LastSuccessfulTime, a row of their own, as fmpy records them."""
+    p = simulate(cargo_fmu, limiter, "--set", "u=1", "--set", "limit=0.33")
+    ours = numbers(p.stdout)
+    assert np.allclose(ours["time"], [0, 0.1, 0.2, 0.3, 0.33], rtol=0, atol=1e-12), ours["time"]
+    assert np.max(np.abs(ours["y"] - ours["time"])) < 1e-12 and ours["y"][-1] == 0.33
+    assert ("Limiter ended at t = 0.33: the step from t = 0.30000000000000004: fmi2DoStep returned "
+            "Discard (the FMU logged nothing), and fmi2Terminated is true") in p.stderr, p.stderr
+    fmpy = simulate_fmu(limiter, start_values={"u": 1, "limit": 0.33}, output=["y"])
+    assert np.array_equal(fmpy["time"], ours["time"]) and np.array_equal(fmpy["y"], ours["y"]), fmpy
+    # A Discard without fmi2Terminated refuses the step only: the run ends before it.
+    p = simulate(cargo_fmu, limiter, "--set", "u=1", "--set", "limit=0.33", "--set", "refuse=1")
+    assert np.allclose(numbers(p.stdout)["time"], [0, 0.1, 0.2, 0.3], rtol=0, atol=1e-12), p.stdout
+    assert ("Limiter ended at t = 0.30000000000000004: the step from t = 0.30000000000000004: "
+            "fmi2DoStep returned Discard (the FMU logged nothing)\n") in p.stderr, p.stderr
 
 
 def test_an_fmus_error_fails_the_run_naming_the_call_and_what_the_fmu_logged(cargo_fmu):

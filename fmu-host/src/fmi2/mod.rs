@@ -374,6 +374,17 @@ impl<'a> Instance<'a> {
         Ok(t)
     }
 
+    /// fmi2GetBooleanStatus(fmi2Terminated): whether the FMU that discarded a step asks the
+    /// master to end the simulation there.
+    pub fn terminated(&self) -> Result<bool, Error> {
+        let mut flag: fmi2Boolean = 0;
+        // SAFETY: a live component and a writable value.
+        self.check("fmi2GetBooleanStatus", || unsafe {
+            (self.api.fmi2GetBooleanStatus)(self.core.component, 3, &mut flag)
+        })?;
+        Ok(flag != 0)
+    }
+
     /// fmi2SetReal by value reference, each checked to be a Real's (no allocation: for a
     /// master's inner loop).
     pub fn set_real_refs(&self, refs: &[u32], values: &[f64]) -> Result<(), Error> {

@@ -128,6 +128,10 @@ pub fn simulate2(fmu: &crate::Fmu, settings: Settings) -> Result<Run, Error> {
     let about = About {
         model: &d.model_name,
         co_simulation: d.co_simulation.is_some(),
+        variable_steps: d
+            .co_simulation
+            .as_ref()
+            .is_some_and(|c| c.can_handle_variable_communication_step_size),
         model_exchange: d.model_exchange.is_some(),
         experiment: d.default_experiment.as_ref(),
         variables: adapters::variables2(d),
@@ -143,6 +147,10 @@ pub fn simulate3(fmu: &crate::fmi3::Fmu, settings: Settings) -> Result<Run, Erro
     let about = About {
         model: &d.model_name,
         co_simulation: d.co_simulation.is_some(),
+        variable_steps: d
+            .co_simulation
+            .as_ref()
+            .is_some_and(|c| c.can_handle_variable_communication_step_size),
         model_exchange: d.model_exchange.is_some(),
         experiment: d.default_experiment.as_ref(),
         variables: adapters::variables3(d),
@@ -156,6 +164,8 @@ pub fn simulate3(fmu: &crate::fmi3::Fmu, settings: Settings) -> Result<Run, Erro
 struct About<'a> {
     model: &'a str,
     co_simulation: bool,
+    /// canHandleVariableCommunicationStepSize of its Co-Simulation.
+    variable_steps: bool,
     model_exchange: bool,
     experiment: Option<&'a DefaultExperiment>,
     variables: Vec<Var>,
@@ -176,14 +186,7 @@ impl About<'_> {
         )?;
         let options = std::mem::take(&mut settings.options);
         let instance = instantiate(interface, options)?;
-        run(
-            &instance,
-            self.model,
-            interface,
-            &self.variables,
-            self.experiment,
-            settings,
-        )
+        run(&instance, self, interface, settings)
     }
 }
 
@@ -283,6 +286,14 @@ pub(crate) struct Update {
     pub(crate) next_time: Option<f64>,
 }
 
+/// A Co-Simulation FMU's request to end the run.
+pub(crate) struct Stop {
+    /// The time the FMU's values are of.
+    pub(crate) at: f64,
+    /// What the FMU said, for the message.
+    pub(crate) why: String,
+}
+
 /// The calls a run makes, the same for both standards.
 pub(crate) trait Driver {
     fn fmi3(&self) -> bool;
@@ -296,7 +307,7 @@ pub(crate) trait Driver {
     ) -> Result<(), Error>;
     fn exit_initialization(&self) -> Result<(), Error>;
     /// A Co-Simulation step; whether the FMU asks to terminate.
-    fn do_step(&self, t: f64, h: f64) -> Result<bool, Error>;
+    fn do_step(&self, t: f64, h: f64) -> Result<Option<Stop>, Error>;
     fn terminate(&self) -> Result<(), Error>;
     /// The numbers of continuous states and event indicators (FMI 3.0's from the instance).
     fn counts(&self) -> Result<(usize, usize), Error>;
@@ -432,12 +443,11 @@ impl Span {
 
 fn run(
     d: &dyn Driver,
-    model: &str,
+    about: &About,
     interface: Interface,
-    variables: &[Var],
-    experiment: Option<&DefaultExperiment>,
     settings: Settings,
 ) -> Result<Run, Error> {
+    let (model, variables, experiment) = (about.model, &about.variables, about.experiment);
     let fmi3 = d.fmi3();
     let span = Span::new(&settings, experiment)?;
     let tolerance = settings
@@ -515,7 +525,13 @@ fn run(
         ticks: vec![],
     };
     let ended = match interface {
-        Interface::CoSimulation => co_simulation(d, &span, &mut recorder, inputs.as_mut())?,
+        Interface::CoSimulation => co_simulation(
+            d,
+            &span,
+            &mut recorder,
+            inputs.as_mut(),
+            about.variable_steps,
+        )?,
         Interface::ModelExchange => {
             let mut me = ModelExchange {
                 d,
@@ -547,49 +563,52 @@ fn run(
     Ok(outcome)
 }
 
-/// A step the FMU refused with Discard ends the run with its message; any other failure is an
-/// error.
-fn discarded(result: Result<bool, Error>, t: f64) -> Result<Option<String>, Error> {
-    match result {
-        Ok(false) => Ok(None),
-        Ok(true) => Ok(Some(format!(
-            "the FMU asked to terminate in the step from t = {t}"
-        ))),
-        Err(
-            e @ Error::Status {
-                status: Status::Discard,
-                ..
-            },
-        ) => Ok(Some(format!("the step from t = {t}: {e}"))),
-        Err(e) => Err(e),
-    }
-}
-
 fn co_simulation(
     d: &dyn Driver,
     span: &Span,
     recorder: &mut Recorder,
     mut inputs: Option<&mut inputs::Bound>,
+    variable_steps: bool,
 ) -> Result<Option<String>, Error> {
     recorder.record(d, span.start)?;
-    let mut k = 0;
-    while !span.done(span.point(k)) {
-        let (t, next) = (span.point(k), span.point(k + 1));
+    let (mut k, mut t) = (0, span.start);
+    while !span.done(t) {
+        let regular = span.point(k + 1);
+        // A jump of the inputs before the next output point is a communication point of its own
+        // (and a row), where the FMU takes steps of any size: fmpy's rule.
+        let next = match inputs.as_deref().and_then(|i| i.next_event(t)) {
+            Some(e) if variable_steps && e < regular - 1e-12 * regular.abs().max(1.0) => e,
+            _ => regular,
+        };
         // The values after a step in the table at `t`, for the step that starts there (fmpy's
         // choice too).
         if let Some(inputs) = inputs.as_deref_mut() {
             inputs.apply(d, t, true, true, true)?;
         }
-        let step = d.do_step(t, next - t);
-        let terminate = matches!(step, Ok(true));
-        if let Some(why) = discarded(step, t)? {
-            if terminate {
-                recorder.record(d, next)?;
+        match d.do_step(t, next - t) {
+            Ok(None) => {}
+            Ok(Some(stop)) => {
+                // Values of a time after the last row's (none where the FMU went nowhere).
+                if stop.at > t {
+                    recorder.record(d, stop.at)?;
+                }
+                return Ok(Some(stop.why));
             }
-            return Ok(Some(why));
+            // A step the FMU refused ends the run with its message; any other failure is an
+            // error.
+            Err(
+                e @ Error::Status {
+                    status: Status::Discard,
+                    ..
+                },
+            ) => return Ok(Some(format!("the step from t = {t}: {e}"))),
+            Err(e) => return Err(e),
         }
         recorder.record(d, next)?;
-        k += 1;
+        if next == regular {
+            k += 1;
+        }
+        t = next;
     }
     Ok(None)
 }
