@@ -45,8 +45,9 @@ fn main() {
     println!("cargo:rerun-if-changed=c/host.h");
     println!("cargo:rerun-if-changed=c/euler_vdp.c");
     println!("cargo:rerun-if-changed=c/every_type3.c");
-    println!("cargo:rerun-if-changed=c/every_type3_stubs.c");
+    println!("cargo:rerun-if-changed=c/stubs3.c");
     println!("cargo:rerun-if-changed=c/clocks3.c");
+    println!("cargo:rerun-if-changed=c/sized3.c");
 
     // The C hosts are programs of their own: compile them with the compiler cc selects, each
     // against its standard's headers (both in fmpy's c-code folder).
@@ -85,7 +86,7 @@ fn main() {
     );
     println!("cargo:rustc-env=C_EULER_VDP={}", library.display());
     // An FMI 3.0 FMU binary of every numeric type (tests/every_type.rs packs it into an archive).
-    let sources = ["c/every_type3.c", "c/every_type3_stubs.c"];
+    let sources = ["c/every_type3.c", "c/stubs3.c"];
     let library = shared_library(
         &compiler,
         &include,
@@ -105,6 +106,17 @@ fn main() {
         &["c/clocks3.c"],
     );
     println!("cargo:rustc-env=C_CLOCKS3={}", library.display());
+    // An FMI 3.0 Co-Simulation FMU binary with an array sized by a structural parameter
+    // (tests/every_type.rs).
+    let library = shared_library(
+        &compiler,
+        &include,
+        &out,
+        "libsized3.so",
+        "-O1",
+        &["c/sized3.c", "c/stubs3.c"],
+    );
+    println!("cargo:rustc-env=C_SIZED3={}", library.display());
 }
 
 /// Compiles `sources` into the shared library `name` in `out`, against the FMI headers in

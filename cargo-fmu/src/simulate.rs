@@ -17,7 +17,8 @@ pub(crate) const USAGE: &str =
       ticks listed on stderr).
       The start, stop time and output interval default to the default experiment's (else 0,
       1 s, a 500th of the run). --set gives a start value, parsed by the variable's type (an
-      array's elements separated by spaces, a Boolean true or false, a Binary in hex). --input
+      array's elements separated by spaces, a Boolean true or false, a Binary in hex; an FMI 3.0
+      structural parameter is set first, in Configuration Mode, and sizes its arrays). --input
       reads fmpy's input format: a header time,name,..., then rows of numbers; a float input
       of continuous variability is interpolated linearly, the others held; a time given twice
       is a step; in Co-Simulation a jump between output points is a communication point (and a

@@ -151,7 +151,7 @@ def c_fmu(tmp_path_factory, name, sources, description):
 def every_type(tmp_path_factory):
     """EveryType.fmu: tests/c/every_type3.c (an FMI 3.0 Co-Simulation FMU in C with an input and
     an output of every numeric type, Boolean and Binary) with tests/c/every_type3.xml."""
-    return c_fmu(tmp_path_factory, "EveryType", ["every_type3.c", "every_type3_stubs.c"], "every_type3.xml")
+    return c_fmu(tmp_path_factory, "EveryType", ["every_type3.c", "stubs3.c"], "every_type3.xml")
 
 
 @pytest.fixture(scope="session")
@@ -159,6 +159,13 @@ def limiter(tmp_path_factory):
     """Limiter.fmu: tests/c/limiter2.c (FMI 2.0 Co-Simulation, y integrates the held input u and
     the FMU asks to terminate where y reaches `limit`) with tests/c/limiter2.xml."""
     return c_fmu(tmp_path_factory, "Limiter", ["limiter2.c"], "limiter2.xml")
+
+
+@pytest.fixture(scope="session")
+def sized(tmp_path_factory):
+    """Sized.fmu: tests/c/sized3.c (FMI 3.0 Co-Simulation, an output array of n elements, n a
+    structural parameter set only in Configuration Mode) with tests/c/sized3.xml."""
+    return c_fmu(tmp_path_factory, "Sized", ["sized3.c", "stubs3.c"], "sized3.xml")
 
 
 @pytest.fixture(scope="session")

@@ -4,7 +4,8 @@ FMI 3.0 (tests/c/every_type3.c), Model Exchange integrated by the host against f
 tables (ramps, steps, held values; a jump between output points a communication point of its
 own, tests/c/limiter2.c), clocks (tests/c/clocks3.c), FMUs that end the run with Discard (with and
 without FMI 2.0's fmi2Terminated, tests/c/limiter2.c), NaN, Error, Fatal or a request to terminate
-(tests/c/unruly3.c), the plot, and the refusals."""
+(tests/c/unruly3.c), an array sized by a structural parameter set in Configuration Mode
+(tests/c/sized3.c), the plot, and the refusals."""
 import csv
 import io
 import subprocess
@@ -291,6 +292,26 @@ def test_an_fmi2_discard_with_fmi2terminated_ends_the_run_at_the_last_successful
     assert np.allclose(numbers(p.stdout)["time"], [0, 0.1, 0.2, 0.3], rtol=0, atol=1e-12), p.stdout
     assert ("Limiter ended at t = 0.30000000000000004: the step from t = 0.30000000000000004: "
             "fmi2DoStep returned Discard (the FMU logged nothing)\n") in p.stderr, p.stderr
+
+
+@pytest.mark.parametrize("n", [1, 3, 8])
+def test_a_structural_parameter_set_in_configuration_mode_sizes_its_array(cargo_fmu, sized, n):
+    """tests/c/sized3.c: y[i] = i t, its n elements a column each; the FMU takes n only in
+    Configuration Mode (3, the start, also when set)."""
+    ours = numbers(simulate(cargo_fmu, sized, "--set", f"n={n}").stdout)
+    assert list(ours) == ["time"] + [f"y[{i}]" for i in range(1, n + 1)], list(ours)
+    assert np.array_equal(ours["time"], [0, 0.25, 0.5, 0.75, 1.0])
+    for i in range(1, n + 1):
+        assert np.array_equal(ours[f"y[{i}]"], i * ours["time"]), i
+
+
+def test_a_structural_parameter_the_fmu_refuses_fails_the_run_with_its_message(cargo_fmu, sized):
+    p = simulate(cargo_fmu, sized, "--set", "n=9", check=False)
+    assert p.returncode == 1 and "fmi3SetUInt64: n = 9 is not 1 to 8" in p.stderr, p.stderr
+    # Unset, n is its start: three columns, as fmpy (which has no Configuration Mode) records them.
+    ours = numbers(simulate(cargo_fmu, sized).stdout)
+    fmpy = simulate_fmu(sized)
+    assert np.array_equal(fmpy["y"], np.stack([ours[f"y[{i}]"] for i in (1, 2, 3)], axis=1))
 
 
 def test_an_fmus_error_fails_the_run_naming_the_call_and_what_the_fmu_logged(cargo_fmu):

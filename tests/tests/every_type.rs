@@ -2,7 +2,9 @@
 //! cannot write: tests/c/every_type3.c (each input fed through to its output, compiled by the build
 //! script against fmpy's FMI 3.0 header) with tests/c/every_type3.xml, packed here. Each type's
 //! extremes go in and come out the same; a value of one type on another's reference, and a wrong
-//! count of values, are refused by the host before the FMU is called.
+//! count of values, are refused by the host before the FMU is called. And an array whose size is a
+//! structural parameter (tests/c/sized3.c with tests/c/sized3.xml): counted as its parameter's
+//! start says until Configuration Mode sets another, then as that one.
 
 mod c_fmu;
 
@@ -79,4 +81,62 @@ fn every_numeric_type_goes_in_and_comes_out_at_its_extremes() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("fmi3SetUInt64"), "{e}");
+}
+
+#[test]
+fn an_array_sized_by_a_structural_parameter_takes_its_size_from_configuration_mode() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let path = c_fmu::pack(dir.path(), "sized3.xml", env!("C_SIZED3"), "Sized");
+    let fmu = Fmu3::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let y = fmu.value_reference("y").unwrap();
+    let configured = |n: u64| {
+        let inst = fmu
+            .instantiate("sized", Interface::CoSimulation)
+            .expect("instantiated");
+        inst.enter_configuration_mode().unwrap();
+        inst.set_uint64(&[("n", n)]).unwrap();
+        inst.exit_configuration_mode().unwrap();
+        inst
+    };
+    // Before any configuration: n's start, 3.
+    let inst = fmu
+        .instantiate("sized", Interface::CoSimulation)
+        .expect("instantiated");
+    assert_eq!(inst.dimensions("y").unwrap(), [3]);
+    assert_eq!(inst.dimensions("n").unwrap(), Vec::<u64>::new());
+    inst.initialize(0.0, Some(1.0)).unwrap();
+    inst.do_step(0.0, 0.5).unwrap();
+    assert_eq!(inst.get_float64(&["y"]).unwrap(), [0.5, 1.0, 1.5]);
+    // n = 5 set in Configuration Mode: five values, each call counted against five.
+    let inst = configured(5);
+    assert_eq!(inst.dimensions("y").unwrap(), [5]);
+    inst.initialize(0.0, Some(1.0)).unwrap();
+    inst.do_step(0.0, 0.5).unwrap();
+    assert_eq!(
+        inst.get_float64(&["time", "y"]).unwrap(),
+        [0.5, 0.5, 1.0, 1.5, 2.0, 2.5]
+    );
+    let mut three = [0.0; 3];
+    let e = inst
+        .get_float64_refs(&[y], &mut three)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("1 value reference stands for 5 values"), "{e}");
+    // Another instance of the same FMU keeps the description's size.
+    let other = fmu
+        .instantiate("unconfigured", Interface::CoSimulation)
+        .expect("instantiated");
+    assert_eq!(other.dimensions("y").unwrap(), [3]);
+    // The FMU's own refusals: n outside Configuration Mode, and a size it does not take.
+    let e = other.set_uint64(&[("n", 4)]).unwrap_err().to_string();
+    assert!(
+        e.contains("n is a structural parameter, set only in Configuration Mode"),
+        "{e}"
+    );
+    let inst = fmu
+        .instantiate("too big", Interface::CoSimulation)
+        .expect("instantiated");
+    inst.enter_configuration_mode().unwrap();
+    let e = inst.set_uint64(&[("n", 9)]).unwrap_err().to_string();
+    assert!(e.contains("n = 9 is not 1 to 8"), "{e}");
 }

@@ -83,6 +83,8 @@ crate::table::function_table! {
         fmi3SetIntervalFraction: fn(fmi3Instance, Vrs, usize, *const u64, *const u64) -> fmi3Status;
         fmi3SetShiftDecimal: fn(fmi3Instance, Vrs, usize, *const f64) -> fmi3Status;
         fmi3SetShiftFraction: fn(fmi3Instance, Vrs, usize, *const u64, *const u64) -> fmi3Status;
+        fmi3EnterConfigurationMode: fn(fmi3Instance) -> fmi3Status;
+        fmi3ExitConfigurationMode: fn(fmi3Instance) -> fmi3Status;
     }
     cs {
         fmi3InstantiateCoSimulation: fn(*const c_char, *const c_char, *const c_char, fmi3Boolean, fmi3Boolean, fmi3Boolean, fmi3Boolean, Vrs, usize, *mut c_void, Option<fmi3LogMessageCallback>, *const c_void) -> fmi3Instance;

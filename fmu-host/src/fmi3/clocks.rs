@@ -39,10 +39,7 @@ fn qualifiers(
 impl Instance<'_> {
     /// That `refs` are Clocks', one value each for `call`.
     fn clocks(&self, call: &'static str, refs: &[u32], values: usize) -> Result<(), Error> {
-        self.fmu
-            .loaded
-            .variables
-            .values(call, refs, CLOCK, values)?;
+        self.variables().values(call, refs, CLOCK, values)?;
         Ok(())
     }
 
@@ -228,25 +225,25 @@ impl Instance<'_> {
 
     /// Whether the clock called `name` is active.
     pub fn clock(&self, name: &str) -> Result<bool, Error> {
-        let vr = self.fmu.loaded.variables.typed(name, CLOCK)?;
+        let vr = self.variables().typed(name, CLOCK)?;
         Ok(self.get_clock_refs(&[vr])?[0])
     }
 
     /// Activates (or not) the named input clocks.
     pub fn set_clock(&self, values: &[(&str, bool)]) -> Result<(), Error> {
-        let (refs, active) = crate::variables::split(&self.fmu.loaded.variables, values, CLOCK)?;
+        let (refs, active) = crate::variables::split(&self.variables(), values, CLOCK)?;
         self.set_clock_refs(&refs, &active)
     }
 
     /// The interval of the clock called `name`, in seconds, with its qualifier.
     pub fn interval_decimal(&self, name: &str) -> Result<(f64, IntervalQualifier), Error> {
-        let vr = self.fmu.loaded.variables.typed(name, CLOCK)?;
+        let vr = self.variables().typed(name, CLOCK)?;
         Ok(self.get_interval_decimal_refs(&[vr])?[0])
     }
 
     /// The shift of the clock called `name`, in seconds.
     pub fn shift_decimal(&self, name: &str) -> Result<f64, Error> {
-        let vr = self.fmu.loaded.variables.typed(name, CLOCK)?;
+        let vr = self.variables().typed(name, CLOCK)?;
         Ok(self.get_shift_decimal_refs(&[vr])?[0])
     }
 }

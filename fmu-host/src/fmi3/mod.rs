@@ -17,11 +17,51 @@ use crate::{c_string, Error, Interface, Options};
 use abi::*;
 pub use clocks::IntervalQualifier;
 use model_description::fmi3::{ModelDescription3, Variable3};
+use std::cell::{Ref, RefCell};
+use std::collections::hash_map::{Entry, HashMap};
 use std::ffi::c_char;
 use std::path::Path;
 
 /// The index of a variable's type in [`TYPE_NAMES`], by which each get and set call checks the
 /// references it is given (a call of another type refused naming the variable's).
+/// The sizes of `v`'s dimensions: each given, or its structural parameter's from `values`, else
+/// that parameter's start (`None` where neither says).
+fn dimensions_in_force(
+    d: &ModelDescription3,
+    v: &Variable3,
+    values: &HashMap<u32, u64>,
+) -> Option<Vec<u64>> {
+    v.common()
+        .dimensions
+        .iter()
+        .map(|dim| match (dim.start, dim.value_reference) {
+            (Some(size), _) => Some(size),
+            (None, Some(vr)) => values
+                .get(&vr)
+                .copied()
+                .or_else(|| d.variable(vr)?.integer_start()),
+            (None, None) => None,
+        })
+        .collect()
+}
+
+/// Every variable of `d` by its name and by each of its aliases, each array with the number of
+/// elements `size` gives it.
+fn table(d: &ModelDescription3, size: impl Fn(&Variable3) -> Option<u64>) -> Variables {
+    Variables::new(
+        &d.model_name,
+        &TYPE_NAMES,
+        d.model_variables.variables.iter().flat_map(|v| {
+            let c = v.common();
+            let size = size(v).and_then(|n| usize::try_from(n).ok());
+            let (vr, ty) = (c.value_reference, type_index(v));
+            std::iter::once(c.name)
+                .chain(c.aliases.iter().map(|a| a.name.as_str()))
+                .map(move |name| (name, vr, ty, size))
+        }),
+    )
+}
+
 fn type_index(v: &Variable3) -> usize {
     let name = v.type_name();
     TYPE_NAMES
@@ -58,7 +98,7 @@ macro_rules! numeric_access {
         #[doc = concat!(stringify!($get), " by value reference into `out`, each checked to be a ",
             stringify!($ty), "'s.")]
         pub fn $get_refs(&self, refs: &[u32], out: &mut [$t]) -> Result<(), Error> {
-            self.fmu.loaded.variables.values(stringify!($get), refs, $index, out.len())?;
+            self.variables().values(stringify!($get), refs, $index, out.len())?;
             // SAFETY: a live instance; each array holds the length passed with it.
             self.check(stringify!($get), || unsafe {
                 (self.api.$get)(self.core.component, refs.as_ptr(), refs.len(), out.as_mut_ptr(), out.len())
@@ -68,7 +108,7 @@ macro_rules! numeric_access {
         #[doc = concat!(stringify!($set), " by value reference, each checked to be a ",
             stringify!($ty), "'s.")]
         pub fn $set_refs(&self, refs: &[u32], values: &[$t]) -> Result<(), Error> {
-            self.fmu.loaded.variables.values(stringify!($set), refs, $index, values.len())?;
+            self.variables().values(stringify!($set), refs, $index, values.len())?;
             // SAFETY: a live instance; each array holds the length passed with it.
             self.check(stringify!($set), || unsafe {
                 (self.api.$set)(self.core.component, refs.as_ptr(), refs.len(), values.as_ptr(), values.len())
@@ -78,7 +118,7 @@ macro_rules! numeric_access {
         #[doc = concat!(stringify!($get), " of named ", stringify!($ty),
             " variables: their values in order, an array's elements in row-major order.")]
         pub fn $get_named(&self, names: &[&str]) -> Result<Vec<$t>, Error> {
-            let variables = &self.fmu.loaded.variables;
+            let variables = self.variables();
             let refs = variables.all_typed(names, $index)?;
             let mut out = vec![<$t>::default(); variables.check(&refs, $index)?];
             self.$get_refs(&refs, &mut out)?;
@@ -88,7 +128,7 @@ macro_rules! numeric_access {
         #[doc = concat!(stringify!($set), " of named ", stringify!($ty),
             " variables, a value each (an array's elements by reference: `", stringify!($set_refs), "`).")]
         pub fn $set_named(&self, values: &[(&str, $t)]) -> Result<(), Error> {
-            let (refs, values) = split(&self.fmu.loaded.variables, values, $index)?;
+            let (refs, values) = split(&self.variables(), values, $index)?;
             self.$set_refs(&refs, &values)
         }
     )*};
@@ -118,21 +158,7 @@ impl Fmu {
                 path: xml_path.clone(),
                 reason: format!("not a valid FMI 3.0 model description: {e}"),
             })?;
-        let variables = Variables::new(
-            &description.model_name,
-            &TYPE_NAMES,
-            // Each variable by its name and by each of its aliases.
-            description.model_variables.variables.iter().flat_map(|v| {
-                let c = v.common();
-                let size = description
-                    .element_count(v)
-                    .and_then(|n| usize::try_from(n).ok());
-                let (vr, ty) = (c.value_reference, type_index(v));
-                std::iter::once(c.name)
-                    .chain(c.aliases.iter().map(|a| a.name.as_str()))
-                    .map(move |name| (name, vr, ty, size))
-            }),
-        );
+        let variables = table(&description, |v| description.element_count(v));
         let loaded = Loaded::new(
             unpacked,
             description
@@ -300,6 +326,7 @@ impl Fmu {
             api,
             interface,
             core: Core::new(instance, log, true, states, api.fmi3FreeInstance),
+            configured: RefCell::new(None),
         })
     }
 }
@@ -338,6 +365,27 @@ pub struct Instance<'a> {
     api: &'a Api,
     interface: Interface,
     core: Core<'a>,
+    /// After Configuration Mode: the structural parameters that size arrays, by value
+    /// reference, with the values they have now, and the variables' table of the sizes in force.
+    configured: RefCell<Option<(HashMap<u32, u64>, Variables)>>,
+}
+
+/// The variables' table an instance checks its calls against: the FMU's, or the instance's own
+/// where Configuration Mode changed the sizes of arrays.
+enum Table<'i> {
+    Shared(&'i Variables),
+    Own(Ref<'i, Variables>),
+}
+
+impl std::ops::Deref for Table<'_> {
+    type Target = Variables;
+
+    fn deref(&self) -> &Variables {
+        match self {
+            Table::Shared(v) => v,
+            Table::Own(v) => v,
+        }
+    }
 }
 
 impl<'a> Instance<'a> {
@@ -410,6 +458,95 @@ impl<'a> Instance<'a> {
                 stop.unwrap_or(0.0),
             )
         })
+    }
+
+    /// fmi3EnterConfigurationMode (from Instantiated; Reconfiguration Mode from Event or Step
+    /// Mode): the structural parameters may be set until [`Instance::exit_configuration_mode`].
+    pub fn enter_configuration_mode(&self) -> Result<(), Error> {
+        self.plain(
+            "fmi3EnterConfigurationMode",
+            self.api.fmi3EnterConfigurationMode,
+        )
+    }
+
+    /// fmi3ExitConfigurationMode, and then the sizes in force: each array sized by a structural
+    /// parameter takes that parameter's value now, read from the FMU, and the instance's calls
+    /// count their values against it.
+    pub fn exit_configuration_mode(&self) -> Result<(), Error> {
+        self.plain(
+            "fmi3ExitConfigurationMode",
+            self.api.fmi3ExitConfigurationMode,
+        )?;
+        let d = &self.fmu.description;
+        let mut values = HashMap::new();
+        for v in &d.model_variables.variables {
+            for vr in v
+                .common()
+                .dimensions
+                .iter()
+                .filter_map(|x| x.value_reference)
+            {
+                if let Entry::Vacant(slot) = values.entry(vr) {
+                    if let Some(size) = self.size_parameter(vr)? {
+                        slot.insert(size);
+                    }
+                }
+            }
+        }
+        let in_force = table(d, |v| {
+            dimensions_in_force(d, v, &values)
+                .and_then(|dims| dims.iter().try_fold(1u64, |n, &size| n.checked_mul(size)))
+        });
+        *self.configured.borrow_mut() = Some((values, in_force));
+        Ok(())
+    }
+
+    /// The sizes of `name`'s dimensions as they are now (none for a scalar): the description's,
+    /// or after Configuration Mode the structural parameters' values then.
+    pub fn dimensions(&self, name: &str) -> Result<Vec<u64>, Error> {
+        let d = &self.fmu.description;
+        let vr = self.variables().reference(name)?;
+        let v = d.variable(vr).ok_or_else(|| Error::UnknownVariable {
+            name: name.to_string(),
+            model: d.model_name.clone(),
+        })?;
+        let configured = self.configured.borrow();
+        let none = HashMap::new();
+        let values = configured.as_ref().map_or(&none, |(values, _)| values);
+        dimensions_in_force(d, v, values).ok_or_else(|| Error::ArrayVariable {
+            name: name.to_string(),
+            elements: None,
+        })
+    }
+
+    /// The current value of the integer variable `vr`, which sizes an array, read from the FMU.
+    fn size_parameter(&self, vr: u32) -> Result<Option<u64>, Error> {
+        macro_rules! read {
+            ($get:ident, $t:ty) => {{
+                let mut x: [$t; 1] = [0];
+                self.$get(&[vr], &mut x)?;
+                u64::try_from(x[0]).ok()
+            }};
+        }
+        Ok(match self.fmu.description.variable(vr) {
+            Some(Variable3::Int8(_)) => read!(get_int8_refs, i8),
+            Some(Variable3::UInt8(_)) => read!(get_uint8_refs, u8),
+            Some(Variable3::Int16(_)) => read!(get_int16_refs, i16),
+            Some(Variable3::UInt16(_)) => read!(get_uint16_refs, u16),
+            Some(Variable3::Int32(_)) => read!(get_int32_refs, i32),
+            Some(Variable3::UInt32(_)) => read!(get_uint32_refs, u32),
+            Some(Variable3::Int64(_)) => read!(get_int64_refs, i64),
+            Some(Variable3::UInt64(_)) => read!(get_uint64_refs, u64),
+            _ => None,
+        })
+    }
+
+    /// The table this instance's calls are checked against.
+    fn variables(&self) -> Table<'_> {
+        match Ref::filter_map(self.configured.borrow(), |c| c.as_ref().map(|(_, t)| t)) {
+            Ok(own) => Table::Own(own),
+            Err(_) => Table::Shared(&self.fmu.loaded.variables),
+        }
     }
 
     /// fmi3ExitInitializationMode.
@@ -491,9 +628,7 @@ impl<'a> Instance<'a> {
 
     /// fmi3SetFloat64 by value reference, each checked to be a Float64's.
     pub fn set_float64_refs(&self, refs: &[u32], values: &[f64]) -> Result<(), Error> {
-        self.fmu
-            .loaded
-            .variables
+        self.variables()
             .values("fmi3SetFloat64", refs, 0, values.len())?;
         // SAFETY: a live instance; each array holds the length passed with it.
         self.check("fmi3SetFloat64", || unsafe {
@@ -509,9 +644,7 @@ impl<'a> Instance<'a> {
 
     /// fmi3GetFloat64 by value reference into `out`, each checked to be a Float64's.
     pub fn get_float64_refs(&self, refs: &[u32], out: &mut [f64]) -> Result<(), Error> {
-        self.fmu
-            .loaded
-            .variables
+        self.variables()
             .values("fmi3GetFloat64", refs, 0, out.len())?;
         // SAFETY: a live instance; each array holds the length passed with it.
         self.check("fmi3GetFloat64", || unsafe {
@@ -527,9 +660,7 @@ impl<'a> Instance<'a> {
 
     /// fmi3SetInt32 by value reference, each checked to be an Int32's.
     pub fn set_int32_refs(&self, refs: &[u32], values: &[i32]) -> Result<(), Error> {
-        self.fmu
-            .loaded
-            .variables
+        self.variables()
             .values("fmi3SetInt32", refs, 1, values.len())?;
         // SAFETY: a live instance; each array holds the length passed with it.
         self.check("fmi3SetInt32", || unsafe {
@@ -545,9 +676,7 @@ impl<'a> Instance<'a> {
 
     /// fmi3GetInt32 by value reference into `out`, each checked to be an Int32's.
     pub fn get_int32_refs(&self, refs: &[u32], out: &mut [i32]) -> Result<(), Error> {
-        self.fmu
-            .loaded
-            .variables
+        self.variables()
             .values("fmi3GetInt32", refs, 1, out.len())?;
         // SAFETY: a live instance; each array holds the length passed with it.
         self.check("fmi3GetInt32", || unsafe {
@@ -563,9 +692,7 @@ impl<'a> Instance<'a> {
 
     /// fmi3SetInt64 by value reference, each checked to be an Enumeration's.
     pub fn set_enumeration_refs(&self, refs: &[u32], values: &[i64]) -> Result<(), Error> {
-        self.fmu
-            .loaded
-            .variables
+        self.variables()
             .values("fmi3SetInt64", refs, 4, values.len())?;
         // SAFETY: a live instance; each array holds the length passed with it.
         self.check("fmi3SetInt64", || unsafe {
@@ -581,9 +708,7 @@ impl<'a> Instance<'a> {
 
     /// fmi3GetInt64 by value reference into `out`, each checked to be an Enumeration's.
     pub fn get_enumeration_refs(&self, refs: &[u32], out: &mut [i64]) -> Result<(), Error> {
-        self.fmu
-            .loaded
-            .variables
+        self.variables()
             .values("fmi3GetInt64", refs, 4, out.len())?;
         // SAFETY: a live instance; each array holds the length passed with it.
         self.check("fmi3GetInt64", || unsafe {
@@ -599,9 +724,7 @@ impl<'a> Instance<'a> {
 
     /// fmi3SetBoolean by value reference, each checked to be a Boolean's.
     pub fn set_boolean_refs(&self, refs: &[u32], values: &[bool]) -> Result<(), Error> {
-        self.fmu
-            .loaded
-            .variables
+        self.variables()
             .values("fmi3SetBoolean", refs, 2, values.len())?;
         // SAFETY: a live instance; each array holds the length passed with it (Rust's bool is C's).
         self.check("fmi3SetBoolean", || unsafe {
@@ -617,7 +740,7 @@ impl<'a> Instance<'a> {
 
     /// fmi3GetBoolean by value reference, each checked to be a Boolean's.
     pub fn get_boolean_refs(&self, refs: &[u32]) -> Result<Vec<bool>, Error> {
-        let n = self.fmu.loaded.variables.check(refs, 2)?;
+        let n = self.variables().check(refs, 2)?;
         // Read as bytes: a C bool other than 0 or 1 would be undefined behaviour as a Rust bool.
         let mut out = vec![0u8; n];
         // SAFETY: a live instance; each array holds the length passed with it of C's bool's size.
@@ -635,9 +758,7 @@ impl<'a> Instance<'a> {
 
     /// fmi3SetString by value reference, each checked to be a String's.
     pub fn set_string_refs(&self, refs: &[u32], values: &[&str]) -> Result<(), Error> {
-        self.fmu
-            .loaded
-            .variables
+        self.variables()
             .values("fmi3SetString", refs, 3, values.len())?;
         let owned = values
             .iter()
@@ -658,7 +779,7 @@ impl<'a> Instance<'a> {
 
     /// fmi3GetString by value reference, each checked to be a String's.
     pub fn get_string_refs(&self, refs: &[u32]) -> Result<Vec<String>, Error> {
-        let n = self.fmu.loaded.variables.check(refs, 3)?;
+        let n = self.variables().check(refs, 3)?;
         let mut out: Vec<*const c_char> = vec![std::ptr::null(); n];
         // SAFETY: a live instance; each array holds the length passed with it.
         self.check("fmi3GetString", || unsafe {
@@ -679,7 +800,7 @@ impl<'a> Instance<'a> {
 
     /// fmi3SetFloat64 of named Float64 variables.
     pub fn set_float64(&self, values: &[(&str, f64)]) -> Result<(), Error> {
-        let (refs, values) = split(&self.fmu.loaded.variables, values, 0)?;
+        let (refs, values) = split(&self.variables(), values, 0)?;
         self.set_float64_refs(&refs, &values)
     }
 
@@ -687,7 +808,7 @@ impl<'a> Instance<'a> {
     /// row-major order. A name may also be an element of an array, as FMI 2.0 would name it
     /// (`T[3]`, `A[2,1]`): the array is read and the element taken.
     pub fn get_float64(&self, names: &[&str]) -> Result<Vec<f64>, Error> {
-        let variables = &self.fmu.loaded.variables;
+        let variables = self.variables();
         if names.iter().all(|n| variables.has(n)) {
             let refs = variables.all_typed(names, 0)?;
             let mut out = vec![f64::NAN; variables.check(&refs, 0)?];
@@ -709,13 +830,13 @@ impl<'a> Instance<'a> {
     /// One Float64 by name.
     pub fn float64(&self, name: &str) -> Result<f64, Error> {
         let mut out = [f64::NAN];
-        self.get_float64_refs(&[self.fmu.loaded.variables.scalar(name, 0)?], &mut out)?;
+        self.get_float64_refs(&[self.variables().scalar(name, 0)?], &mut out)?;
         Ok(out[0])
     }
 
     /// A Float64 array by name: its elements in row-major order.
     pub fn float64_array(&self, name: &str) -> Result<Vec<f64>, Error> {
-        let (vr, n) = self.fmu.loaded.variables.array(name, 0)?;
+        let (vr, n) = self.variables().array(name, 0)?;
         let mut out = vec![f64::NAN; n];
         self.get_float64_refs(&[vr], &mut out)?;
         Ok(out)
@@ -723,12 +844,12 @@ impl<'a> Instance<'a> {
 
     /// fmi3SetFloat64 of a whole Float64 array, its elements in row-major order.
     pub fn set_float64_array(&self, name: &str, values: &[f64]) -> Result<(), Error> {
-        self.set_float64_refs(&[self.fmu.loaded.variables.typed(name, 0)?], values)
+        self.set_float64_refs(&[self.variables().typed(name, 0)?], values)
     }
 
     /// An Int32 array by name: its elements in row-major order.
     pub fn int32_array(&self, name: &str) -> Result<Vec<i32>, Error> {
-        let (vr, n) = self.fmu.loaded.variables.array(name, 1)?;
+        let (vr, n) = self.variables().array(name, 1)?;
         let mut out = vec![0; n];
         self.get_int32_refs(&[vr], &mut out)?;
         Ok(out)
@@ -736,66 +857,66 @@ impl<'a> Instance<'a> {
 
     /// fmi3SetInt32 of a whole Int32 array, its elements in row-major order.
     pub fn set_int32_array(&self, name: &str, values: &[i32]) -> Result<(), Error> {
-        self.set_int32_refs(&[self.fmu.loaded.variables.typed(name, 1)?], values)
+        self.set_int32_refs(&[self.variables().typed(name, 1)?], values)
     }
 
     /// A Boolean array by name: its elements in row-major order.
     pub fn boolean_array(&self, name: &str) -> Result<Vec<bool>, Error> {
-        self.get_boolean_refs(&[self.fmu.loaded.variables.typed(name, 2)?])
+        self.get_boolean_refs(&[self.variables().typed(name, 2)?])
     }
 
     /// fmi3SetBoolean of a whole Boolean array, its elements in row-major order.
     pub fn set_boolean_array(&self, name: &str, values: &[bool]) -> Result<(), Error> {
-        self.set_boolean_refs(&[self.fmu.loaded.variables.typed(name, 2)?], values)
+        self.set_boolean_refs(&[self.variables().typed(name, 2)?], values)
     }
 
     /// fmi3SetInt32 of named Int32 variables.
     pub fn set_int32(&self, values: &[(&str, i32)]) -> Result<(), Error> {
-        let (refs, values) = split(&self.fmu.loaded.variables, values, 1)?;
+        let (refs, values) = split(&self.variables(), values, 1)?;
         self.set_int32_refs(&refs, &values)
     }
 
     /// One Int32 by name.
     pub fn int32(&self, name: &str) -> Result<i32, Error> {
         let mut out = [0];
-        self.get_int32_refs(&[self.fmu.loaded.variables.scalar(name, 1)?], &mut out)?;
+        self.get_int32_refs(&[self.variables().scalar(name, 1)?], &mut out)?;
         Ok(out[0])
     }
 
     /// fmi3SetInt64 of named Enumeration variables (the items' values).
     pub fn set_enumeration(&self, values: &[(&str, i64)]) -> Result<(), Error> {
-        let (refs, values) = split(&self.fmu.loaded.variables, values, 4)?;
+        let (refs, values) = split(&self.variables(), values, 4)?;
         self.set_enumeration_refs(&refs, &values)
     }
 
     /// One Enumeration by name: its item's value.
     pub fn enumeration(&self, name: &str) -> Result<i64, Error> {
         let mut out = [0];
-        self.get_enumeration_refs(&[self.fmu.loaded.variables.scalar(name, 4)?], &mut out)?;
+        self.get_enumeration_refs(&[self.variables().scalar(name, 4)?], &mut out)?;
         Ok(out[0])
     }
 
     /// fmi3SetBoolean of named Boolean variables.
     pub fn set_boolean(&self, values: &[(&str, bool)]) -> Result<(), Error> {
-        let (refs, values) = split(&self.fmu.loaded.variables, values, 2)?;
+        let (refs, values) = split(&self.variables(), values, 2)?;
         self.set_boolean_refs(&refs, &values)
     }
 
     /// One Boolean by name.
     pub fn boolean(&self, name: &str) -> Result<bool, Error> {
-        Ok(self.get_boolean_refs(&[self.fmu.loaded.variables.scalar(name, 2)?])?[0])
+        Ok(self.get_boolean_refs(&[self.variables().scalar(name, 2)?])?[0])
     }
 
     /// fmi3SetString of named String variables.
     pub fn set_string(&self, values: &[(&str, &str)]) -> Result<(), Error> {
-        let (refs, values) = split(&self.fmu.loaded.variables, values, 3)?;
+        let (refs, values) = split(&self.variables(), values, 3)?;
         self.set_string_refs(&refs, &values)
     }
 
     /// One String by name.
     pub fn string(&self, name: &str) -> Result<String, Error> {
         Ok(self
-            .get_string_refs(&[self.fmu.loaded.variables.scalar(name, 3)?])?
+            .get_string_refs(&[self.variables().scalar(name, 3)?])?
             .remove(0))
     }
 
@@ -820,7 +941,7 @@ impl<'a> Instance<'a> {
     /// fmi3GetBinary by value reference, each checked to be a Binary's: a copy of each value's
     /// bytes (an array's elements in row-major order).
     pub fn get_binary_refs(&self, refs: &[u32]) -> Result<Vec<Vec<u8>>, Error> {
-        let n = self.fmu.loaded.variables.check(refs, 13)?;
+        let n = self.variables().check(refs, 13)?;
         let mut sizes = vec![0usize; n];
         let mut values: Vec<*const u8> = vec![std::ptr::null(); n];
         // SAFETY: a live instance; each array holds the length passed with it.
@@ -853,9 +974,7 @@ impl<'a> Instance<'a> {
 
     /// fmi3SetBinary by value reference, each checked to be a Binary's.
     pub fn set_binary_refs(&self, refs: &[u32], values: &[&[u8]]) -> Result<(), Error> {
-        self.fmu
-            .loaded
-            .variables
+        self.variables()
             .values("fmi3SetBinary", refs, 13, values.len())?;
         let sizes: Vec<usize> = values.iter().map(|v| v.len()).collect();
         let pointers: Vec<*const u8> = values.iter().map(|v| v.as_ptr()).collect();
@@ -875,12 +994,12 @@ impl<'a> Instance<'a> {
 
     /// fmi3GetBinary of named Binary variables.
     pub fn get_binary(&self, names: &[&str]) -> Result<Vec<Vec<u8>>, Error> {
-        self.get_binary_refs(&self.fmu.loaded.variables.all_typed(names, 13)?)
+        self.get_binary_refs(&self.variables().all_typed(names, 13)?)
     }
 
     /// fmi3SetBinary of named Binary variables, a value each.
     pub fn set_binary(&self, values: &[(&str, &[u8])]) -> Result<(), Error> {
-        let (refs, values) = split(&self.fmu.loaded.variables, values, 13)?;
+        let (refs, values) = split(&self.variables(), values, 13)?;
         self.set_binary_refs(&refs, &values)
     }
 
@@ -913,7 +1032,7 @@ impl<'a> Instance<'a> {
         knowns: &[u32],
         seed: &[f64],
     ) -> Result<Vec<f64>, Error> {
-        let v = &self.fmu.loaded.variables;
+        let v = self.variables();
         v.values("fmi3GetDirectionalDerivative", knowns, 0, seed.len())?;
         let mut out = vec![f64::NAN; v.check(unknowns, 0)?];
         // SAFETY: a live instance; each array holds the length passed with it.

@@ -89,6 +89,10 @@ pub(crate) fn variables3(d: &ModelDescription3) -> Vec<Var> {
     out
 }
 
+fn no_structural_parameters() -> Error {
+    Error::Simulation("FMI 2.0 has no structural parameters".into())
+}
+
 fn no_clocks() -> Error {
     Error::Simulation("FMI 2.0 has no clocks".into())
 }
@@ -225,6 +229,18 @@ impl Driver for fmi2::Instance<'_> {
         Ok((states, d.number_of_event_indicators.unwrap_or(0) as usize))
     }
 
+    fn enter_configuration(&self) -> Result<(), Error> {
+        Err(no_structural_parameters())
+    }
+
+    fn exit_configuration(&self) -> Result<(), Error> {
+        Err(no_structural_parameters())
+    }
+
+    fn dimensions(&self, _: &str) -> Result<Vec<u64>, Error> {
+        Err(no_structural_parameters())
+    }
+
     fn clock_interval(&self, _: u32) -> Result<(f64, fmi3::IntervalQualifier), Error> {
         Err(no_clocks())
     }
@@ -336,6 +352,18 @@ impl Driver for fmi3::Instance<'_> {
             self.number_of_continuous_states()?,
             self.number_of_event_indicators()?,
         ))
+    }
+
+    fn enter_configuration(&self) -> Result<(), Error> {
+        self.enter_configuration_mode()
+    }
+
+    fn exit_configuration(&self) -> Result<(), Error> {
+        self.exit_configuration_mode()
+    }
+
+    fn dimensions(&self, name: &str) -> Result<Vec<u64>, Error> {
+        fmi3::Instance::dimensions(self, name)
     }
 
     fn clock_interval(&self, vr: u32) -> Result<(f64, fmi3::IntervalQualifier), Error> {

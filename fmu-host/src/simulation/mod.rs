@@ -46,6 +46,8 @@ pub struct Settings {
     pub tolerance: Option<f64>,
     /// Start values as text, set before initialization: parsed by the variable's type (an
     /// array's elements separated by white space, a Boolean true or false, a Binary in hex).
+    /// FMI 3.0's structural parameters are set first, in Configuration Mode; the arrays they size
+    /// have the sizes in force after it for the rest of the run.
     pub start_values: Vec<(String, String)>,
     /// Input signals.
     pub inputs: Option<Inputs>,
@@ -215,6 +217,7 @@ fn choose(
 }
 
 /// A variable as a run sees it, of either standard (an alias is a variable of its own name).
+#[derive(Clone)]
 pub(crate) struct Var {
     pub(crate) name: String,
     pub(crate) vr: u32,
@@ -227,7 +230,7 @@ pub(crate) struct Var {
     /// The number of values (1 for a scalar); `None` for an array sized by a structural
     /// parameter the description does not resolve.
     pub(crate) elements: Option<usize>,
-    /// An FMI 3.0 array's fixed dimensions, for the names of its elements.
+    /// An FMI 3.0 array's dimensions in force, for the names of its elements.
     pub(crate) dims: Vec<u64>,
     /// A clock's interval variability.
     pub(crate) clock: Option<model_description::fmi3::IntervalVariability>,
@@ -323,6 +326,11 @@ pub(crate) trait Driver {
     fn enter_continuous(&self) -> Result<(), Error>;
     /// fmi*CompletedIntegratorStep: (enter event mode, terminate).
     fn completed_step(&self) -> Result<(bool, bool), Error>;
+    /// FMI 3.0's Configuration Mode, and the sizes of an array's dimensions in force after it
+    /// (an FMI 2.0 FMU has no structural parameters to set).
+    fn enter_configuration(&self) -> Result<(), Error>;
+    fn exit_configuration(&self) -> Result<(), Error>;
+    fn dimensions(&self, name: &str) -> Result<Vec<u64>, Error>;
     /// FMI 3.0's clocks (an FMI 2.0 FMU has none for a run to call these on).
     fn clock_interval(&self, vr: u32) -> Result<(f64, crate::fmi3::IntervalQualifier), Error>;
     fn clock_shift(&self, vr: u32) -> Result<f64, Error>;
@@ -447,7 +455,7 @@ fn run(
     interface: Interface,
     settings: Settings,
 ) -> Result<Run, Error> {
-    let (model, variables, experiment) = (about.model, &about.variables, about.experiment);
+    let (model, experiment) = (about.model, about.experiment);
     let fmi3 = d.fmi3();
     let span = Span::new(&settings, experiment)?;
     let tolerance = settings
@@ -459,6 +467,35 @@ fn run(
             "the tolerance {tolerance} must be a positive number"
         )));
     }
+    // The structural parameters first, in Configuration Mode: the arrays they size have their
+    // new sizes for everything after.
+    let structural = |name: &String| {
+        find(&about.variables, name).is_ok_and(|v| v.causality == Causality::StructuralParameter)
+    };
+    let resized;
+    let variables = if settings.start_values.iter().any(|(n, _)| structural(n)) {
+        d.enter_configuration()?;
+        for (name, text) in settings.start_values.iter().filter(|(n, _)| structural(n)) {
+            set_start(d, &about.variables, name, text)?;
+        }
+        d.exit_configuration()?;
+        let mut in_force = about.variables.clone();
+        for v in in_force
+            .iter_mut()
+            .filter(|v| !v.dims.is_empty() || v.elements.is_none())
+        {
+            v.dims = d.dimensions(&v.name)?;
+            v.elements = v
+                .dims
+                .iter()
+                .try_fold(1u64, |n, &size| n.checked_mul(size))
+                .and_then(|n| usize::try_from(n).ok());
+        }
+        resized = in_force;
+        &resized
+    } else {
+        &about.variables
+    };
     let recorded: Vec<&Var> = if settings.outputs.is_empty() {
         variables
             .iter()
@@ -482,26 +519,8 @@ fn run(
         Some(table) => Some(inputs::Bound::new(table, variables, fmi3)?),
         None => None,
     };
-    for (name, text) in &settings.start_values {
-        let v = find(variables, name)?;
-        if v.kind == Kind::Clock {
-            return Err(Error::Simulation(format!(
-                "start value {name}: a Clock has none"
-            )));
-        }
-        let n = v.elements.ok_or_else(|| Error::ArrayVariable {
-            name: v.name.clone(),
-            elements: None,
-        })?;
-        let mut buffer = v.kind.buffer(n, fmi3);
-        buffer.parse(text).map_err(|rule| {
-            Error::Simulation(format!(
-                "start value {name}={text}: {rule} ({} {})",
-                if n == 1 { "a" } else { "an array of" },
-                v.type_name
-            ))
-        })?;
-        d.set(v.kind, &[v.vr], &buffer)?;
+    for (name, text) in settings.start_values.iter().filter(|(n, _)| !structural(n)) {
+        set_start(d, variables, name, text)?;
     }
     d.enter_initialization(
         (interface == Interface::ModelExchange || settings.tolerance.is_some())
@@ -561,6 +580,29 @@ fn run(
     outcome.time = recorder.time;
     outcome.columns = recorder.columns;
     Ok(outcome)
+}
+
+/// A start value given as text, parsed by its variable's type and set.
+fn set_start(d: &dyn Driver, variables: &[Var], name: &str, text: &str) -> Result<(), Error> {
+    let v = find(variables, name)?;
+    if v.kind == Kind::Clock {
+        return Err(Error::Simulation(format!(
+            "start value {name}: a Clock has none"
+        )));
+    }
+    let n = v.elements.ok_or_else(|| Error::ArrayVariable {
+        name: v.name.clone(),
+        elements: None,
+    })?;
+    let mut buffer = v.kind.buffer(n, d.fmi3());
+    buffer.parse(text).map_err(|rule| {
+        Error::Simulation(format!(
+            "start value {name}={text}: {rule} ({} {})",
+            if n == 1 { "a" } else { "an array of" },
+            v.type_name
+        ))
+    })?;
+    d.set(v.kind, &[v.vr], &buffer)
 }
 
 fn co_simulation(

@@ -1,5 +1,6 @@
-/* The FMI 3.0 functions tests/c/every_type3.c does not implement, for hosts that resolve every
- * function of the standard when they load a binary (fmpy does). This file does not include the
+/* The FMI 3.0 functions the Co-Simulation FMUs tests/c/every_type3.c and tests/c/sized3.c do not
+ * implement, for hosts that resolve every function of the standard when they load a binary (fmpy
+ * does). This file does not include the
  * standard's header: each function takes no parameters here and is never called by the tests; if
  * a host called one, the arguments it passes are ignored (the caller removes them in the C calling
  * convention of x86_64 Linux, the only platform this binary is built for) and it answers
@@ -24,8 +25,6 @@ UNSUPPORTED(fmi3SerializeFMUState)
 UNSUPPORTED(fmi3DeserializeFMUState)
 UNSUPPORTED(fmi3GetDirectionalDerivative)
 UNSUPPORTED(fmi3GetAdjointDerivative)
-UNSUPPORTED(fmi3EnterConfigurationMode)
-UNSUPPORTED(fmi3ExitConfigurationMode)
 UNSUPPORTED(fmi3GetIntervalDecimal)
 UNSUPPORTED(fmi3GetIntervalFraction)
 UNSUPPORTED(fmi3GetShiftDecimal)
