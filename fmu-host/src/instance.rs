@@ -4,6 +4,7 @@
 
 use crate::log::{LogLine, LogStore};
 use crate::Error;
+use std::cell::RefCell;
 use std::ffi::{c_int, c_void};
 
 /// A function that takes the component only (enter a mode, terminate, reset).
@@ -220,4 +221,24 @@ impl Drop for Core<'_> {
         // SAFETY: the component is live and not used after this; its states borrowed it and are gone.
         unsafe { (self.free_instance)(self.component) }
     }
+}
+
+thread_local! {
+    /// The raw values of Boolean reads (FMI 2.0's ints, FMI 3.0's C bools), kept between calls.
+    static RAW_BOOLEANS: RefCell<Vec<c_int>> = const { RefCell::new(Vec::new()) };
+}
+
+/// `f` with a scratch buffer of at least `words` elements, this thread's from an earlier call:
+/// a Boolean read into the caller's slice allocates nothing once the buffer has grown. (A call
+/// made inside `f`, from a log callback, gets a buffer of its own.)
+pub(crate) fn with_raw_booleans<R>(words: usize, f: impl FnOnce(&mut [c_int]) -> R) -> R {
+    RAW_BOOLEANS.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut raw) => {
+            if raw.len() < words {
+                raw.resize(words, 0);
+            }
+            f(&mut raw[..words])
+        }
+        Err(_) => f(&mut vec![0; words]),
+    })
 }

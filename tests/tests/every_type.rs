@@ -4,7 +4,9 @@
 //! extremes go in and come out the same; a value of one type on another's reference, and a wrong
 //! count of values, are refused by the host before the FMU is called. And an array whose size is a
 //! structural parameter (tests/c/sized3.c with tests/c/sized3.xml): counted as its parameter's
-//! start says until Configuration Mode sets another, then as that one.
+//! start says until Configuration Mode sets another, then as that one. And a whole run of
+//! `fmu_host::simulation` recording every numeric and Boolean output allocates nothing per step
+//! (counted by allocation-counter, on the test's own thread only).
 
 mod c_fmu;
 
@@ -139,4 +141,40 @@ fn an_array_sized_by_a_structural_parameter_takes_its_size_from_configuration_mo
     inst.enter_configuration_mode().unwrap();
     let e = inst.set_uint64(&[("n", 9)]).unwrap_err().to_string();
     assert!(e.contains("n = 9 is not 1 to 8"), "{e}");
+}
+
+#[test]
+fn a_run_recording_every_numeric_and_boolean_output_allocates_nothing_per_step() {
+    use fmu_host::simulation::{simulate3, Settings};
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let fmu = packed(dir.path());
+    let outputs: Vec<String> = [
+        "Float32", "Float64", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64",
+        "UInt64", "Boolean",
+    ]
+    .iter()
+    .map(|t| format!("{t}_output"))
+    .collect();
+    let run = |rows: u32| {
+        let settings = Settings {
+            stop_time: Some(1.0),
+            output_interval: Some(1.0 / f64::from(rows)),
+            outputs: outputs.clone(),
+            ..Default::default()
+        };
+        let mut rows_recorded = 0;
+        let counted = allocation_counter::measure(|| {
+            rows_recorded = simulate3(&fmu, settings).expect("the run").time.len();
+        });
+        assert_eq!(rows_recorded, rows as usize + 1);
+        counted.count_total
+    };
+    // The first run on this thread grows what later runs reuse.
+    run(10);
+    let (few, many) = (run(10), run(10_000));
+    assert!(few > 0, "the counter counts");
+    assert_eq!(
+        few, many,
+        "a run of 10 steps allocated {few} times, one of 10000 steps {many} times"
+    );
 }

@@ -5,7 +5,7 @@ pub mod abi;
 
 use crate::archive::{self, Unpacked};
 pub use crate::instance::State;
-use crate::instance::{Core, Plain, RealArray, StateFunctions};
+use crate::instance::{with_raw_booleans, Core, Plain, RealArray, StateFunctions};
 use crate::loaded::{Binary, Loaded};
 use crate::log::{LogLine, LogStore};
 use crate::variables::{lengths, split, Variables};
@@ -464,18 +464,31 @@ impl<'a> Instance<'a> {
 
     /// fmi2GetBoolean by value reference, each checked to be a Boolean's.
     pub fn get_boolean_refs(&self, refs: &[u32]) -> Result<Vec<bool>, Error> {
+        let mut out = vec![false; refs.len()];
+        self.get_boolean_refs_into(refs, &mut out)?;
+        Ok(out)
+    }
+
+    /// fmi2GetBoolean by value reference into `out`, a value per reference (no allocation once
+    /// the thread has read as many before: for a master's inner loop).
+    pub fn get_boolean_refs_into(&self, refs: &[u32], out: &mut [bool]) -> Result<(), Error> {
+        lengths("fmi2GetBoolean", refs.len(), out.len())?;
         self.fmu.loaded.variables.check(refs, 2)?;
-        let mut out: Vec<fmi2Boolean> = vec![0; refs.len()];
-        // SAFETY: a live component; both arrays hold `refs.len()` elements.
-        self.check("fmi2GetBoolean", || unsafe {
-            (self.api.fmi2GetBoolean)(
-                self.core.component,
-                refs.as_ptr(),
-                refs.len(),
-                out.as_mut_ptr(),
-            )
-        })?;
-        Ok(out.into_iter().map(|b| b != 0).collect())
+        with_raw_booleans(refs.len(), |raw| {
+            // SAFETY: a live component; both arrays hold `refs.len()` elements.
+            self.check("fmi2GetBoolean", || unsafe {
+                (self.api.fmi2GetBoolean)(
+                    self.core.component,
+                    refs.as_ptr(),
+                    refs.len(),
+                    raw.as_mut_ptr(),
+                )
+            })?;
+            for (b, &r) in out.iter_mut().zip(raw.iter()) {
+                *b = r != 0;
+            }
+            Ok(())
+        })
     }
 
     /// fmi2SetString by value reference, each checked to be a String's.

@@ -9,7 +9,7 @@ mod clocks;
 use crate::archive::{self, Unpacked};
 use crate::fmi2::abi::text;
 pub use crate::instance::State;
-use crate::instance::{Core, Plain, RealArray, StateFunctions};
+use crate::instance::{with_raw_booleans, Core, Plain, RealArray, StateFunctions};
 use crate::loaded::{Binary, Loaded};
 use crate::log::{LogLine, LogStore};
 use crate::variables::{split, Variables};
@@ -19,7 +19,7 @@ pub use clocks::IntervalQualifier;
 use model_description::fmi3::{ModelDescription3, Variable3};
 use std::cell::{Ref, RefCell};
 use std::collections::hash_map::{Entry, HashMap};
-use std::ffi::c_char;
+use std::ffi::{c_char, c_int};
 use std::path::Path;
 
 /// The index of a variable's type in [`TYPE_NAMES`], by which each get and set call checks the
@@ -740,20 +740,36 @@ impl<'a> Instance<'a> {
 
     /// fmi3GetBoolean by value reference, each checked to be a Boolean's.
     pub fn get_boolean_refs(&self, refs: &[u32]) -> Result<Vec<bool>, Error> {
-        let n = self.variables().check(refs, 2)?;
+        let mut out = vec![false; self.variables().check(refs, 2)?];
+        self.get_boolean_refs_into(refs, &mut out)?;
+        Ok(out)
+    }
+
+    /// fmi3GetBoolean by value reference into `out`, its length the references' elements (no
+    /// allocation once the thread has read as many before: for a master's inner loop).
+    pub fn get_boolean_refs_into(&self, refs: &[u32], out: &mut [bool]) -> Result<(), Error> {
+        let n = out.len();
+        self.variables().values("fmi3GetBoolean", refs, 2, n)?;
         // Read as bytes: a C bool other than 0 or 1 would be undefined behaviour as a Rust bool.
-        let mut out = vec![0u8; n];
-        // SAFETY: a live instance; each array holds the length passed with it of C's bool's size.
-        self.check("fmi3GetBoolean", || unsafe {
-            (self.api.fmi3GetBoolean)(
-                self.core.component,
-                refs.as_ptr(),
-                refs.len(),
-                out.as_mut_ptr().cast(),
-                out.len(),
-            )
-        })?;
-        Ok(out.into_iter().map(|b| b != 0).collect())
+        with_raw_booleans(n.div_ceil(std::mem::size_of::<c_int>()), |raw| {
+            // SAFETY: the scratch buffer's words hold at least `n` bytes, and u8 has no alignment.
+            let bytes = unsafe { std::slice::from_raw_parts_mut(raw.as_mut_ptr().cast::<u8>(), n) };
+            // SAFETY: a live instance; each array holds the length passed with it of C's bool's
+            // size.
+            self.check("fmi3GetBoolean", || unsafe {
+                (self.api.fmi3GetBoolean)(
+                    self.core.component,
+                    refs.as_ptr(),
+                    refs.len(),
+                    bytes.as_mut_ptr().cast(),
+                    n,
+                )
+            })?;
+            for (b, &x) in out.iter_mut().zip(bytes.iter()) {
+                *b = x != 0;
+            }
+            Ok(())
+        })
     }
 
     /// fmi3SetString by value reference, each checked to be a String's.

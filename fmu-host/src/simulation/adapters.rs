@@ -162,10 +162,7 @@ impl Driver for fmi2::Instance<'_> {
         match into {
             Buffer::F64(v) => self.get_real_refs(refs, v),
             Buffer::I32(v) => self.get_integer_refs(refs, v),
-            Buffer::Bool(v) => {
-                *v = self.get_boolean_refs(refs)?;
-                Ok(())
-            }
+            Buffer::Bool(v) => self.get_boolean_refs_into(refs, v),
             Buffer::Text(v) => {
                 *v = self.get_string_refs(refs)?;
                 Ok(())
@@ -287,10 +284,7 @@ impl Driver for fmi3::Instance<'_> {
             (_, Buffer::U32(v)) => self.get_uint32_refs(refs, v),
             (_, Buffer::I64(v)) => self.get_int64_refs(refs, v),
             (_, Buffer::U64(v)) => self.get_uint64_refs(refs, v),
-            (Kind::Boolean, Buffer::Bool(v)) => {
-                *v = self.get_boolean_refs(refs)?;
-                Ok(())
-            }
+            (Kind::Boolean, Buffer::Bool(v)) => self.get_boolean_refs_into(refs, v),
             (_, Buffer::Text(v)) => {
                 *v = self.get_string_refs(refs)?;
                 Ok(())

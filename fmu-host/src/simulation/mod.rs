@@ -393,6 +393,13 @@ impl Recorder {
         ))
     }
 
+    fn reserve(&mut self, rows: usize) {
+        self.time.reserve(rows);
+        for c in &mut self.columns {
+            c.reserve(rows);
+        }
+    }
+
     fn record(&mut self, d: &dyn Driver, t: f64) -> Result<(), Error> {
         for (kind, refs, buffer, slots) in &mut self.groups {
             d.get(*kind, refs, buffer)?;
@@ -436,6 +443,17 @@ impl Span {
             stop,
             interval,
         })
+    }
+
+    /// The number of output points, the start and the stop included.
+    fn points(&self) -> usize {
+        let n = ((self.stop - self.start) / self.interval).ceil();
+        // A run of more points than memory holds fails when it records, not here.
+        if n.is_finite() && n < 1e9 {
+            n as usize + 1
+        } else {
+            0
+        }
     }
 
     /// Output point `k` (0 the start), the stop time the last.
@@ -515,6 +533,8 @@ fn run(
             .collect::<Result<_, _>>()?
     };
     let (mut recorder, names) = Recorder::new(&recorded, fmi3)?;
+    // Every output point's row, so that recording one allocates nothing (events add rows beyond).
+    recorder.reserve(span.points());
     let mut inputs = match settings.inputs {
         Some(table) => Some(inputs::Bound::new(table, variables, fmi3)?),
         None => None,
@@ -907,8 +927,9 @@ impl ModelExchange<'_> {
                         .map_err(|e| self.failed(t, e))?;
                 }
             }
+            // The FMU holds the time and states of `t` already: set at the target above, or after
+            // the event.
             if t >= t_out - 1e-12 * t_out.abs().max(1.0) {
-                self.evaluate(t, &x)?;
                 recorder.record(d, t_out)?;
                 k += 1;
             }

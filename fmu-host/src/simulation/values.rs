@@ -82,6 +82,18 @@ impl Series {
         self.len() == 0
     }
 
+    pub(crate) fn reserve(&mut self, rows: usize) {
+        match self {
+            Series::Float64(v) => v.reserve(rows),
+            Series::Float32(v) => v.reserve(rows),
+            Series::Int(v) => v.reserve(rows),
+            Series::UInt(v) => v.reserve(rows),
+            Series::Boolean(v) => v.reserve(rows),
+            Series::Text(v) => v.reserve(rows),
+            Series::Bytes(v) => v.reserve(rows),
+        }
+    }
+
     /// Row `row` as a number, where the type is numeric or Boolean (1 for true); `None` for text
     /// and bytes.
     pub fn number(&self, row: usize) -> Option<f64> {
