@@ -48,6 +48,7 @@ fn main() {
     println!("cargo:rerun-if-changed=c/stubs3.c");
     println!("cargo:rerun-if-changed=c/clocks3.c");
     println!("cargo:rerun-if-changed=c/sized3.c");
+    println!("cargo:rerun-if-changed=c/scheduled3.c");
 
     // The C hosts are programs of their own: compile them with the compiler cc selects, each
     // against its standard's headers (both in fmpy's c-code folder).
@@ -117,6 +118,16 @@ fn main() {
         &["c/sized3.c", "c/stubs3.c"],
     );
     println!("cargo:rustc-env=C_SIZED3={}", library.display());
+    // An FMI 3.0 Scheduled Execution FMU binary (tests/clocks.rs).
+    let library = shared_library(
+        &compiler,
+        &include,
+        &out,
+        "libscheduled3.so",
+        "-O1",
+        &["c/scheduled3.c", "c/stubs3.c"],
+    );
+    println!("cargo:rustc-env=C_SCHEDULED3={}", library.display());
 }
 
 /// Compiles `sources` into the shared library `name` in `out`, against the FMI headers in

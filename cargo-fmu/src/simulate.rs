@@ -5,7 +5,7 @@ use fmu_host::simulation::{simulate, Inputs, Settings};
 use fmu_host::{Interface, LogLine, Options};
 
 pub(crate) const USAGE: &str =
-    "  cargo fmu simulate FILE.fmu [--interface cs|me] [--start s] [--stop s]
+    "  cargo fmu simulate FILE.fmu [--interface cs|me|se] [--start s] [--stop s]
       [--output-interval s] [--tolerance x] [--set name=value]... [--input FILE.csv]
       [--output name]... [--csv FILE] [--plot FILE.png] [--log]
       Runs an FMU of either standard from any exporter and writes its outputs as CSV (to stdout,
@@ -14,7 +14,10 @@ pub(crate) const USAGE: &str =
       Model Exchange, integrated here by Dormand-Prince 5(4) at the relative tolerance, default
       the FMU's default experiment's or 1e-6, state events located by the event indicators;
       an FMI 3.0 FMU's time-based input clocks activated at their ticks, its output clocks'
-      ticks listed on stderr).
+      ticks listed on stderr; --interface se: FMI 3.0 Scheduled Execution, each time-based
+      input clock's model partition activated at its ticks, in the order of the clocks'
+      priorities where they tick together, a row at each output point; a triggered input
+      clock has nothing in a run to trigger it).
       The start, stop time and output interval default to the default experiment's (else 0,
       1 s, a 500th of the run). --set gives a start value, parsed by the variable's type (an
       array's elements separated by spaces, a Boolean true or false, a Binary in hex; an FMI 3.0
@@ -53,9 +56,11 @@ fn parse(args: &[String]) -> Result<Args, String> {
                 s.interface = Some(match value(a, it.next())?.as_str() {
                     "cs" => Interface::CoSimulation,
                     "me" => Interface::ModelExchange,
+                    "se" => Interface::ScheduledExecution,
                     other => {
                         return Err(format!(
-                            "--interface {other:?}: cs (Co-Simulation) or me (Model Exchange)"
+                            "--interface {other:?}: cs (Co-Simulation), me (Model Exchange) or \
+                             se (Scheduled Execution)"
                         ))
                     }
                 })

@@ -932,6 +932,7 @@ pub fn describe3<M: FmuModel>(
             max_output_derivative_order: u32::from(caps.output_derivatives),
             ..Default::default()
         }),
+        scheduled_execution: None,
         unit_definitions: Some(UnitDefinitions3 { units }),
         type_definitions: type_definitions3(info)?,
         log_categories: fmi2.log_categories.clone().map(|c| LogCategories3 {

@@ -101,6 +101,11 @@ impl<'a> Core<'a> {
         }
     }
 
+    /// The log store the FMU's callbacks write to.
+    pub(crate) fn store(&self) -> &LogStore {
+        &self.log
+    }
+
     pub(crate) fn log(&self) -> Vec<LogLine> {
         self.log.all()
     }

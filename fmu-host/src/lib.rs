@@ -13,8 +13,9 @@
 //!   host's own ([`Options::on_message`]) sees each line as it comes. FMI 2.0's logger is
 //!   variadic (printf-style); the crate formats the message with the C library's `vsnprintf`
 //!   through a few instructions of assembly, so no C compiler is needed.
-//! - [`simulation`] runs a whole simulation of either standard in either interface (Model
-//!   Exchange integrated by the host, inputs from a table, every output of every type): what
+//! - [`simulation`] runs a whole simulation of either standard in any interface (Model
+//!   Exchange integrated by the host, Scheduled Execution's partitions activated at their clocks'
+//!   ticks, inputs from a table, every output of every type): what
 //!   `cargo fmu simulate` is made of.
 //! - The raw function table ([`Fmu::api`], [`Instance::raw`]) is there for what the safe API does
 //!   not do on purpose: calling out of order, passing NULL, testing an FMU's refusals.
@@ -45,6 +46,9 @@ pub enum Interface {
     CoSimulation,
     /// Model Exchange: the host integrates the FMU's derivatives.
     ModelExchange,
+    /// Scheduled Execution (FMI 3.0): the host activates each model partition at its clock's
+    /// ticks.
+    ScheduledExecution,
 }
 
 impl Interface {
@@ -53,6 +57,7 @@ impl Interface {
         match self {
             Interface::CoSimulation => "Co-Simulation",
             Interface::ModelExchange => "Model Exchange",
+            Interface::ScheduledExecution => "Scheduled Execution",
         }
     }
 }

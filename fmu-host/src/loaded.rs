@@ -19,6 +19,7 @@ pub(crate) struct Loaded<A> {
     model: String,
     co_simulation: Option<usize>,
     model_exchange: Option<usize>,
+    scheduled_execution: Option<usize>,
     binaries: Vec<Binary<A>>,
     pub(crate) variables: Variables,
     pub(crate) unpacked: Unpacked,
@@ -29,52 +30,63 @@ pub(crate) type TableLoader<A> =
     unsafe fn(&libloading::Library, &Path, &[&str]) -> Result<A, Error>;
 
 impl<A> Loaded<A> {
-    /// Loads the binaries of the interfaces whose model identifiers are given (one library when
-    /// both name the same). `table` must be the standard's own table loader.
+    /// Loads the binaries of the interfaces whose model identifiers are given, in the order
+    /// Co-Simulation, Model Exchange, Scheduled Execution (one library for those that name the
+    /// same, required to have every function of each). `table` must be the standard's own table
+    /// loader.
     pub(crate) fn new(
         unpacked: Unpacked,
-        co_simulation: Option<&str>,
-        model_exchange: Option<&str>,
+        identifiers: [Option<&str>; 3],
         fmi3: bool,
         table: TableLoader<A>,
         variables: Variables,
         description: &Path,
     ) -> Result<Loaded<A>, Error> {
+        const GROUPS: [&str; 3] = ["cs", "me", "se"];
         let mut binaries = vec![];
-        let mut load = |id: &str, required: &[&str]| -> Result<usize, Error> {
+        let mut slots = [None; 3];
+        for k in 0..3 {
+            let Some(id) = identifiers[k] else { continue };
+            if let Some(j) = (0..k).find(|&j| identifiers[j] == Some(id)) {
+                slots[k] = slots[j];
+                continue;
+            }
+            let mut required = vec!["common"];
+            required.extend(
+                (k..3)
+                    .filter(|&j| identifiers[j] == Some(id))
+                    .map(|j| GROUPS[j]),
+            );
             let path = archive::binary_path(unpacked.path(), id, fmi3)?;
             let library = archive::load_library(&path)?;
             // SAFETY: `table` is the loader of the standard the model description declares, and
             // a binary of that standard exports its functions with the standard's signatures.
-            let api = unsafe { table(&library, &path, required) }?;
+            let api = unsafe { table(&library, &path, &required) }?;
             binaries.push(Binary {
                 path,
                 api,
                 _library: library,
             });
-            Ok(binaries.len() - 1)
-        };
-        let (cs, me) = match (co_simulation, model_exchange) {
-            (Some(c), Some(m)) if c == m => {
-                let both = load(c, &["common", "cs", "me"])?;
-                (Some(both), Some(both))
-            }
-            (c, m) => (
-                c.map(|id| load(id, &["common", "cs"])).transpose()?,
-                m.map(|id| load(id, &["common", "me"])).transpose()?,
-            ),
-        };
-        if cs.is_none() && me.is_none() {
+            slots[k] = Some(binaries.len() - 1);
+        }
+        if slots.iter().all(Option::is_none) {
             return Err(Error::Description {
                 path: description.to_path_buf(),
-                reason: "declares neither CoSimulation nor ModelExchange (nothing to instantiate)"
-                    .into(),
+                reason: if fmi3 {
+                    "declares no CoSimulation, ModelExchange or ScheduledExecution (nothing to \
+                     instantiate)"
+                } else {
+                    "declares neither CoSimulation nor ModelExchange (nothing to instantiate)"
+                }
+                .into(),
             });
         }
+        let [co_simulation, model_exchange, scheduled_execution] = slots;
         Ok(Loaded {
             model: variables.model().to_string(),
-            co_simulation: cs,
-            model_exchange: me,
+            co_simulation,
+            model_exchange,
+            scheduled_execution,
             binaries,
             variables,
             unpacked,
@@ -86,6 +98,7 @@ impl<A> Loaded<A> {
         let index = match interface {
             Interface::CoSimulation => self.co_simulation,
             Interface::ModelExchange => self.model_exchange,
+            Interface::ScheduledExecution => self.scheduled_execution,
         };
         index
             .map(|i| &self.binaries[i])

@@ -3,7 +3,7 @@
 use std::collections::VecDeque;
 use std::fmt;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Mutex;
 
 /// The status of an FMI call or of a logged message (fmi2Status, fmi3Status).
@@ -101,6 +101,9 @@ pub struct LogStore {
     /// (one relaxed load on the path that succeeds, no lock).
     received: AtomicU64,
     callback: Option<LogCallback>,
+    /// Set by an FMI 3.0 Scheduled Execution FMU's fmi3ClockUpdateCallback (its environment is
+    /// this store): an output clock ticked or a countdown clock's interval is known.
+    clock_update: AtomicBool,
 }
 
 impl LogStore {
@@ -110,6 +113,7 @@ impl LogStore {
             lines: Mutex::new(VecDeque::new()),
             received: AtomicU64::new(0),
             callback,
+            clock_update: AtomicBool::new(false),
         })
     }
 
@@ -159,6 +163,16 @@ impl LogStore {
         let new = self.received.load(Ordering::Acquire).saturating_sub(mark);
         let new = usize::try_from(new).unwrap_or(usize::MAX).min(lines.len());
         lines.iter().skip(lines.len() - new).cloned().collect()
+    }
+
+    /// Records the FMU's clock update (fmi3ClockUpdateCallback).
+    pub(crate) fn clock_update(&self) {
+        self.clock_update.store(true, Ordering::Release);
+    }
+
+    /// Whether the FMU called fmi3ClockUpdateCallback since the last time this was asked.
+    pub(crate) fn take_clock_update(&self) -> bool {
+        self.clock_update.swap(false, Ordering::AcqRel)
     }
 
     /// The componentEnvironment pointer that makes the logger write here.

@@ -68,6 +68,13 @@ pub struct ModelDescription3 {
         skip_serializing_if = "Option::is_none"
     )]
     pub co_simulation: Option<CoSimulation3>,
+    /// Scheduled Execution capabilities.
+    #[serde(
+        rename = "ScheduledExecution",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub scheduled_execution: Option<ScheduledExecution3>,
     /// Units used by the variables.
     #[serde(
         rename = "UnitDefinitions",
@@ -138,6 +145,12 @@ macro_rules! with_fields {
             /// fmi3GetAdjointDerivative.
             #[serde(rename = "@providesAdjointDerivatives", default)]
             pub provides_adjoint_derivatives: bool,
+            /// Whether the FMU needs its tool to run.
+            #[serde(rename = "@needsExecutionTool", default, skip_serializing_if = "Option::is_none")]
+            pub needs_execution_tool: Option<bool>,
+            /// fmi3GetNumberOfVariableDependencies and fmi3GetVariableDependencies per element.
+            #[serde(rename = "@providesPerElementDependencies", default, skip_serializing_if = "Option::is_none")]
+            pub provides_per_element_dependencies: Option<bool>,
             $($(#[$fm])* pub $f: $t,)*
         }
     };
@@ -223,6 +236,9 @@ with_fields!(interface;
         /// Whether fmi3CompletedIntegratorStep must be called.
         #[serde(rename = "@needsCompletedIntegratorStep", default)]
         pub needs_completed_integrator_step: bool,
+        /// fmi3EvaluateDiscreteStates.
+        #[serde(rename = "@providesEvaluateDiscreteStates", default, skip_serializing_if = "Option::is_none")]
+        pub provides_evaluate_discrete_states: Option<bool>,
     }
 );
 
@@ -241,7 +257,28 @@ with_fields!(interface;
         /// Whether the Co-Simulation has an event mode.
         #[serde(rename = "@hasEventMode", default)]
         pub has_event_mode: bool,
+        /// The FMU's own fixed step, in seconds.
+        #[serde(rename = "@fixedInternalStepSize", default, skip_serializing_if = "Option::is_none")]
+        pub fixed_internal_step_size: Option<f64>,
+        /// How smooth the inputs between communication points should be (derivative order).
+        #[serde(rename = "@recommendedIntermediateInputSmoothness", default, skip_serializing_if = "Option::is_none")]
+        pub recommended_intermediate_input_smoothness: Option<i32>,
+        /// Whether the FMU calls the intermediate update callback.
+        #[serde(rename = "@providesIntermediateUpdate", default, skip_serializing_if = "Option::is_none")]
+        pub provides_intermediate_update: Option<bool>,
+        /// Whether the FMU can return early from fmi3DoStep after an intermediate update.
+        #[serde(rename = "@canReturnEarlyAfterIntermediateUpdate", default, skip_serializing_if = "Option::is_none")]
+        pub can_return_early_after_intermediate_update: Option<bool>,
+        /// fmi3EvaluateDiscreteStates.
+        #[serde(rename = "@providesEvaluateDiscreteStates", default, skip_serializing_if = "Option::is_none")]
+        pub provides_evaluate_discrete_states: Option<bool>,
     }
+);
+
+with_fields!(interface;
+    /// `ScheduledExecution` of FMI 3.0: the host activates each model partition (an input
+    /// clock's) with fmi3ActivateModelPartition.
+    pub struct ScheduledExecution3 {}
 );
 
 /// `UnitDefinitions` of FMI 3.0: the same units as FMI 2.0's.
@@ -1227,6 +1264,7 @@ mod tests {
                 ..Default::default()
             }),
             co_simulation: None,
+            scheduled_execution: None,
             unit_definitions: None,
             type_definitions: Some(TypeDefinitions3 {
                 types: vec![

@@ -175,9 +175,6 @@ fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) {
 fmi3Status fmi3EnterEventMode(fmi3Instance instance) { (void)instance; return fmi3OK; }
 fmi3Status fmi3EnterStepMode(fmi3Instance instance) { (void)instance; return fmi3OK; }
 fmi3Status fmi3Terminate(fmi3Instance instance) { (void)instance; return fmi3OK; }
-/* No structural parameters. */
-fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance) { return refuse(instance, "no structural parameters"); }
-fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance) { return refuse(instance, "no structural parameters"); }
 fmi3Status fmi3Reset(fmi3Instance instance) { (void)instance; return fmi3OK; }
 
 fmi3Status fmi3GetString(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,

@@ -2,8 +2,7 @@
  * tests of fmu-host's Configuration Mode (tests/tests/structural.rs, test_simulate.py): the
  * output y has n elements, y[i] = i t (1-based i), and n (UInt64, at most 8, start 3) can be set
  * only in Configuration Mode: the FMU refuses it anywhere else, so a host that sets it there
- * is seen to. The get and set calls of the other types answer fmi3Error; the functions of other
- * kinds are those of tests/c/stubs3.c. */
+ * is seen to. The functions it does not define are tests/c/stubs3.c's, which answer fmi3Error. */
 #include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -112,7 +111,6 @@ fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) { (void)instance; r
 fmi3Status fmi3EnterEventMode(fmi3Instance instance) { (void)instance; return fmi3OK; }
 fmi3Status fmi3EnterStepMode(fmi3Instance instance) { (void)instance; return fmi3OK; }
 fmi3Status fmi3Terminate(fmi3Instance instance) { (void)instance; return fmi3OK; }
-fmi3Status fmi3Reset(fmi3Instance instance) { (void)instance; return fmi3Error; }
 
 fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 t, fmi3Float64 h, fmi3Boolean noSet,
                       fmi3Boolean *eventNeeded, fmi3Boolean *terminate, fmi3Boolean *early,
@@ -122,53 +120,4 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 t, fmi3Float64 h, fmi3B
     s->time = t + h;
     *eventNeeded = false; *terminate = false; *early = false; *lastTime = s->time;
     return fmi3OK;
-}
-
-fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *needed, fmi3Boolean *terminate,
-                                    fmi3Boolean *performed, fmi3Boolean *changed, fmi3Boolean *nextDefined,
-                                    fmi3Float64 *next) {
-    (void)instance, (void)needed, (void)terminate, (void)performed, (void)changed, (void)nextDefined, (void)next;
-    return fmi3Error;
-}
-
-/* The get and set calls of the types this FMU has no variables of. */
-#define NONE(Name, T)                                                                              \
-    fmi3Status fmi3Get##Name(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,      \
-                             T values[], size_t n) {                                              \
-        (void)vr, (void)nvr, (void)values, (void)n;                                               \
-        return refuse(instance, "fmi3Get" #Name ": no variable of this type");                    \
-    }                                                                                             \
-    fmi3Status fmi3Set##Name(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,      \
-                             const T values[], size_t n) {                                        \
-        (void)vr, (void)nvr, (void)values, (void)n;                                               \
-        return refuse(instance, "fmi3Set" #Name ": no variable of this type");                    \
-    }
-
-NONE(Float32, fmi3Float32)
-NONE(Int8, fmi3Int8)
-NONE(UInt8, fmi3UInt8)
-NONE(Int16, fmi3Int16)
-NONE(UInt16, fmi3UInt16)
-NONE(Int32, fmi3Int32)
-NONE(UInt32, fmi3UInt32)
-NONE(Int64, fmi3Int64)
-NONE(Boolean, fmi3Boolean)
-NONE(String, fmi3String)
-
-fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
-                         size_t sizes[], fmi3Binary values[], size_t n) {
-    (void)vr, (void)nvr, (void)sizes, (void)values, (void)n;
-    return refuse(instance, "fmi3GetBinary: no variable of this type");
-}
-
-fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
-                         const size_t sizes[], const fmi3Binary values[], size_t n) {
-    (void)vr, (void)nvr, (void)sizes, (void)values, (void)n;
-    return refuse(instance, "fmi3SetBinary: no variable of this type");
-}
-
-fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
-                          const fmi3Float64 values[], size_t n) {
-    (void)vr, (void)nvr, (void)values, (void)n;
-    return refuse(instance, "fmi3SetFloat64: no Float64 variable can be set");
 }

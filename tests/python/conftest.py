@@ -169,6 +169,13 @@ def sized(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
+def partitions(tmp_path_factory):
+    """Partitions.fmu: tests/c/scheduled3.c (FMI 3.0 Scheduled Execution: the model partitions of
+    a constant, a fixed and a countdown clock, an output clock) with tests/c/scheduled3.xml."""
+    return c_fmu(tmp_path_factory, "Partitions", ["scheduled3.c", "stubs3.c"], "scheduled3.xml")
+
+
+@pytest.fixture(scope="session")
 def ticker(tmp_path_factory):
     """Ticker.fmu: tests/c/clocks3.c (FMI 3.0 Model Exchange, a periodic input clock and an output
     clock) with tests/c/clocks3.xml."""

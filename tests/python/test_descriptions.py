@@ -22,6 +22,7 @@ FMI3 = """<?xml version="1.0" encoding="UTF-8"?>
   <ModelExchange modelIdentifier="EveryType" canGetAndSetFMUState="true" canSerializeFMUState="true"/>
   <CoSimulation modelIdentifier="EveryType" canHandleVariableCommunicationStepSize="true" hasEventMode="true"
       canReturnEarlyAfterIntermediateUpdate="true" providesIntermediateUpdate="true"/>
+  <ScheduledExecution modelIdentifier="EveryTypeScheduled" canBeInstantiatedOnlyOncePerProcess="true"/>
   <UnitDefinitions>
     <Unit name="m"><BaseUnit m="1"/><DisplayUnit name="ft" factor="0.3048"/></Unit>
     <Unit name="s"><BaseUnit s="1"/></Unit>
@@ -170,7 +171,8 @@ def described(md):
     units = [(u.name, value(u.baseUnit), tuple(value(d) for d in u.displayUnits)) for u in md.unitDefinitions]
     structure = [tuple((u.variable.name, tuple(d.name for d in (u.dependencies or [])))
                        for u in part) for part in (md.outputs, md.derivatives, md.initialUnknowns)]
-    return variables, types, units, structure, md.guid, md.modelName
+    interfaces = [value(i) for i in (md.modelExchange, md.coSimulation, getattr(md, "scheduledExecution", None))]
+    return variables, types, units, structure, interfaces, md.guid, md.modelName
 
 
 @pytest.fixture(scope="module")

@@ -5,7 +5,7 @@ tables (ramps, steps, held values; a jump between output points a communication 
 own, tests/c/limiter2.c), clocks (tests/c/clocks3.c), FMUs that end the run with Discard (with and
 without FMI 2.0's fmi2Terminated, tests/c/limiter2.c), NaN, Error, Fatal or a request to terminate
 (tests/c/unruly3.c), an array sized by a structural parameter set in Configuration Mode
-(tests/c/sized3.c), the plot, and the refusals."""
+(tests/c/sized3.c), Scheduled Execution (tests/c/scheduled3.c), the plot, and the refusals."""
 import csv
 import io
 import subprocess
@@ -314,6 +314,68 @@ def test_a_structural_parameter_the_fmu_refuses_fails_the_run_with_its_message(c
     assert np.array_equal(fmpy["y"], np.stack([ours[f"y[{i}]"] for i in (1, 2, 3)], axis=1))
 
 
+def partition_schedule(stop):
+    """tests/c/scheduled3.c's ticks by its own rules: (time, priority, clock) in activation order."""
+    fast = [0.05 + 0.1 * k for k in range(int(stop / 0.1) + 1) if 0.05 + 0.1 * k <= stop + 1e-12]
+    slow = [0.25 * k for k in range(int(stop / 0.25) + 1)]
+    later = [fast[k] + 0.02 for k in range(3, len(fast), 4) if fast[k] + 0.02 <= stop + 1e-12]
+    ticks = [(t, 0, "fast") for t in fast] + [(t, 1, "slow") for t in slow] + [(t, 2, "later") for t in later]
+    return sorted(ticks, key=lambda x: (round(x[0], 9), x[1]))
+
+
+def test_scheduled_execution_activates_each_partition_at_its_clocks_ticks_in_priority_order(
+        cargo_fmu, partitions, tmp_path):
+    """Scheduled Execution of tests/c/scheduled3.c: the constant clock at the description's
+    interval and shift, the fixed one at the FMU's, the countdown one where the FMU sets it (a
+    clock update), the output clock's ticks listed; two clocks that tick together (0.25, 0.75 s)
+    activated by priority; a held input set before each activation. Checked against the
+    schedule's closed form and against fmpy's FMU3ScheduledExecution driven by that schedule."""
+    table = tmp_path / "u.csv"
+    table.write_text("time,u\n0,1\n0.4,1\n0.4,3\n1,3\n")
+    p = simulate(cargo_fmu, partitions, "--input", str(table))
+    ours = numbers(p.stdout)
+    times = np.arange(11) * 0.1
+    assert np.allclose(ours["time"], times, rtol=0, atol=1e-12), ours["time"]
+    schedule = partition_schedule(1.0)
+    u = lambda t: 1.0 if t < 0.4 - 1e-12 else 3.0
+    for n, t_out in enumerate(ours["time"]):
+        due = [(t, c) for t, _, c in schedule if t <= t_out + 1e-12]
+        count = lambda name: sum(1 for _, c in due if c == name)
+        assert ours["fast_ticks"][n] == count("fast") and ours["slow_ticks"][n] == count("slow"), n
+        assert ours["later_ticks"][n] == count("later"), n
+        assert ours["sum"][n] == pytest.approx(sum(u(t) for t, c in due if c == "fast"), abs=1e-12)
+        seen = [sum(1 for s, d in due if d == "fast" and s <= t + 1e-9) for t, c in due if c == "slow"]
+        assert ours["fast_seen"][n] == seen[-1], (n, seen)
+    later = [t for t, _, c in schedule if c == "later"]
+    assert f"output clock done ticked {len(later)} times: " in p.stderr, p.stderr
+    listed = p.stderr.split("ticked 2 times: ")[1].split("\n")[0].split(", ")
+    assert np.allclose([float(x) for x in listed], later, rtol=0, atol=1e-12), listed
+
+    # fmpy as the host, activating the same schedule through its low-level class.
+    from fmpy import extract, read_model_description
+    from fmpy.fmi3 import FMU3ScheduledExecution
+    md = read_model_description(partitions)
+    fmu = FMU3ScheduledExecution(guid=md.guid, unzipDirectory=extract(partitions),
+                                 modelIdentifier=md.scheduledExecution.modelIdentifier, instanceName="fmpy")
+    fmu.instantiate()
+    fmu.enterInitializationMode(startTime=0.0, stopTime=1.0)
+    fmu.exitInitializationMode()
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    outputs = ["fast_ticks", "slow_ticks", "later_ticks", "fast_seen"]
+    k = 0
+    for n, t_out in enumerate(times):
+        while k < len(schedule) and schedule[k][0] <= t_out + 1e-12:
+            t, _, clock = schedule[k]
+            fmu.setFloat64([vr["u"]], [u(t)])
+            fmu.activateModelPartition(vr[clock], t)
+            k += 1
+        theirs = fmu.getInt32([vr[o] for o in outputs])
+        assert list(theirs) == [ours[o][n] for o in outputs], (n, theirs)
+        assert fmu.getFloat64([vr["sum"]])[0] == pytest.approx(ours["sum"][n], abs=1e-12)
+    fmu.terminate()
+    fmu.freeInstance()
+
+
 def test_an_fmus_error_fails_the_run_naming_the_call_and_what_the_fmu_logged(cargo_fmu):
     p = simulate(cargo_fmu, path("ExactOscillator.fmu", "fmi2"), "--set", "k=-1", check=False)
     assert p.returncode == 1, p.stderr
@@ -328,7 +390,8 @@ def test_an_fmus_error_fails_the_run_naming_the_call_and_what_the_fmu_logged(car
     (["--stop", "-1"], "the run from 0 to -1: the stop time must be finite and after the start"),
     (["--output-interval", "0"], "the output interval 0 must be a positive number"),
     (["--tolerance", "x"], '--tolerance "x" is not a number'),
-    (["--interface", "hybrid"], '--interface "hybrid": cs (Co-Simulation) or me (Model Exchange)'),
+    (["--interface", "hybrid"],
+     '--interface "hybrid": cs (Co-Simulation), me (Model Exchange) or se (Scheduled Execution)'),
     (["--frobnicate"], "unknown option '--frobnicate'"),
 ])
 def test_a_wrong_request_is_refused_naming_the_value_and_the_rule(cargo_fmu, args, message):

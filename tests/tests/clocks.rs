@@ -4,6 +4,9 @@
 //! counted by `thirds`), compiled by the build script, with tests/c/clocks3.xml. The host asks
 //! the interval and shift, activates the input clock at each of its ticks and reads the output
 //! clock; the counts follow from the schedule; wrong calls are refused before the FMU sees them.
+//! And Scheduled Execution (tests/c/scheduled3.c with tests/c/scheduled3.xml): the host activates
+//! model partitions, the FMU's clock update callback reaches it, the countdown interval and the
+//! output clock are read after it.
 
 mod c_fmu;
 
@@ -115,4 +118,64 @@ fn wrong_clock_calls_are_refused_by_the_host_and_the_fmus_refusals_carry_its_lin
         e.to_string().contains("a clock is set in Event Mode"),
         "{e}"
     );
+}
+
+#[test]
+fn scheduled_execution_activates_partitions_and_hears_the_clock_update() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let path = c_fmu::pack(
+        dir.path(),
+        "scheduled3.xml",
+        env!("C_SCHEDULED3"),
+        "Partitions",
+    );
+    let fmu = Fmu::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let Err(e) = fmu.instantiate("partitions", Interface::CoSimulation) else {
+        panic!("an instance of an interface the FMU does not have");
+    };
+    let e = e.to_string();
+    assert!(
+        e.contains("Partitions has no Co-Simulation interface"),
+        "{e}"
+    );
+    let inst = fmu
+        .instantiate("partitions", Interface::ScheduledExecution)
+        .expect("instantiated");
+    inst.initialize(0.0, Some(1.0)).expect("initialized");
+    let vr = |name: &str| fmu.value_reference(name).unwrap();
+    let (fast, later, done) = (vr("fast"), vr("later"), vr("done"));
+    for k in 0..3 {
+        inst.activate_model_partition(fast, 0.05 + 0.1 * f64::from(k))
+            .unwrap();
+        assert!(!inst.clock_update_requested(), "tick {k}");
+    }
+    // The fourth tick sets the countdown clock and calls the clock update callback.
+    inst.activate_model_partition(fast, 0.35).unwrap();
+    assert!(inst.clock_update_requested());
+    assert!(!inst.clock_update_requested(), "asked once, cleared");
+    assert_eq!(
+        inst.get_interval_decimal_refs(&[later]).unwrap(),
+        [(0.02, IntervalQualifier::Changed)]
+    );
+    inst.activate_model_partition(later, 0.37).unwrap();
+    assert!(inst.clock_update_requested());
+    assert_eq!(inst.get_clock_refs(&[done]).unwrap(), [true]);
+    assert_eq!(inst.int32("fast_ticks").unwrap(), 4);
+    assert_eq!(inst.int32("later_ticks").unwrap(), 1);
+    assert_eq!(inst.float64("at").unwrap(), 0.37);
+    // Only a Clock has a partition; the FMU refuses a clock without one.
+    let e = inst
+        .activate_model_partition(vr("fast_ticks"), 0.4)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("Partitions has no Clock variable with value reference 10"),
+        "{e}"
+    );
+    let e = inst
+        .activate_model_partition(done, 0.4)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("not an input clock with a partition"), "{e}");
+    inst.terminate().unwrap();
 }

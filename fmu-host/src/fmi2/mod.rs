@@ -66,14 +66,17 @@ impl Fmu {
         );
         let loaded = Loaded::new(
             unpacked,
-            description
-                .co_simulation
-                .as_ref()
-                .map(|c| c.model_identifier.as_str()),
-            description
-                .model_exchange
-                .as_ref()
-                .map(|m| m.model_identifier.as_str()),
+            [
+                description
+                    .co_simulation
+                    .as_ref()
+                    .map(|c| c.model_identifier.as_str()),
+                description
+                    .model_exchange
+                    .as_ref()
+                    .map(|m| m.model_identifier.as_str()),
+                None,
+            ],
             false,
             Api::load,
             variables,
@@ -163,6 +166,12 @@ impl Fmu {
         let kind = match interface {
             Interface::CoSimulation => FMI2_CO_SIMULATION,
             Interface::ModelExchange => FMI2_MODEL_EXCHANGE,
+            Interface::ScheduledExecution => {
+                return Err(Error::NoInterface {
+                    model: self.description.model_name.clone(),
+                    interface: interface.name(),
+                })
+            }
         };
         // SAFETY: every string is NUL-terminated and outlives the call; the callbacks and the log
         // they point to are boxed and live as long as the instance.

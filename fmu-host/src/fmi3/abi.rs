@@ -26,6 +26,28 @@ pub type fmi3LogMessageCallback =
 
 type Vrs = *const fmi3ValueReference;
 
+/// fmi3ClockUpdateCallback: a Scheduled Execution FMU tells the host that an output clock ticked
+/// or a countdown clock's interval is known.
+pub type fmi3ClockUpdateCallback = unsafe extern "C" fn(*mut c_void);
+/// fmi3LockPreemptionCallback and fmi3UnlockPreemptionCallback.
+pub type fmi3PreemptionCallback = unsafe extern "C" fn();
+
+/// The clock update callback every Scheduled Execution instance gets: it marks the
+/// [`LogStore`] that `instanceEnvironment` points to (NULL: nothing to mark).
+///
+/// # Safety
+/// Called by an FMU: `env` is NULL or the LogStore of a live instance.
+pub unsafe extern "C" fn clock_update(env: *mut c_void) {
+    // SAFETY: NULL or the LogStore the instance boxed and keeps alive (this function's contract).
+    if let Some(store) = unsafe { env.cast::<LogStore>().as_ref() } {
+        store.clock_update();
+    }
+}
+
+/// The preemption lock callbacks: this host activates one model partition at a time on one
+/// thread, so no partition preempts another and there is nothing to lock.
+pub extern "C" fn no_preemption() {}
+
 crate::table::function_table! {
     Api, "FMI 3.0";
     common {
@@ -90,6 +112,10 @@ crate::table::function_table! {
         fmi3InstantiateCoSimulation: fn(*const c_char, *const c_char, *const c_char, fmi3Boolean, fmi3Boolean, fmi3Boolean, fmi3Boolean, Vrs, usize, *mut c_void, Option<fmi3LogMessageCallback>, *const c_void) -> fmi3Instance;
         fmi3EnterStepMode: fn(fmi3Instance) -> fmi3Status;
         fmi3DoStep: fn(fmi3Instance, f64, f64, fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut f64) -> fmi3Status;
+    }
+    se {
+        fmi3InstantiateScheduledExecution: fn(*const c_char, *const c_char, *const c_char, fmi3Boolean, fmi3Boolean, *mut c_void, Option<fmi3LogMessageCallback>, Option<fmi3ClockUpdateCallback>, Option<fmi3PreemptionCallback>, Option<fmi3PreemptionCallback>) -> fmi3Instance;
+        fmi3ActivateModelPartition: fn(fmi3Instance, fmi3ValueReference, f64) -> fmi3Status;
     }
     me {
         fmi3InstantiateModelExchange: fn(*const c_char, *const c_char, *const c_char, fmi3Boolean, fmi3Boolean, *mut c_void, Option<fmi3LogMessageCallback>) -> fmi3Instance;

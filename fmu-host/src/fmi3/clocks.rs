@@ -6,7 +6,7 @@ use super::Instance;
 use crate::Error;
 
 /// The index of Clock among the host's FMI 3.0 types (`TYPE_NAMES`).
-const CLOCK: usize = 14;
+pub(super) const CLOCK: usize = 14;
 
 /// What fmi3GetInterval* says of the interval it gives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -161,14 +161,20 @@ impl Fmu {
         let variables = table(&description, |v| description.element_count(v));
         let loaded = Loaded::new(
             unpacked,
-            description
-                .co_simulation
-                .as_ref()
-                .map(|c| c.model_identifier.as_str()),
-            description
-                .model_exchange
-                .as_ref()
-                .map(|m| m.model_identifier.as_str()),
+            [
+                description
+                    .co_simulation
+                    .as_ref()
+                    .map(|c| c.model_identifier.as_str()),
+                description
+                    .model_exchange
+                    .as_ref()
+                    .map(|m| m.model_identifier.as_str()),
+                description
+                    .scheduled_execution
+                    .as_ref()
+                    .map(|s| s.model_identifier.as_str()),
+            ],
             true,
             Api::load,
             variables,
@@ -297,6 +303,18 @@ impl Fmu {
                     options.logging_on,
                     log.environment(),
                     Some(callback),
+                ),
+                Interface::ScheduledExecution => (api.fmi3InstantiateScheduledExecution)(
+                    c_name.as_ptr(),
+                    token.as_ptr(),
+                    resources.as_ptr(),
+                    options.visible,
+                    options.logging_on,
+                    log.environment(),
+                    Some(callback),
+                    Some(clock_update),
+                    Some(no_preemption),
+                    Some(no_preemption),
                 ),
             }
         };
@@ -547,6 +565,24 @@ impl<'a> Instance<'a> {
             Ok(own) => Table::Own(own),
             Err(_) => Table::Shared(&self.fmu.loaded.variables),
         }
+    }
+
+    /// fmi3ActivateModelPartition (Scheduled Execution, in Clock Activation Mode): runs the
+    /// model partition of the input clock `vr` for its tick at `t`.
+    pub fn activate_model_partition(&self, vr: u32, t: f64) -> Result<(), Error> {
+        self.variables()
+            .values("fmi3ActivateModelPartition", &[vr], clocks::CLOCK, 1)?;
+        // SAFETY: a live instance.
+        self.check("fmi3ActivateModelPartition", || unsafe {
+            (self.api.fmi3ActivateModelPartition)(self.core.component, vr, t)
+        })
+    }
+
+    /// Whether the FMU called fmi3ClockUpdateCallback (Scheduled Execution) since this was last
+    /// asked: an output clock ticked (ask it with [`Instance::get_clock_refs`]) or a countdown
+    /// clock's interval is known ([`Instance::get_interval_decimal_refs`]).
+    pub fn clock_update_requested(&self) -> bool {
+        self.core.store().take_clock_update()
     }
 
     /// fmi3ExitInitializationMode.

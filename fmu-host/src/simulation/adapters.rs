@@ -67,8 +67,16 @@ pub(crate) fn variables3(d: &ModelDescription3) -> Vec<Var> {
             })
             .collect();
         let elements = d.element_count(v).and_then(|n| usize::try_from(n).ok());
+        // A decimal of the description as written (its f32 in shortest form: 0.1, not
+        // 0.100000001).
+        let decimal = |x: Option<f32>| x.and_then(|x| x.to_string().parse::<f64>().ok());
         let clock = match v {
-            Variable3::Clock(k) => Some(k.interval_variability),
+            Variable3::Clock(k) => Some(super::ClockInfo {
+                variability: k.interval_variability,
+                interval: decimal(k.interval_decimal),
+                shift: decimal(k.shift_decimal),
+                priority: k.priority,
+            }),
             _ => None,
         };
         let names = std::iter::once(c.name).chain(c.aliases.iter().map(|a| a.name.as_str()));
@@ -242,6 +250,14 @@ impl Driver for fmi2::Instance<'_> {
         Err(no_clocks())
     }
 
+    fn activate_partition(&self, _: u32, _: f64) -> Result<(), Error> {
+        Err(no_clocks())
+    }
+
+    fn clock_update_requested(&self) -> bool {
+        false
+    }
+
     fn clock_shift(&self, _: u32) -> Result<f64, Error> {
         Err(no_clocks())
     }
@@ -362,6 +378,14 @@ impl Driver for fmi3::Instance<'_> {
 
     fn clock_interval(&self, vr: u32) -> Result<(f64, fmi3::IntervalQualifier), Error> {
         Ok(self.get_interval_decimal_refs(&[vr])?[0])
+    }
+
+    fn activate_partition(&self, vr: u32, t: f64) -> Result<(), Error> {
+        self.activate_model_partition(vr, t)
+    }
+
+    fn clock_update_requested(&self) -> bool {
+        fmi3::Instance::clock_update_requested(self)
     }
 
     fn clock_shift(&self, vr: u32) -> Result<f64, Error> {

@@ -1,6 +1,9 @@
-//! The clocks of an FMI 3.0 run in Model Exchange: the time-based input clocks the host activates
-//! at their ticks (periodic ones at shift + k interval, aperiodic ones at the interval the FMU
-//! gives after each tick), and the output clocks whose ticks it records.
+//! The clocks of an FMI 3.0 run in Model Exchange and in Scheduled Execution: the time-based input
+//! clocks the host activates at their ticks (periodic ones at shift + k interval, aperiodic ones at
+//! the interval the FMU gives after each tick; a constant clock's interval and shift those of the
+//! description), in Model Exchange by fmi3SetClock in Event Mode, in Scheduled Execution by
+//! fmi3ActivateModelPartition, one partition at a time in the order of their priorities; and the
+//! output clocks whose ticks it records.
 
 use super::values::Kind;
 use super::{Driver, Var};
@@ -14,6 +17,9 @@ struct InputClock {
     name: String,
     vr: u32,
     periodic: bool,
+    /// A constant clock's interval and shift from the description.
+    described: Option<(f64, f64)>,
+    priority: u32,
     /// Start plus shift: the first tick of a periodic clock.
     first: f64,
     interval: Option<f64>,
@@ -37,19 +43,25 @@ impl Clocks {
         let mut outputs: Vec<(String, u32, Vec<f64>)> = vec![];
         for v in variables.iter().filter(|v| v.kind == Kind::Clock) {
             match (v.causality, v.clock) {
-                (Causality::Input, Some(schedule))
-                    if schedule != IntervalVariability::Triggered
+                (Causality::Input, Some(info))
+                    if info.variability != IntervalVariability::Triggered
                         && !inputs.iter().any(|c: &InputClock| c.vr == v.vr) =>
                 {
+                    let constant = info.variability == IntervalVariability::Constant;
                     inputs.push(InputClock {
                         name: v.name.clone(),
                         vr: v.vr,
                         periodic: matches!(
-                            schedule,
+                            info.variability,
                             IntervalVariability::Constant
                                 | IntervalVariability::Fixed
                                 | IntervalVariability::Tunable
                         ),
+                        described: info
+                            .interval
+                            .filter(|_| constant)
+                            .map(|h| (h, info.shift.unwrap_or(0.0))),
+                        priority: info.priority.unwrap_or(u32::MAX),
                         first: 0.0,
                         interval: None,
                         ticks: 0,
@@ -62,6 +74,8 @@ impl Clocks {
                 _ => {}
             }
         }
+        // Clocks that tick together are activated in the order of their priorities.
+        inputs.sort_by_key(|c| c.priority);
         Clocks { inputs, outputs }
     }
 
@@ -73,15 +87,30 @@ impl Clocks {
     /// In the Event Mode after initialization: each input clock's interval and shift asked of the
     /// FMU, and the clocks due at the start activated.
     pub(crate) fn start(&mut self, d: &dyn Driver, start: f64) -> Result<(), Error> {
+        self.schedule(d, start)?;
+        self.activate(d, start, 0.0)?;
+        Ok(())
+    }
+
+    /// Each input clock's first tick: its interval and shift from the description (a constant
+    /// clock's) or asked of the FMU.
+    fn schedule(&mut self, d: &dyn Driver, start: f64) -> Result<(), Error> {
         for c in &mut self.inputs {
-            let (interval, qualifier) = d.clock_interval(c.vr)?;
-            c.interval = (qualifier != IntervalQualifier::NotYetKnown).then_some(interval);
-            c.first = start
-                + if c.periodic {
-                    d.clock_shift(c.vr)?
-                } else {
-                    0.0
-                };
+            let (interval, shift) = match c.described {
+                Some((h, shift)) => (Some(h), shift),
+                None => {
+                    let (interval, qualifier) = d.clock_interval(c.vr)?;
+                    let known = qualifier != IntervalQualifier::NotYetKnown;
+                    let shift = if c.periodic {
+                        d.clock_shift(c.vr)?
+                    } else {
+                        0.0
+                    };
+                    (known.then_some(interval), shift)
+                }
+            };
+            c.interval = interval;
+            c.first = start + shift;
             c.next = match (c.periodic, c.interval) {
                 (true, Some(_)) => Some(c.first),
                 (false, Some(h)) => Some(start + h),
@@ -96,8 +125,45 @@ impl Clocks {
                 }
             }
         }
-        self.activate(d, start, 0.0)?;
         Ok(())
+    }
+
+    /// Scheduled Execution, after initialization: the clocks' first ticks.
+    pub(crate) fn start_scheduled(&mut self, d: &dyn Driver, start: f64) -> Result<(), Error> {
+        self.schedule(d, start)
+    }
+
+    /// Scheduled Execution: the model partition of each input clock due at `t` (within `close`)
+    /// activated, one at a time, the one of the highest priority first; after a partition that
+    /// called the clock update callback, the output clocks that ticked recorded and each
+    /// countdown clock's next tick asked (which may be `t` again).
+    pub(crate) fn activate_scheduled(
+        &mut self,
+        d: &dyn Driver,
+        t: f64,
+        close: f64,
+    ) -> Result<(), Error> {
+        // A partition that keeps its own clock or another ticking at `t` would never end.
+        for _ in 0..10_000 {
+            let due = self
+                .inputs
+                .iter_mut()
+                .find(|c| c.next.is_some_and(|next| (next - t).abs() <= close));
+            let Some(c) = due else { return Ok(()) };
+            d.activate_partition(c.vr, t)?;
+            c.ticks += 1;
+            c.next = match (c.periodic, c.interval) {
+                (true, Some(h)) => Some(c.first + c.ticks as f64 * h),
+                _ => None,
+            };
+            if d.clock_update_requested() {
+                self.after_iteration(d, t)?;
+            }
+        }
+        Err(Error::Simulation(format!(
+            "the input clocks ticked 10000 times at t = {t}: the FMU keeps scheduling a tick at \
+             the same time"
+        )))
     }
 
     /// The next tick of an input clock.

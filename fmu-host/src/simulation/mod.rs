@@ -1,8 +1,10 @@
-//! A whole run of an FMU of either standard in either interface, as fmpy's `simulate_fmu` and
+//! A whole run of an FMU of either standard in any interface, as fmpy's `simulate_fmu` and
 //! fmusim make one: start values, an input table, results at every output point of every output
 //! of every type. Model Exchange is integrated here, by the Dormand-Prince 5(4) of the crate
 //! differential-equations under error control, its state events located on the solver's dense
-//! output by the FMU's event indicators, its time and step events handled where they fall.
+//! output by the FMU's event indicators, its time and step events handled where they fall. FMI
+//! 3.0's Scheduled Execution has each time-based input clock's model partition activated at its
+//! ticks.
 //!
 //! ```no_run
 //! use fmu_host::simulation::{simulate, Settings};
@@ -32,7 +34,8 @@ use values::{Buffer, Kind};
 /// What a run is asked to do; every field has the default fmpy gives it.
 #[derive(Default)]
 pub struct Settings {
-    /// Co-Simulation or Model Exchange; by default Co-Simulation where the FMU has it.
+    /// The interface; by default Co-Simulation where the FMU has it, else Model Exchange, else
+    /// Scheduled Execution.
     pub interface: Option<Interface>,
     /// The start time; by default the description's default experiment's, else 0.
     pub start_time: Option<f64>,
@@ -135,6 +138,7 @@ pub fn simulate2(fmu: &crate::Fmu, settings: Settings) -> Result<Run, Error> {
             .as_ref()
             .is_some_and(|c| c.can_handle_variable_communication_step_size),
         model_exchange: d.model_exchange.is_some(),
+        scheduled_execution: false,
         experiment: d.default_experiment.as_ref(),
         variables: adapters::variables2(d),
     };
@@ -154,6 +158,7 @@ pub fn simulate3(fmu: &crate::fmi3::Fmu, settings: Settings) -> Result<Run, Erro
             .as_ref()
             .is_some_and(|c| c.can_handle_variable_communication_step_size),
         model_exchange: d.model_exchange.is_some(),
+        scheduled_execution: d.scheduled_execution.is_some(),
         experiment: d.default_experiment.as_ref(),
         variables: adapters::variables3(d),
     };
@@ -169,6 +174,7 @@ struct About<'a> {
     /// canHandleVariableCommunicationStepSize of its Co-Simulation.
     variable_steps: bool,
     model_exchange: bool,
+    scheduled_execution: bool,
     experiment: Option<&'a DefaultExperiment>,
     variables: Vec<Var>,
 }
@@ -183,8 +189,11 @@ impl About<'_> {
         let interface = choose(
             self.model,
             settings.interface,
-            self.co_simulation,
-            self.model_exchange,
+            [
+                self.co_simulation,
+                self.model_exchange,
+                self.scheduled_execution,
+            ],
         )?;
         let options = std::mem::take(&mut settings.options);
         let instance = instantiate(interface, options)?;
@@ -192,22 +201,16 @@ impl About<'_> {
     }
 }
 
-fn choose(
-    model: &str,
-    asked: Option<Interface>,
-    co_simulation: bool,
-    model_exchange: bool,
-) -> Result<Interface, Error> {
-    let interface = asked.unwrap_or(if co_simulation {
-        Interface::CoSimulation
-    } else {
-        Interface::ModelExchange
-    });
-    let offered = match interface {
-        Interface::CoSimulation => co_simulation,
-        Interface::ModelExchange => model_exchange,
-    };
-    if !offered {
+fn choose(model: &str, asked: Option<Interface>, offered: [bool; 3]) -> Result<Interface, Error> {
+    const ORDER: [Interface; 3] = [
+        Interface::CoSimulation,
+        Interface::ModelExchange,
+        Interface::ScheduledExecution,
+    ];
+    let interface = asked
+        .or_else(|| (0..3).find(|&k| offered[k]).map(|k| ORDER[k]))
+        .unwrap_or(Interface::CoSimulation);
+    if !offered[ORDER.iter().position(|&i| i == interface).unwrap_or(0)] {
         return Err(Error::NoInterface {
             model: model.to_string(),
             interface: interface.name(),
@@ -232,8 +235,19 @@ pub(crate) struct Var {
     pub(crate) elements: Option<usize>,
     /// An FMI 3.0 array's dimensions in force, for the names of its elements.
     pub(crate) dims: Vec<u64>,
-    /// A clock's interval variability.
-    pub(crate) clock: Option<model_description::fmi3::IntervalVariability>,
+    /// A clock's schedule.
+    pub(crate) clock: Option<ClockInfo>,
+}
+
+/// What the description says of a clock's ticks.
+#[derive(Clone, Copy)]
+pub(crate) struct ClockInfo {
+    pub(crate) variability: model_description::fmi3::IntervalVariability,
+    /// intervalDecimal and shiftDecimal (a constant clock's are given here, not asked).
+    pub(crate) interval: Option<f64>,
+    pub(crate) shift: Option<f64>,
+    /// Among clocks that tick together, the smaller the earlier activated.
+    pub(crate) priority: Option<u32>,
 }
 
 impl Var {
@@ -336,6 +350,9 @@ pub(crate) trait Driver {
     fn clock_shift(&self, vr: u32) -> Result<f64, Error>;
     fn set_clock(&self, vr: u32, active: bool) -> Result<(), Error>;
     fn get_clock(&self, vr: u32) -> Result<bool, Error>;
+    /// FMI 3.0's Scheduled Execution.
+    fn activate_partition(&self, vr: u32, t: f64) -> Result<(), Error>;
+    fn clock_update_requested(&self) -> bool;
 }
 
 /// The outputs to record, in groups of one type read in one call each.
@@ -594,6 +611,16 @@ fn run(
                 .collect();
             ended
         }
+        Interface::ScheduledExecution => {
+            let mut clocks = clocks::Clocks::new(variables);
+            scheduled(d, &span, &mut recorder, inputs.as_mut(), &mut clocks)?;
+            outcome.ticks = clocks
+                .outputs
+                .into_iter()
+                .map(|(name, _, ticks)| (name, ticks))
+                .collect();
+            None
+        }
     };
     d.terminate()?;
     outcome.ended_early = ended;
@@ -673,6 +700,40 @@ fn co_simulation(
         t = next;
     }
     Ok(None)
+}
+
+/// Scheduled Execution: at each output point, every tick of an input clock up to it activated in
+/// time order (the inputs set first, as they stand after the table's steps at that time), then
+/// the row recorded.
+fn scheduled(
+    d: &dyn Driver,
+    span: &Span,
+    recorder: &mut Recorder,
+    mut inputs: Option<&mut inputs::Bound>,
+    clocks: &mut clocks::Clocks,
+) -> Result<(), Error> {
+    clocks.start_scheduled(d, span.start)?;
+    let mut k = 0;
+    loop {
+        let t_out = span.point(k);
+        let close = 1e-12 * t_out.abs().max(1.0);
+        while let Some(t) = clocks.next().filter(|&t| t <= t_out + close) {
+            // A tick within rounding of the output point is the output point's.
+            let t = if (t - t_out).abs() <= close { t_out } else { t };
+            if let Some(inputs) = inputs.as_deref_mut() {
+                inputs.apply(d, t, true, true, true)?;
+            }
+            clocks.activate_scheduled(d, t, close)?;
+        }
+        if let Some(inputs) = inputs.as_deref_mut() {
+            inputs.apply(d, t_out, true, true, true)?;
+        }
+        recorder.record(d, t_out)?;
+        if span.done(t_out) {
+            return Ok(());
+        }
+        k += 1;
+    }
 }
 
 /// Model Exchange integrated by the host.
