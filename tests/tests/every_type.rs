@@ -5,8 +5,10 @@
 //! count of values, are refused by the host before the FMU is called. And an array whose size is a
 //! structural parameter (tests/c/sized3.c with tests/c/sized3.xml): counted as its parameter's
 //! start says until Configuration Mode sets another, then as that one. And a whole run of
-//! `fmu_host::simulation` recording every numeric and Boolean output allocates nothing per step
-//! (counted by allocation-counter, on the test's own thread only).
+//! `fmu_host::simulation` recording every numeric and Boolean output allocates nothing per step,
+//! in Co-Simulation and in Model Exchange with the host's solver (this project's VanDerPol and
+//! BouncingBall, state events included); counted by allocation-counter, on the test's own thread
+//! only.
 
 mod c_fmu;
 
@@ -177,4 +179,43 @@ fn a_run_recording_every_numeric_and_boolean_output_allocates_nothing_per_step()
         few, many,
         "a run of 10 steps allocated {few} times, one of 10000 steps {many} times"
     );
+}
+
+#[test]
+fn model_exchange_integrated_by_the_host_allocates_nothing_per_step() {
+    use fmu_host::simulation::{simulate3, Settings};
+    for name in ["VanDerPol", "BouncingBall"] {
+        let path = fmu_host_tests::fmu_dir()
+            .join("fmi3")
+            .join(format!("{name}.fmu"));
+        let fmu = Fmu3::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let run = |rows: u32| {
+            let settings = Settings {
+                stop_time: Some(3.0),
+                output_interval: Some(3.0 / f64::from(rows)),
+                interface: Some(Interface::ModelExchange),
+                ..Default::default()
+            };
+            let (mut steps, mut events) = (0, 0);
+            let counted = allocation_counter::measure(|| {
+                let run = simulate3(&fmu, settings).expect("the run");
+                (steps, events) = (run.steps, run.events);
+            });
+            (steps, events, counted.count_total)
+        };
+        run(10);
+        let (few, many) = (run(10), run(1000));
+        // A step each output point at least: the longer run takes many more steps, the same
+        // events, and allocates as often.
+        assert!(
+            many.0 >= 1000 && many.0 > 2 * few.0,
+            "{name}: {few:?} {many:?}"
+        );
+        assert_eq!(few.1, many.1, "{name}: the events");
+        assert_eq!(
+            few.2, many.2,
+            "{name}: {} steps allocated {} times, {} steps {} times",
+            few.0, few.2, many.0, many.2
+        );
+    }
 }

@@ -17,6 +17,7 @@
 mod adapters;
 mod clocks;
 mod inputs;
+mod states;
 mod values;
 
 pub use inputs::{Cell, Inputs};
@@ -26,7 +27,9 @@ use crate::{Error, Interface, Options, Status};
 use differential_equations::interpolate::Interpolation;
 use differential_equations::methods::ExplicitRungeKutta;
 use differential_equations::ode::{OrdinaryNumericalMethod, ODE};
+use differential_equations::traits::State;
 use model_description::{Causality, DefaultExperiment};
+use states::States;
 use std::cell::RefCell;
 use std::path::Path;
 use values::{Buffer, Kind};
@@ -755,8 +758,9 @@ struct ModelExchange<'a> {
     clocks: clocks::Clocks,
 }
 
-impl ODE<f64, Vec<f64>> for ModelExchange<'_> {
-    fn diff(&self, t: f64, y: &Vec<f64>, dydt: &mut Vec<f64>) {
+impl ODE<f64, States> for ModelExchange<'_> {
+    fn diff(&self, t: f64, y: &States, dydt: &mut States) {
+        let (y, dydt) = (y.as_slice(), dydt.as_mut_slice());
         if self.failure.borrow().is_some() {
             dydt.fill(f64::NAN);
             return;
@@ -789,13 +793,13 @@ fn crossed(before: &[f64], after: &[f64]) -> bool {
         .any(|(&a, &b)| (a < 0.0 && b >= 0.0) || (a > 0.0 && b <= 0.0))
 }
 
-type SolverError = differential_equations::error::Error<f64, Vec<f64>>;
+type SolverError = differential_equations::error::Error<f64, States>;
 
 type Dopri = ExplicitRungeKutta<
     differential_equations::methods::Ordinary,
     differential_equations::methods::DormandPrince,
     f64,
-    Vec<f64>,
+    States,
     5,
     7,
     7,
@@ -894,7 +898,7 @@ impl ModelExchange<'_> {
         let mut solver = self.solver();
         if n > 0 {
             solver
-                .init(&*self, t, self.span.stop, &x)
+                .init(&*self, t, self.span.stop, &States::from_slice(&x))
                 .map_err(|e| self.failed(t, e))?;
         }
         let mut k = 1;
@@ -927,7 +931,7 @@ impl ModelExchange<'_> {
                         continue;
                     }
                     t = solver.t();
-                    x.copy_from_slice(solver.y());
+                    x.copy_from_slice(solver.y().as_slice());
                 } else {
                     t = target;
                 }
@@ -984,7 +988,7 @@ impl ModelExchange<'_> {
                     self.scale(n)?;
                     solver = self.solver();
                     solver
-                        .init(&*self, t, self.span.stop, &x)
+                        .init(&*self, t, self.span.stop, &States::from_slice(&x))
                         .map_err(|e| self.failed(t, e))?;
                 }
             }
@@ -1011,18 +1015,18 @@ impl ModelExchange<'_> {
         z: &mut [f64],
     ) -> Result<f64, Error> {
         let (mut a, mut b) = (t0, t1);
-        let mut at_b = x.to_vec();
+        let mut at_b = States::from_slice(x);
         for _ in 0..200 {
             if b - a <= 1e-12 * b.abs().max(1.0) {
                 break;
             }
             let mid = 0.5 * (a + b);
             let y = if x.is_empty() {
-                vec![]
+                States::zeros()
             } else {
                 solver.interpolate(mid).map_err(|e| self.failed(mid, e))?
             };
-            self.evaluate(mid, &y)?;
+            self.evaluate(mid, y.as_slice())?;
             self.d.indicators(z)?;
             if crossed(before, z) {
                 (b, at_b) = (mid, y);
@@ -1030,7 +1034,7 @@ impl ModelExchange<'_> {
                 a = mid;
             }
         }
-        x.copy_from_slice(&at_b);
+        x.copy_from_slice(at_b.as_slice());
         self.evaluate(b, x)?;
         self.d.indicators(z)?;
         Ok(b)
