@@ -24,7 +24,7 @@ pub(crate) const USAGE: &str =
       structural parameter is set first, in Configuration Mode, and sizes its arrays). --input
       reads fmpy's input format: a header time,name,..., then rows of numbers; a float input
       of continuous variability is interpolated linearly, the others held; a time given twice
-      is a step; in Co-Simulation a jump between output points is a communication point (and a
+      is a step; an array's elements are space-separated in one cell; in Co-Simulation a jump between output points is a communication point (and a
       row) of its own where the FMU takes steps of any size. --plot draws each numeric output
       over time into a PNG, a panel each (the same bytes for the same run on any machine: the
       font is embedded). --log turns the FMU's debug logging on and prints its messages to

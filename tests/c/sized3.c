@@ -1,6 +1,7 @@
-/* An FMI 3.0 Co-Simulation FMU in C with an array whose size is a structural parameter, for the
- * tests of fmu-host's Configuration Mode (tests/tests/structural.rs, test_simulate.py): the
- * output y has n elements, y[i] = i t (1-based i), and n (UInt64, at most 8, start 3) can be set
+/* An FMI 3.0 Co-Simulation FMU in C with arrays whose size is a structural parameter, for the
+ * tests of fmu-host's Configuration Mode (tests/tests/every_type.rs, test_simulate.py): the
+ * output y has n elements, y[i] = i t (1-based i), the input u has n too and the output
+ * dot = sum of i u[i]; n (UInt64, at most 8, start 3) can be set
  * only in Configuration Mode: the FMU refuses it anywhere else, so a host that sets it there
  * is seen to. The functions it does not define are tests/c/stubs3.c's, which answer fmi3Error. */
 #include <stdbool.h>
@@ -9,12 +10,13 @@
 
 #include "fmi3Functions.h"
 
-enum { VR_TIME, VR_N, VR_Y };
+enum { VR_TIME, VR_N, VR_Y, VR_U, VR_DOT };
 enum { MAX_N = 8 };
 
 typedef struct {
     double time;
     fmi3UInt64 n;
+    double u[MAX_N];
     bool configuring;
     fmi3InstanceEnvironment env;
     fmi3LogMessageCallback log;
@@ -89,9 +91,14 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], 
         if (vr[i] == VR_TIME) {
             if (k == n) return refuse(s, "fmi3GetFloat64: too few values");
             values[k++] = s->time;
-        } else if (vr[i] == VR_Y) {
-            if (n - k < s->n) return refuse(s, "fmi3GetFloat64: fewer values than y has elements");
-            for (fmi3UInt64 e = 1; e <= s->n; e++) values[k++] = (double)e * s->time;
+        } else if (vr[i] == VR_Y || vr[i] == VR_U) {
+            if (n - k < s->n) return refuse(s, "fmi3GetFloat64: fewer values than the array has elements");
+            for (fmi3UInt64 e = 1; e <= s->n; e++) values[k++] = vr[i] == VR_Y ? (double)e * s->time : s->u[e - 1];
+        } else if (vr[i] == VR_DOT) {
+            if (k == n) return refuse(s, "fmi3GetFloat64: too few values");
+            double dot = 0;
+            for (fmi3UInt64 e = 1; e <= s->n; e++) dot += (double)e * s->u[e - 1];
+            values[k++] = dot;
         } else {
             return refuse(s, "fmi3GetFloat64: not a Float64 reference");
         }
@@ -119,5 +126,14 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 t, fmi3Float64 h, fmi3B
     (void)noSet;
     s->time = t + h;
     *eventNeeded = false; *terminate = false; *early = false; *lastTime = s->time;
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                          const fmi3Float64 values[], size_t n) {
+    Sized *s = instance;
+    if (nvr != 1 || vr[0] != VR_U) return refuse(s, "fmi3SetFloat64: u is the only Float64 input");
+    if (n != s->n) return refuse(s, "fmi3SetFloat64: u takes n values");
+    for (size_t e = 0; e < n; e++) s->u[e] = values[e];
     return fmi3OK;
 }

@@ -299,10 +299,31 @@ def test_a_structural_parameter_set_in_configuration_mode_sizes_its_array(cargo_
     """tests/c/sized3.c: y[i] = i t, its n elements a column each; the FMU takes n only in
     Configuration Mode (3, the start, also when set)."""
     ours = numbers(simulate(cargo_fmu, sized, "--set", f"n={n}").stdout)
-    assert list(ours) == ["time"] + [f"y[{i}]" for i in range(1, n + 1)], list(ours)
+    assert list(ours) == ["time"] + [f"y[{i}]" for i in range(1, n + 1)] + ["dot"], list(ours)
     assert np.array_equal(ours["time"], [0, 0.25, 0.5, 0.75, 1.0])
     for i in range(1, n + 1):
         assert np.array_equal(ours[f"y[{i}]"], i * ours["time"]), i
+
+
+def test_an_array_input_from_the_table_is_interpolated_element_by_element_as_fmpy_sets_it(
+        cargo_fmu, sized, tmp_path):
+    """fmpy's input format for an array: its elements space-separated in one cell. u of
+    tests/c/sized3.c from (1 2 3) at 0 to (3 2 1) at 1, linearly: dot = sum of i u[i] = 14 - 4 t
+    at the time the input was set, the start of the step before each row (Co-Simulation); with
+    n = 2 the table must give two values a row."""
+    from fmpy.util import read_csv
+    table = tmp_path / "u.csv"
+    table.write_text('"time","u"\n0,1 2 3\n1,3 2 1\n')
+    ours = numbers(simulate(cargo_fmu, sized, "--input", str(table), "--output", "dot").stdout)
+    set_at = np.concatenate([[0.0], ours["time"][:-1]])
+    assert np.max(np.abs(ours["dot"] - (14 - 4 * set_at))) < 1e-12, ours
+    fmpy = simulate_fmu(sized, input=read_csv(table), output=["dot"])
+    assert np.array_equal(fmpy["time"], ours["time"]) and np.max(np.abs(fmpy["dot"] - ours["dot"])) < 1e-12, fmpy
+    p = simulate(cargo_fmu, sized, "--input", str(table), "--set", "n=2", check=False)
+    assert p.returncode == 1 and "input u: the table gives 3 values a row, the variable has 2" in p.stderr, p.stderr
+    table.write_text("time,u\n0,1 2 3\n1,3 2\n")
+    p = simulate(cargo_fmu, sized, "--input", str(table), check=False)
+    assert p.returncode == 1 and "line 3 of the input file: u has 2 values, 3 in the first row" in p.stderr, p.stderr
 
 
 def test_a_structural_parameter_the_fmu_refuses_fails_the_run_with_its_message(cargo_fmu, sized):
@@ -310,7 +331,7 @@ def test_a_structural_parameter_the_fmu_refuses_fails_the_run_with_its_message(c
     assert p.returncode == 1 and "fmi3SetUInt64: n = 9 is not 1 to 8" in p.stderr, p.stderr
     # Unset, n is its start: three columns, as fmpy (which has no Configuration Mode) records them.
     ours = numbers(simulate(cargo_fmu, sized).stdout)
-    fmpy = simulate_fmu(sized)
+    fmpy = simulate_fmu(sized, output=["y"])
     assert np.array_equal(fmpy["y"], np.stack([ours[f"y[{i}]"] for i in (1, 2, 3)], axis=1))
 
 

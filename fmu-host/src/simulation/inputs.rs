@@ -7,7 +7,8 @@ use super::{Driver, Var};
 use crate::Error;
 
 /// Input signals over time: `times` ascending (a time given twice is a step), a column of values
-/// per name.
+/// per name; an array input is as many consecutive columns of its name as it has elements (fmpy's
+/// files write them space-separated in one cell).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Inputs {
     /// The variables, in the order of the columns.
@@ -40,7 +41,8 @@ impl Cell {
 
 impl Inputs {
     /// The table in a CSV text: a header `time,name,...` (names may be in double quotes), then a
-    /// row of numbers each (a Boolean as 0 or 1, or true or false).
+    /// row of numbers each (a Boolean as 0 or 1, or true or false; an array's elements in one
+    /// cell separated by spaces, as many in every row as in the first).
     pub fn from_csv(text: &str) -> Result<Inputs, String> {
         let mut lines = text
             .lines()
@@ -56,7 +58,9 @@ impl Inputs {
         }
         names.remove(0);
         let mut times = vec![];
-        let mut columns = vec![vec![]; names.len()];
+        // Each header column's number of values, from the first row (fmpy's rule).
+        let mut widths: Option<Vec<usize>> = None;
+        let mut columns: Vec<Vec<Cell>> = vec![];
         for (index, line) in lines {
             let fields: Vec<&str> = line.split(',').map(str::trim).collect();
             if fields.len() != names.len() + 1 {
@@ -90,13 +94,40 @@ impl Inputs {
                 ));
             }
             times.push(t);
-            for ((column, name), field) in columns.iter_mut().zip(&names).zip(&fields[1..]) {
-                column.push(number(field, name)?);
+            let cells: Vec<Vec<&str>> = fields[1..]
+                .iter()
+                .map(|f| f.split_whitespace().collect())
+                .collect();
+            let widths = widths.get_or_insert_with(|| {
+                let w: Vec<usize> = cells.iter().map(|c| c.len().max(1)).collect();
+                columns = vec![vec![]; w.iter().sum()];
+                w
+            });
+            let mut column = columns.iter_mut();
+            for ((name, cell), &width) in names.iter().zip(&cells).zip(widths.iter()) {
+                if cell.len() != width {
+                    return Err(format!(
+                        "line {} of the input file: {name} has {} values, {width} in the first row",
+                        index + 1,
+                        cell.len()
+                    ));
+                }
+                for field in cell {
+                    let next = column
+                        .next()
+                        .ok_or("the columns were counted from the first row")?;
+                    next.push(number(field, name)?);
+                }
             }
         }
-        if times.is_empty() {
+        let Some(widths) = widths else {
             return Err("the input file has a header but no rows".into());
-        }
+        };
+        let names = names
+            .into_iter()
+            .zip(widths)
+            .flat_map(|(name, w)| std::iter::repeat_n(name, w))
+            .collect();
         Ok(Inputs {
             names,
             times,
@@ -156,7 +187,7 @@ struct Group {
     kind: Kind,
     continuous: bool,
     refs: Vec<u32>,
-    /// The table's column of each reference.
+    /// The table's column of each value (an array's reference has one per element).
     columns: Vec<usize>,
     buffer: Buffer,
 }
@@ -175,7 +206,13 @@ impl Bound {
     pub(crate) fn new(table: Inputs, variables: &[Var], fmi3: bool) -> Result<Bound, Error> {
         let mut groups: Vec<Group> = vec![];
         let mut held = vec![];
-        for (c, name) in table.names.iter().enumerate() {
+        let mut c = 0;
+        while c < table.names.len() {
+            let name = &table.names[c];
+            // An array's elements: the consecutive columns of its name.
+            let width = table.names[c..].iter().take_while(|n| *n == name).count();
+            let run = c..c + width;
+            c += width;
             let v = super::find(variables, name)?;
             let refuse = |rule: String| Error::Simulation(format!("input {name}: {rule}"));
             if v.causality != model_description::Causality::Input {
@@ -184,8 +221,13 @@ impl Bound {
                     v.causality_name()
                 )));
             }
-            if v.elements != Some(1) || !v.dims.is_empty() {
-                return Err(refuse("an array is not given in an input table".into()));
+            if v.elements != Some(width) {
+                return Err(refuse(match v.elements {
+                    Some(n) => {
+                        format!("the table gives {width} values a row, the variable has {n}")
+                    }
+                    None => "an array of no known size".into(),
+                }));
             }
             if matches!(v.kind, Kind::String | Kind::Binary | Kind::Clock) {
                 return Err(refuse(format!(
@@ -194,22 +236,24 @@ impl Bound {
                 )));
             }
             let mut probe = v.kind.buffer(1, fmi3);
-            for (row, &x) in table.columns[c].iter().enumerate() {
-                probe.set_number(0, x).map_err(|rule| {
-                    let x = match x {
-                        Cell::Whole(n) => n.to_string(),
-                        Cell::Float(x) => x.to_string(),
-                    };
-                    refuse(format!(
-                        "{x} (row {} of the table) is no {}: {rule}",
-                        row + 1,
-                        v.type_name
-                    ))
-                })?;
+            for column in run.clone() {
+                for (row, &x) in table.columns[column].iter().enumerate() {
+                    probe.set_number(0, x).map_err(|rule| {
+                        let x = match x {
+                            Cell::Whole(n) => n.to_string(),
+                            Cell::Float(x) => x.to_string(),
+                        };
+                        refuse(format!(
+                            "{x} (row {} of the table) is no {}: {rule}",
+                            row + 1,
+                            v.type_name
+                        ))
+                    })?;
+                }
             }
             let continuous = v.kind.is_float() && v.continuous;
             if !continuous {
-                held.push(c);
+                held.extend(run.clone());
             }
             match groups
                 .iter_mut()
@@ -217,19 +261,19 @@ impl Bound {
             {
                 Some(g) => {
                     g.refs.push(v.vr);
-                    g.columns.push(c);
+                    g.columns.extend(run);
                 }
                 None => groups.push(Group {
                     kind: v.kind,
                     continuous,
                     refs: vec![v.vr],
-                    columns: vec![c],
+                    columns: run.collect(),
                     buffer: probe,
                 }),
             }
         }
         for g in &mut groups {
-            g.buffer = g.kind.buffer(g.refs.len(), fmi3);
+            g.buffer = g.kind.buffer(g.columns.len(), fmi3);
         }
         Ok(Bound {
             table,
