@@ -13,8 +13,8 @@ pub(crate) const USAGE: &str =
       named; an array's elements as name[i]). Co-Simulation where the FMU has it (--interface me:
       Model Exchange, integrated here by Dormand-Prince 5(4) at the relative tolerance, default
       the FMU's default experiment's or 1e-6, state events located by the event indicators;
-      an FMI 3.0 FMU's time-based input clocks activated at their ticks, its output clocks'
-      ticks listed on stderr; --interface se: FMI 3.0 Scheduled Execution, each time-based
+      an FMI 3.0 FMU's time-based input clocks activated at their ticks, in Co-Simulation too
+      where the FMU has Event Mode, its output clocks' ticks listed on stderr; --interface se: FMI 3.0 Scheduled Execution, each time-based
       input clock's model partition activated at its ticks, in the order of the clocks'
       priorities where they tick together, a row at each output point; a triggered input
       clock has nothing in a run to trigger it).

@@ -77,6 +77,9 @@ pub struct Options {
     pub resources: Option<String>,
     /// The GUID (FMI 2.0) or instantiation token (FMI 3.0): by default the model description's.
     pub token: Option<String>,
+    /// FMI 3.0 Co-Simulation: eventModeUsed, the host handles events (and clocks) in Event Mode
+    /// between steps.
+    pub event_mode: bool,
 }
 
 /// A C string, or an error naming a string with an interior NUL.

@@ -1,4 +1,4 @@
-/* An FMI 3.0 Model Exchange FMU with clocks, for the tests of fmu-host and `cargo fmu simulate` on
+/* An FMI 3.0 Model Exchange and Co-Simulation (with Event Mode) FMU with clocks, for the tests of fmu-host and `cargo fmu simulate` on
  * what this project's exporter does not write (tests/tests/clocks.rs, test_simulate.py). A
  * periodic input clock `tick` (value reference 1) whose interval is the tunable parameter `period`
  * (2) and whose first tick falls at `offset` (3) after the start, both told by the FMU
@@ -57,6 +57,33 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String name, fmi3String token, fmi
     s->every = 3;
     s->told = NAN;
     return s;
+}
+
+/* Co-Simulation: only with Event Mode, where the importer activates the clock. */
+fmi3Instance fmi3InstantiateCoSimulation(fmi3String name, fmi3String token, fmi3String resources,
+                                         fmi3Boolean visible, fmi3Boolean logging, fmi3Boolean eventMode,
+                                         fmi3Boolean earlyReturn, const fmi3ValueReference required[],
+                                         size_t nRequired, fmi3InstanceEnvironment env,
+                                         fmi3LogMessageCallback log, fmi3IntermediateUpdateCallback update) {
+    (void)earlyReturn; (void)required; (void)nRequired; (void)update;
+    if (!eventMode) {
+        if (log) log(env, fmi3Error, "logStatusError", "the clocks need Event Mode (eventModeUsed)");
+        return NULL;
+    }
+    return fmi3InstantiateModelExchange(name, token, resources, visible, logging, env, log);
+}
+
+fmi3Status fmi3EnterStepMode(fmi3Instance instance) { return fmi3EnterContinuousTimeMode(instance); }
+
+fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 t, fmi3Float64 h, fmi3Boolean noSet,
+                      fmi3Boolean *eventNeeded, fmi3Boolean *terminate, fmi3Boolean *early,
+                      fmi3Float64 *lastTime) {
+    Instance *s = instance;
+    (void)noSet;
+    if (s->event_mode) return refuse(s, "fmi3DoStep in Event Mode");
+    s->time = t + h;
+    *eventNeeded = false; *terminate = false; *early = false; *lastTime = s->time;
+    return fmi3OK;
 }
 
 void fmi3FreeInstance(fmi3Instance instance) { free(instance); }

@@ -1,7 +1,8 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="3.0" modelName="Ticker" instantiationToken="{clocks-3}"
-    description="A periodic input clock counted, and an output clock at every third of its ticks (tests/c/clocks3.c)">
+    description="A periodic input clock counted, and an output clock at every third of its ticks, in Model Exchange and in Co-Simulation with Event Mode (tests/c/clocks3.c)">
   <ModelExchange modelIdentifier="Ticker"/>
+  <CoSimulation modelIdentifier="Ticker" canHandleVariableCommunicationStepSize="true" hasEventMode="true"/>
   <DefaultExperiment startTime="0" stopTime="1" stepSize="0.01"/>
   <ModelVariables>
     <Float64 name="time" valueReference="0" causality="independent" variability="continuous"/>

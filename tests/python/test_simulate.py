@@ -474,14 +474,18 @@ def test_the_plot_draws_each_output_in_its_panel_and_is_the_same_bytes_every_tim
     assert top_at(left + 1) < top_at(impact) - 60, (top_at(left + 1), top_at(impact))
 
 
-@pytest.mark.parametrize("period", [0.1, 0.2])
+@pytest.mark.parametrize("interface", ["me", "cs"])
+@pytest.mark.parametrize("period", [0.1, 0.2, 0.0375])
 def test_an_input_clock_ticks_where_the_fmu_schedules_it_and_its_output_clock_is_listed(
-        cargo_fmu, ticker, period):
+        cargo_fmu, ticker, period, interface):
     """tests/c/clocks3.c: the FMU tells the input clock tick's interval (its parameter period) and
     shift (offset, 0.05 s); the host activates tick at 0.05 + k period, the FMU counts the ticks
-    and ticks its output clock third at every third of them. fmpy's simulate_fmu does not drive
-    clocks, so the reference is the schedule's closed form."""
-    p = simulate(cargo_fmu, ticker, "--set", f"period={period}", "--output-interval", "0.01")
+    and ticks its output clock third at every third of them: in Model Exchange, and in
+    Co-Simulation with Event Mode, whose steps end at each tick (0.0375 s puts ticks between the
+    output points). fmpy's simulate_fmu does not drive clocks, so the reference is the schedule's
+    closed form."""
+    p = simulate(cargo_fmu, ticker, "--set", f"period={period}", "--output-interval", "0.01",
+                 "--interface", interface)
     ours = numbers(p.stdout)
     assert list(ours) == ["time", "count", "thirds"], list(ours)  # the clock third is no column
     t = ours["time"]
@@ -490,7 +494,7 @@ def test_an_input_clock_ticks_where_the_fmu_schedules_it_and_its_output_clock_is
     expected = np.where(t >= 0.05 - 1e-12, np.floor((t - 0.05) / period + 1e-9) + 1, 0)
     assert np.array_equal(ours["count"], expected), (ours["count"], expected)
     assert np.array_equal(ours["thirds"], expected // 3)
-    ticks = [0.05 + period * (3 * j - 1) for j in range(1, 10) if 0.05 + period * (3 * j - 1) <= 1.0]
+    ticks = [0.05 + period * (3 * j - 1) for j in range(1, 40) if 0.05 + period * (3 * j - 1) <= 1.0 + 1e-12]
     line = next(l for l in p.stderr.splitlines() if "output clock third" in l)
     listed = [float(x) for x in line.split(": ")[-1].split(", ")]
     assert f"ticked {len(ticks)} times" in line and np.allclose(listed, ticks, rtol=0, atol=1e-12), line

@@ -258,7 +258,8 @@ impl Fmu {
         self.instantiate_with(name, interface, Options::default())
     }
 
-    /// Instantiates with `options` (Co-Simulation without event mode or early return).
+    /// Instantiates with `options` (Co-Simulation without early return, with Event Mode where
+    /// `options.event_mode` asks for it).
     pub fn instantiate_with(
         &self,
         name: &str,
@@ -287,7 +288,7 @@ impl Fmu {
                     resources.as_ptr(),
                     options.visible,
                     options.logging_on,
-                    false,
+                    options.event_mode,
                     false,
                     std::ptr::null(),
                     0,

@@ -2,7 +2,7 @@
 //! description.
 
 use super::values::{Buffer, Kind};
-use super::{Driver, Stop, Update, Var};
+use super::{Driver, StepEnd, Stop, Update, Var};
 use crate::{fmi2, fmi3, Error};
 use model_description::fmi3::{ModelDescription3, Variable3};
 use model_description::{Causality, ModelDescription, Variability, VariableKind};
@@ -202,26 +202,12 @@ impl Driver for fmi2::Instance<'_> {
         self.enter_initialization_mode()
     }
 
-    fn do_step(&self, t: f64, h: f64) -> Result<Option<Stop>, Error> {
-        match fmi2::Instance::do_step(self, t, h) {
-            Ok(()) => Ok(None),
-            // FMI 2.0 says "stop here" as a Discard with fmi2Terminated set, the values at the
-            // last successful time (fmpy records that row too). A Discard without it, or an
-            // FMU that cannot say, stays the refused step it is.
-            Err(
-                e @ Error::Status {
-                    status: crate::Status::Discard,
-                    ..
-                },
-            ) => match self.terminated() {
-                Ok(true) => Ok(Some(Stop {
-                    at: self.last_successful_time()?,
-                    why: format!("the step from t = {t}: {e}, and fmi2Terminated is true"),
-                })),
-                _ => Err(e),
-            },
-            Err(e) => Err(e),
-        }
+    fn do_step(&self, t: f64, h: f64) -> Result<StepEnd, Error> {
+        self.step2(t, h).map(|stop| StepEnd { stop, event: false })
+    }
+
+    fn enter_step(&self) -> Result<(), Error> {
+        Err(Error::Simulation("FMI 2.0 has no Step Mode".into()))
     }
 
     fn counts(&self) -> Result<(usize, usize), Error> {
@@ -348,13 +334,20 @@ impl Driver for fmi3::Instance<'_> {
         self.enter_initialization_mode(tolerance, start, Some(stop))
     }
 
-    fn do_step(&self, t: f64, h: f64) -> Result<Option<Stop>, Error> {
+    fn do_step(&self, t: f64, h: f64) -> Result<StepEnd, Error> {
         let step = fmi3::Instance::do_step(self, t, h)?;
         // The row at the step's end, as fmpy records it (no early return was allowed).
-        Ok(step.terminate_simulation.then(|| Stop {
-            at: t + h,
-            why: format!("the FMU asked to terminate in the step from t = {t}"),
-        }))
+        Ok(StepEnd {
+            stop: step.terminate_simulation.then(|| Stop {
+                at: t + h,
+                why: format!("the FMU asked to terminate in the step from t = {t}"),
+            }),
+            event: step.event_handling_needed,
+        })
+    }
+
+    fn enter_step(&self) -> Result<(), Error> {
+        self.enter_step_mode()
     }
 
     fn counts(&self) -> Result<(usize, usize), Error> {
@@ -407,5 +400,30 @@ impl Driver for fmi3::Instance<'_> {
             terminate: u.terminate_simulation,
             next_time: u.next_event_time,
         })
+    }
+}
+
+impl fmi2::Instance<'_> {
+    /// fmi2DoStep, and FMI 2.0's way of asking to stop inside a step.
+    fn step2(&self, t: f64, h: f64) -> Result<Option<Stop>, Error> {
+        match fmi2::Instance::do_step(self, t, h) {
+            Ok(()) => Ok(None),
+            // FMI 2.0 says "stop here" as a Discard with fmi2Terminated set, the values at the
+            // last successful time (fmpy records that row too). A Discard without it, or an
+            // FMU that cannot say, stays the refused step it is.
+            Err(
+                e @ Error::Status {
+                    status: crate::Status::Discard,
+                    ..
+                },
+            ) => match self.terminated() {
+                Ok(true) => Ok(Some(Stop {
+                    at: self.last_successful_time()?,
+                    why: format!("the step from t = {t}: {e}, and fmi2Terminated is true"),
+                })),
+                _ => Err(e),
+            },
+            Err(e) => Err(e),
+        }
     }
 }

@@ -79,6 +79,14 @@ impl Clocks {
         Clocks { inputs, outputs }
     }
 
+    /// Each output clock's name and the times it ticked, for the run's outcome.
+    pub(crate) fn ticks(self) -> Vec<(String, Vec<f64>)> {
+        self.outputs
+            .into_iter()
+            .map(|(name, _, ticks)| (name, ticks))
+            .collect()
+    }
+
     /// Whether the run has any clock to handle.
     pub(crate) fn any(&self) -> bool {
         !self.inputs.is_empty() || !self.outputs.is_empty()
@@ -171,11 +179,12 @@ impl Clocks {
         self.inputs.iter().filter_map(|c| c.next).reduce(f64::min)
     }
 
-    /// Activates the input clocks due at `t` (within `close`); whether any was.
+    /// Activates the input clocks due at `t` (within `close`, or overdue: a Co-Simulation that
+    /// cannot cut its steps at a tick has it at the next communication point); whether any was.
     pub(crate) fn activate(&mut self, d: &dyn Driver, t: f64, close: f64) -> Result<bool, Error> {
         let mut any = false;
         for c in &mut self.inputs {
-            if c.next.is_some_and(|next| (next - t).abs() <= close) {
+            if c.next.is_some_and(|next| next <= t + close) {
                 d.set_clock(c.vr, true)?;
                 c.ticks += 1;
                 c.next = match (c.periodic, c.interval) {

@@ -140,6 +140,7 @@ pub fn simulate2(fmu: &crate::Fmu, settings: Settings) -> Result<Run, Error> {
             .co_simulation
             .as_ref()
             .is_some_and(|c| c.can_handle_variable_communication_step_size),
+        has_event_mode: false,
         model_exchange: d.model_exchange.is_some(),
         scheduled_execution: false,
         experiment: d.default_experiment.as_ref(),
@@ -160,6 +161,7 @@ pub fn simulate3(fmu: &crate::fmi3::Fmu, settings: Settings) -> Result<Run, Erro
             .co_simulation
             .as_ref()
             .is_some_and(|c| c.can_handle_variable_communication_step_size),
+        has_event_mode: d.co_simulation.as_ref().is_some_and(|c| c.has_event_mode),
         model_exchange: d.model_exchange.is_some(),
         scheduled_execution: d.scheduled_execution.is_some(),
         experiment: d.default_experiment.as_ref(),
@@ -176,6 +178,8 @@ struct About<'a> {
     co_simulation: bool,
     /// canHandleVariableCommunicationStepSize of its Co-Simulation.
     variable_steps: bool,
+    /// FMI 3.0: hasEventMode of its Co-Simulation.
+    has_event_mode: bool,
     model_exchange: bool,
     scheduled_execution: bool,
     experiment: Option<&'a DefaultExperiment>,
@@ -198,9 +202,20 @@ impl About<'_> {
                 self.scheduled_execution,
             ],
         )?;
-        let options = std::mem::take(&mut settings.options);
+        let mut options = std::mem::take(&mut settings.options);
+        // A Co-Simulation with clocks is run with Event Mode, where they tick.
+        options.event_mode =
+            interface == Interface::CoSimulation && self.event_mode(&self.variables);
         let instance = instantiate(interface, options)?;
         run(&instance, self, interface, settings)
+    }
+}
+
+impl About<'_> {
+    /// Whether a Co-Simulation runs with Event Mode: the FMU has it and clocks to activate or
+    /// read.
+    fn event_mode(&self, variables: &[Var]) -> bool {
+        self.has_event_mode && clocks::Clocks::new(variables).any()
     }
 }
 
@@ -306,6 +321,14 @@ pub(crate) struct Update {
     pub(crate) next_time: Option<f64>,
 }
 
+/// How a Co-Simulation step ended.
+pub(crate) struct StepEnd {
+    /// The FMU asks to end the run.
+    pub(crate) stop: Option<Stop>,
+    /// FMI 3.0 with Event Mode: eventHandlingNeeded.
+    pub(crate) event: bool,
+}
+
 /// A Co-Simulation FMU's request to end the run.
 pub(crate) struct Stop {
     /// The time the FMU's values are of.
@@ -326,8 +349,10 @@ pub(crate) trait Driver {
         stop: f64,
     ) -> Result<(), Error>;
     fn exit_initialization(&self) -> Result<(), Error>;
-    /// A Co-Simulation step; whether the FMU asks to terminate.
-    fn do_step(&self, t: f64, h: f64) -> Result<Option<Stop>, Error>;
+    /// A Co-Simulation step: whether the FMU asks to terminate, or for Event Mode.
+    fn do_step(&self, t: f64, h: f64) -> Result<StepEnd, Error>;
+    /// FMI 3.0 Co-Simulation with Event Mode: back to Step Mode.
+    fn enter_step(&self) -> Result<(), Error>;
     fn terminate(&self) -> Result<(), Error>;
     /// The numbers of continuous states and event indicators (FMI 3.0's from the instance).
     fn counts(&self) -> Result<(usize, usize), Error>;
@@ -584,13 +609,20 @@ fn run(
         ticks: vec![],
     };
     let ended = match interface {
-        Interface::CoSimulation => co_simulation(
-            d,
-            &span,
-            &mut recorder,
-            inputs.as_mut(),
-            about.variable_steps,
-        )?,
+        Interface::CoSimulation => {
+            let mut clocks = clocks::Clocks::new(variables);
+            let event_mode = about.event_mode(variables);
+            let ended = co_simulation(
+                d,
+                &span,
+                &mut recorder,
+                inputs.as_mut(),
+                about.variable_steps,
+                event_mode.then_some(&mut clocks),
+            )?;
+            outcome.ticks = clocks.ticks();
+            ended
+        }
         Interface::ModelExchange => {
             let mut me = ModelExchange {
                 d,
@@ -606,22 +638,13 @@ fn run(
             };
             let ended = me.run(&mut recorder)?;
             (outcome.steps, outcome.events) = (me.steps, me.events);
-            outcome.ticks = me
-                .clocks
-                .outputs
-                .into_iter()
-                .map(|(name, _, ticks)| (name, ticks))
-                .collect();
+            outcome.ticks = me.clocks.ticks();
             ended
         }
         Interface::ScheduledExecution => {
             let mut clocks = clocks::Clocks::new(variables);
             scheduled(d, &span, &mut recorder, inputs.as_mut(), &mut clocks)?;
-            outcome.ticks = clocks
-                .outputs
-                .into_iter()
-                .map(|(name, _, ticks)| (name, ticks))
-                .collect();
+            outcome.ticks = clocks.ticks();
             None
         }
     };
@@ -661,25 +684,44 @@ fn co_simulation(
     recorder: &mut Recorder,
     mut inputs: Option<&mut inputs::Bound>,
     variable_steps: bool,
+    mut clocks: Option<&mut clocks::Clocks>,
 ) -> Result<Option<String>, Error> {
+    // FMI 3.0 with Event Mode: the FMU is in Event Mode after initialization, the clocks due at
+    // the start are activated there.
+    if let Some(clocks) = clocks.as_deref_mut() {
+        clocks.start(d, span.start)?;
+        if let Err(why) = iterate(d)? {
+            recorder.record(d, span.start)?;
+            return Ok(Some(format!("{why} at t = {}", span.start)));
+        }
+        clocks.after_iteration(d, span.start)?;
+        d.enter_step()?;
+    }
     recorder.record(d, span.start)?;
     let (mut k, mut t) = (0, span.start);
     while !span.done(t) {
         let regular = span.point(k + 1);
+        let close = 1e-12 * regular.abs().max(1.0);
+        let before = |e: Option<f64>| e.filter(|&e| variable_steps && e < regular - close);
         // A jump of the inputs before the next output point is a communication point of its own
-        // (and a row), where the FMU takes steps of any size: fmpy's rule.
-        let next = match inputs.as_deref().and_then(|i| i.next_event(t)) {
-            Some(e) if variable_steps && e < regular - 1e-12 * regular.abs().max(1.0) => e,
-            _ => regular,
-        };
+        // (and a row), where the FMU takes steps of any size: fmpy's rule. So is an input
+        // clock's tick (without a row: the rows are those of the output points).
+        let input_event = before(inputs.as_deref().and_then(|i| i.next_event(t)));
+        let tick = before(clocks.as_deref().and_then(|c| c.next()));
+        let next = [input_event, tick]
+            .into_iter()
+            .flatten()
+            .fold(regular, f64::min);
         // The values after a step in the table at `t`, for the step that starts there (fmpy's
         // choice too).
         if let Some(inputs) = inputs.as_deref_mut() {
             inputs.apply(d, t, true, true, true)?;
         }
-        match d.do_step(t, next - t) {
-            Ok(None) => {}
-            Ok(Some(stop)) => {
+        let event = match d.do_step(t, next - t) {
+            Ok(StepEnd { stop: None, event }) => event,
+            Ok(StepEnd {
+                stop: Some(stop), ..
+            }) => {
                 // Values of a time after the last row's (none where the FMU went nowhere).
                 if stop.at > t {
                     recorder.record(d, stop.at)?;
@@ -695,14 +737,49 @@ fn co_simulation(
                 },
             ) => return Ok(Some(format!("the step from t = {t}: {e}"))),
             Err(e) => return Err(e),
-        }
-        recorder.record(d, next)?;
-        if next == regular {
-            k += 1;
-        }
+        };
         t = next;
+        if let Some(clocks) = clocks.as_deref_mut() {
+            // A tick at `t` (the step was cut there, or it is the output point's), or the FMU's
+            // own event: handled in Event Mode before the row.
+            if event || clocks.next().is_some_and(|e| e <= t + close) {
+                d.enter_event_mode()?;
+                if let Some(inputs) = inputs.as_deref_mut() {
+                    inputs.apply(d, t, true, true, true)?;
+                }
+                clocks.activate(d, t, close)?;
+                if let Err(why) = iterate(d)? {
+                    recorder.record(d, t)?;
+                    return Ok(Some(format!("{why} at t = {t}")));
+                }
+                clocks.after_iteration(d, t)?;
+                d.enter_step()?;
+            }
+        }
+        if next == regular {
+            recorder.record(d, t)?;
+            k += 1;
+        } else if input_event == Some(next) {
+            recorder.record(d, t)?;
+        }
     }
     Ok(None)
+}
+
+/// The event iteration: fmi*NewDiscreteStates / UpdateDiscreteStates until the FMU needs no
+/// more: the next time event it gives, or why it asks to terminate.
+fn iterate(d: &dyn Driver) -> Result<Result<Option<f64>, String>, Error> {
+    loop {
+        let u = d.update()?;
+        if u.terminate {
+            return Ok(Err(
+                "the FMU asked to terminate in an event iteration".into()
+            ));
+        }
+        if !u.again {
+            return Ok(Ok(u.next_time));
+        }
+    }
 }
 
 /// Scheduled Execution: at each output point, every tick of an input clock up to it activated in
@@ -820,22 +897,6 @@ impl ModelExchange<'_> {
         Ok(())
     }
 
-    /// The event iteration: fmi*NewDiscreteStates / UpdateDiscreteStates until the FMU needs no
-    /// more; `Err(Some(why))`-like `None` when it asks to terminate.
-    fn iterate(&self) -> Result<Result<Option<f64>, String>, Error> {
-        loop {
-            let u = self.d.update()?;
-            if u.terminate {
-                return Ok(Err(
-                    "the FMU asked to terminate in an event iteration".into()
-                ));
-            }
-            if !u.again {
-                return Ok(Ok(u.next_time));
-            }
-        }
-    }
-
     fn solver(&self) -> Dopri {
         ExplicitRungeKutta::dopri5()
             .rtol(self.tolerance)
@@ -879,7 +940,7 @@ impl ModelExchange<'_> {
         if self.clocks.any() {
             self.clocks.start(d, self.span.start)?;
         }
-        let mut next_time = match self.iterate()? {
+        let mut next_time = match iterate(self.d)? {
             Ok(next) => next,
             Err(why) => return Ok(Some(why)),
         };
@@ -969,7 +1030,7 @@ impl ModelExchange<'_> {
                     inputs.apply(d, t, true, true, true)?;
                 }
                 self.clocks.activate(d, t, close)?;
-                next_time = match self.iterate()? {
+                next_time = match iterate(self.d)? {
                     Ok(next) => next,
                     Err(why) => {
                         // The values at the end, as the FMU left them, are the last row.
