@@ -1,8 +1,34 @@
 //! The continuous states as the solver carries them: up to [`INLINE`] of them in place, so that the
 //! copies the solver makes at each step are copies of an array and allocate nothing; more on the
-//! heap.
+//! heap, in buffers that a dropped copy gives back to this thread's pool and the next copy takes,
+//! so that those allocate nothing either once the solver has made its first steps.
 
 use differential_equations::traits::State;
+use std::cell::RefCell;
+
+thread_local! {
+    /// The buffers of dropped heap states, for the next copies.
+    static POOL: RefCell<Vec<Vec<f64>>> = const { RefCell::new(Vec::new()) };
+}
+
+/// The most buffers kept (a solver holds some fifteen copies at a time).
+const POOLED: usize = 64;
+
+/// A buffer of `n` zeros, from the pool where it has one.
+fn buffer(n: usize) -> Vec<f64> {
+    let pooled = POOL
+        .try_with(|p| p.try_borrow_mut().ok().and_then(|mut p| p.pop()))
+        .ok()
+        .flatten();
+    match pooled {
+        Some(mut v) => {
+            v.clear();
+            v.resize(n, 0.0);
+            v
+        }
+        None => vec![0.0; n],
+    }
+}
 
 /// The most states kept in place.
 pub(crate) const INLINE: usize = 32;
@@ -10,10 +36,39 @@ pub(crate) const INLINE: usize = 32;
 // The inline variant is large on purpose: a copy of it is the copy of an array, not an
 // allocation.
 #[allow(clippy::large_enum_variant)]
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub(crate) enum States {
     Inline { len: usize, x: [f64; INLINE] },
     Heap(Vec<f64>),
+}
+
+impl Clone for States {
+    fn clone(&self) -> States {
+        match self {
+            States::Inline { len, x } => States::Inline { len: *len, x: *x },
+            States::Heap(v) => {
+                let mut copy = buffer(v.len());
+                copy.copy_from_slice(v);
+                States::Heap(copy)
+            }
+        }
+    }
+}
+
+impl Drop for States {
+    fn drop(&mut self) {
+        if let States::Heap(v) = self {
+            let v = std::mem::take(v);
+            // A thread that is ending, or a pool in use, just frees the buffer.
+            let _ = POOL.try_with(|p| {
+                if let Ok(mut p) = p.try_borrow_mut() {
+                    if p.len() < POOLED {
+                        p.push(v);
+                    }
+                }
+            });
+        }
+    }
 }
 
 impl States {
@@ -26,7 +81,9 @@ impl States {
                 x: inline,
             }
         } else {
-            States::Heap(x.to_vec())
+            let mut v = buffer(x.len());
+            v.copy_from_slice(x);
+            States::Heap(v)
         }
     }
 
@@ -73,7 +130,7 @@ impl State<f64> for States {
                 len: *len,
                 x: [0.0; INLINE],
             },
-            States::Heap(v) => States::Heap(vec![0.0; v.len()]),
+            States::Heap(v) => States::Heap(buffer(v.len())),
         }
     }
 
@@ -98,7 +155,7 @@ impl State<f64> for States {
 
     fn copy_from_state(&mut self, other: &States) {
         match (&mut *self, other) {
-            (States::Heap(a), States::Heap(b)) => a.clone_from(b),
+            (States::Heap(a), States::Heap(b)) if a.len() == b.len() => a.copy_from_slice(b),
             _ => *self = other.clone(),
         }
     }
@@ -122,5 +179,29 @@ mod tests {
             assert_eq!(s.as_slice(), expected.as_slice());
             assert_eq!(State::len(&s.zeros_like()), n);
         }
+    }
+
+    #[test]
+    fn copies_of_many_states_reuse_the_buffers_of_dropped_ones() {
+        let x: Vec<f64> = (0..100).map(f64::from).collect();
+        let s = States::from_slice(&x);
+        // As a solver does: a dozen copies alive at a time, made and dropped at every step.
+        let step = || {
+            let copies: Vec<States> = (0..12).map(|_| s.clone()).collect();
+            let zeros = s.zeros_like();
+            assert!(copies.iter().all(|c| c.as_slice() == x.as_slice()));
+            assert!(zeros.as_slice().iter().all(|&z| z == 0.0));
+            copies.len()
+        };
+        step();
+        let mut copies = Vec::with_capacity(12);
+        let counted = allocation_counter::measure(|| {
+            for _ in 0..1000 {
+                copies.push(step());
+                copies.clear();
+            }
+        });
+        // The Vec of copies in `step` is the test's own: one allocation a step.
+        assert_eq!(counted.count_total, 1000, "{counted:?}");
     }
 }
