@@ -116,6 +116,12 @@ pub(crate) fn run(args: &[String]) -> Result<(), String> {
         plot,
     } = parse(args)?;
     let run = simulate(&path, settings).map_err(|e| format!("{path}: {e}"))?;
+    for broken in &run.broken_rules {
+        eprintln!(
+            "cargo fmu simulate: warning: {path}: the model description breaks a rule of its \
+             standard (the run went on): {broken}"
+        );
+    }
     let write = |out: &mut dyn std::io::Write| -> std::io::Result<()> {
         let mut out = std::io::BufWriter::new(out);
         run.write_csv(&mut out)?;

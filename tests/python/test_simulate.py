@@ -397,6 +397,26 @@ def test_scheduled_execution_activates_each_partition_at_its_clocks_ticks_in_pri
     fmu.freeInstance()
 
 
+def test_an_unknown_reference_in_the_description_is_a_warning_and_the_run_goes_on(cargo_fmu, sized, tmp_path):
+    """tests/c/sized3.c's archive with its ModelStructure naming a value reference no variable
+    has: fmpy refuses the FMU; the run goes on with the variables there are and says what is
+    wrong."""
+    import zipfile
+    from fmpy.validation import validate_fmu
+    broken = tmp_path / "Sized.fmu"
+    with zipfile.ZipFile(sized) as src, zipfile.ZipFile(broken, "w") as dst:
+        for item in src.infolist():
+            data = src.read(item.filename)
+            if item.filename == "modelDescription.xml":
+                data = data.replace(b'<Output valueReference="4"/>', b'<Output valueReference="99"/>')
+            dst.writestr(item, data)
+    assert validate_fmu(str(broken)), "fmpy finds it invalid"
+    p = simulate(cargo_fmu, broken, "--output", "y")
+    assert numbers(p.stdout)["y[3]"][-1] == 3.0, p.stdout
+    assert ("warning: " + str(broken) + ": the model description breaks a rule of its standard (the run "
+            "went on): Output valueReference 99 names no variable") in p.stderr, p.stderr
+
+
 def test_an_fmus_error_fails_the_run_naming_the_call_and_what_the_fmu_logged(cargo_fmu):
     p = simulate(cargo_fmu, path("ExactOscillator.fmu", "fmi2"), "--set", "k=-1", check=False)
     assert p.returncode == 1, p.stderr

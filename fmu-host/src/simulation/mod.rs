@@ -84,8 +84,11 @@ pub struct Run {
     /// Model Exchange: the events handled after initialization (state, time, step, input and
     /// clock events).
     pub events: u64,
-    /// Model Exchange: each output clock of an FMI 3.0 FMU with the times it ticked.
+    /// Each output clock of an FMI 3.0 FMU with the times it ticked.
     pub ticks: Vec<(String, Vec<f64>)>,
+    /// The rules of its standard that the model description breaks (fmpy refuses such an FMU;
+    /// a run goes on where it can, and says so).
+    pub broken_rules: Vec<String>,
 }
 
 impl Run {
@@ -145,6 +148,10 @@ pub fn simulate2(fmu: &crate::Fmu, settings: Settings) -> Result<Run, Error> {
         scheduled_execution: false,
         experiment: d.default_experiment.as_ref(),
         variables: adapters::variables2(d),
+        broken_rules: model_description::validate(d)
+            .err()
+            .map(|v| vec![v.to_string()])
+            .unwrap_or_default(),
     };
     about.run(settings, |interface, options| {
         fmu.instantiate_with("simulation", interface, options)
@@ -166,6 +173,7 @@ pub fn simulate3(fmu: &crate::fmi3::Fmu, settings: Settings) -> Result<Run, Erro
         scheduled_execution: d.scheduled_execution.is_some(),
         experiment: d.default_experiment.as_ref(),
         variables: adapters::variables3(d),
+        broken_rules: model_description::fmi3::check3(d),
     };
     about.run(settings, |interface, options| {
         fmu.instantiate_with("simulation", interface, options)
@@ -184,6 +192,7 @@ struct About<'a> {
     scheduled_execution: bool,
     experiment: Option<&'a DefaultExperiment>,
     variables: Vec<Var>,
+    broken_rules: Vec<String>,
 }
 
 impl About<'_> {
@@ -607,6 +616,7 @@ fn run(
         steps: 0,
         events: 0,
         ticks: vec![],
+        broken_rules: about.broken_rules.clone(),
     };
     let ended = match interface {
         Interface::CoSimulation => {
