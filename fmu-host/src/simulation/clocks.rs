@@ -1,7 +1,8 @@
-//! The clocks of an FMI 3.0 run in Model Exchange and in Scheduled Execution: the time-based input
+//! The clocks of an FMI 3.0 run in every interface: the time-based input
 //! clocks the host activates at their ticks (periodic ones at shift + k interval, aperiodic ones at
 //! the interval the FMU gives after each tick; a constant clock's interval and shift those of the
-//! description), in Model Exchange by fmi3SetClock in Event Mode, in Scheduled Execution by
+//! description), in Model Exchange and Co-Simulation by fmi3SetClock in Event Mode, in Scheduled
+//! Execution by
 //! fmi3ActivateModelPartition, one partition at a time in the order of their priorities; and the
 //! output clocks whose ticks it records.
 
@@ -26,6 +27,18 @@ struct InputClock {
     /// The ticks so far (a periodic clock's next is `first + ticks interval`, without drift).
     ticks: u64,
     next: Option<f64>,
+}
+
+impl InputClock {
+    /// After a tick: a periodic clock's next, without drift; an aperiodic one's is asked of the
+    /// FMU after the event.
+    fn ticked(&mut self) {
+        self.ticks += 1;
+        self.next = match (self.periodic, self.interval) {
+            (true, Some(h)) => Some(self.first + self.ticks as f64 * h),
+            _ => None,
+        };
+    }
 }
 
 /// The clocks of a run.
@@ -101,8 +114,9 @@ impl Clocks {
     }
 
     /// Each input clock's first tick: its interval and shift from the description (a constant
-    /// clock's) or asked of the FMU.
-    fn schedule(&mut self, d: &dyn Driver, start: f64) -> Result<(), Error> {
+    /// clock's) or asked of the FMU (Scheduled Execution's start; `start` does the same and
+    /// activates those due).
+    pub(crate) fn schedule(&mut self, d: &dyn Driver, start: f64) -> Result<(), Error> {
         for c in &mut self.inputs {
             let (interval, shift) = match c.described {
                 Some((h, shift)) => (Some(h), shift),
@@ -136,11 +150,6 @@ impl Clocks {
         Ok(())
     }
 
-    /// Scheduled Execution, after initialization: the clocks' first ticks.
-    pub(crate) fn start_scheduled(&mut self, d: &dyn Driver, start: f64) -> Result<(), Error> {
-        self.schedule(d, start)
-    }
-
     /// Scheduled Execution: the model partition of each input clock due at `t` (within `close`)
     /// activated, one at a time, the one of the highest priority first; after a partition that
     /// called the clock update callback, the output clocks that ticked recorded and each
@@ -159,11 +168,7 @@ impl Clocks {
                 .find(|c| c.next.is_some_and(|next| (next - t).abs() <= close));
             let Some(c) = due else { return Ok(()) };
             d.activate_partition(c.vr, t)?;
-            c.ticks += 1;
-            c.next = match (c.periodic, c.interval) {
-                (true, Some(h)) => Some(c.first + c.ticks as f64 * h),
-                _ => None,
-            };
+            c.ticked();
             if d.clock_update_requested() {
                 self.after_iteration(d, t)?;
             }
@@ -186,12 +191,7 @@ impl Clocks {
         for c in &mut self.inputs {
             if c.next.is_some_and(|next| next <= t + close) {
                 d.set_clock(c.vr, true)?;
-                c.ticks += 1;
-                c.next = match (c.periodic, c.interval) {
-                    (true, Some(h)) => Some(c.first + c.ticks as f64 * h),
-                    // An aperiodic clock's next interval is asked after the event iteration.
-                    _ => None,
-                };
+                c.ticked();
                 any = true;
             }
         }

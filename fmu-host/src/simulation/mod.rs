@@ -212,19 +212,14 @@ impl About<'_> {
             ],
         )?;
         let mut options = std::mem::take(&mut settings.options);
-        // A Co-Simulation with clocks is run with Event Mode, where they tick.
-        options.event_mode =
-            interface == Interface::CoSimulation && self.event_mode(&self.variables);
+        // A Co-Simulation runs with Event Mode where the FMU has it and clocks to activate or
+        // read.
+        options.event_mode = interface == Interface::CoSimulation
+            && self.has_event_mode
+            && clocks::Clocks::new(&self.variables).any();
+        let event_mode = options.event_mode;
         let instance = instantiate(interface, options)?;
-        run(&instance, self, interface, settings)
-    }
-}
-
-impl About<'_> {
-    /// Whether a Co-Simulation runs with Event Mode: the FMU has it and clocks to activate or
-    /// read.
-    fn event_mode(&self, variables: &[Var]) -> bool {
-        self.has_event_mode && clocks::Clocks::new(variables).any()
+        run(&instance, self, interface, event_mode, settings)
     }
 }
 
@@ -521,10 +516,12 @@ impl Span {
     }
 }
 
+/// A run of the instance `d`, instantiated for `interface` (with Event Mode where `event_mode`).
 fn run(
     d: &dyn Driver,
     about: &About,
     interface: Interface,
+    event_mode: bool,
     settings: Settings,
 ) -> Result<Run, Error> {
     let (model, experiment) = (about.model, about.experiment);
@@ -621,7 +618,6 @@ fn run(
     let ended = match interface {
         Interface::CoSimulation => {
             let mut clocks = clocks::Clocks::new(variables);
-            let event_mode = about.event_mode(variables);
             let ended = co_simulation(
                 d,
                 &span,
@@ -802,7 +798,7 @@ fn scheduled(
     mut inputs: Option<&mut inputs::Bound>,
     clocks: &mut clocks::Clocks,
 ) -> Result<(), Error> {
-    clocks.start_scheduled(d, span.start)?;
+    clocks.schedule(d, span.start)?;
     let mut k = 0;
     loop {
         let t_out = span.point(k);
