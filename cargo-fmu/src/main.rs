@@ -24,7 +24,6 @@ mod stamp;
 use package::{build, discover, package, run_build, summary, windows_toolchain, WINDOWS_TARGET};
 use platforms::{Linker, Platform};
 use std::path::PathBuf;
-use std::process::ExitCode;
 
 /// Each command's usage, as `cargo fmu COMMAND --help` prints it.
 const NEW_USAGE: &str = "  cargo fmu new NAME [--fmu-export PATH]
@@ -265,13 +264,15 @@ fn run(args: &[String]) -> Result<(), String> {
     }
 }
 
-fn main() -> ExitCode {
+fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    match run(&args) {
-        Ok(()) => ExitCode::SUCCESS,
+    let code = match run(&args) {
+        Ok(()) => 0,
         Err(e) => {
             eprintln!("cargo fmu: {e}");
-            ExitCode::FAILURE
+            1
         }
-    }
+    };
+    // Every FMU `run` loaded is dropped by now; a foreign FMU's finalizers may crash at exit.
+    fmu_host::exit_skipping_finalizers(code)
 }

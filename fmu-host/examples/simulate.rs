@@ -14,7 +14,6 @@
 use fmu_host::{fmi3, Error, Fmu, Interface, LogLine, Options};
 use model_description::fmi3::Variable3;
 use model_description::{Causality, DefaultExperiment};
-use std::process::ExitCode;
 
 struct Args {
     path: String,
@@ -296,7 +295,7 @@ fn run3(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     Ok(drive(&inst, args, outputs, d.default_experiment.as_ref())?)
 }
 
-fn main() -> ExitCode {
+fn main() {
     let result = parse().and_then(|args| {
         let version = fmu_host::fmi_version(args.path.as_ref()).map_err(|e| e.to_string())?;
         if version.starts_with("3.") {
@@ -306,11 +305,14 @@ fn main() -> ExitCode {
         }
         .map_err(|e| e.to_string())
     });
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
+    let code = match result {
+        Ok(()) => 0,
         Err(e) => {
             eprintln!("simulate: {e}");
-            ExitCode::FAILURE
+            1
         }
-    }
+    };
+    // The FMU is dropped by now (freed, its folder removed); some FMUs' libraries crash in their
+    // finalizers at process exit (pythonfmu3's do, now and then), so the process ends without them.
+    fmu_host::exit_skipping_finalizers(code)
 }

@@ -37,6 +37,7 @@ mod variables;
 pub use archive::fmi_version_of as fmi_version;
 pub use error::Error;
 pub use fmi2::{EventInfo, Fmu, Instance, State};
+pub use loaded::exit_skipping_finalizers;
 pub use log::{LogCallback, LogLine, LogStore, Status, KEPT_LINES};
 
 /// The FMI interface an instance is made for.

@@ -108,3 +108,28 @@ impl<A> Loaded<A> {
             })
     }
 }
+
+/// Ends the process with `code` once standard output and standard error are flushed, without
+/// running the exit-time finalizers of the libraries still mapped: what a host program calls last,
+/// after every instance and [`Fmu`](crate::Fmu) is dropped (so every instance was freed and every
+/// unpacked folder removed).
+///
+/// Why: an FMU's library that the dynamic loader keeps mapped after it is closed (C++ unique
+/// symbols or an embedded interpreter mark it so) runs its finalizers when the process exits,
+/// and some are broken. pythonfmu3's binaries read, in their ELF destructor, memory their own C++
+/// static destructors freed a moment before (found with valgrind); glibc then aborts the process
+/// now and then, after a run that succeeded. None of this project's FMUs needs its finalizers run
+/// at exit, and a host's results are all written by then, so skipping them costs nothing.
+pub fn exit_skipping_finalizers(code: u8) -> ! {
+    use std::io::Write;
+    // Nothing is left to report a failed flush to: the streams are what failed.
+    let _ = std::io::stdout().flush();
+    let _ = std::io::stderr().flush();
+    extern "C" {
+        fn _exit(status: std::ffi::c_int) -> !;
+    }
+    // SAFETY: `_exit` is the C library's (POSIX; the Windows C runtime has it under the same name)
+    // and takes any int; it ends the process at once, so nothing of Rust's runs after it and no
+    // destructor of this program is skipped that frees anything but the process's own memory.
+    unsafe { _exit(std::ffi::c_int::from(code)) }
+}

@@ -126,9 +126,10 @@ def masses(tmp_path_factory):
     return built(tmp_path_factory, "pythonfmu3", "Masses")
 
 
-def c_fmu(tmp_path_factory, name, sources, description):
+def c_fmu(tmp_path_factory, name, sources, description, link=()):
     """NAME.fmu: the C sources of tests/c compiled against fmpy's FMI headers into its x86_64
-    Linux binary, packed with the description tests/c/DESCRIPTION (of either standard)."""
+    Linux binary (linked with the extra flags LINK), packed with the description
+    tests/c/DESCRIPTION (of either standard)."""
     import fmpy
     compiler = shutil.which("cc") or shutil.which("gcc")
     if compiler is None:
@@ -137,7 +138,7 @@ def c_fmu(tmp_path_factory, name, sources, description):
     headers = pathlib.Path(fmpy.__file__).parent / "c-code"
     binary = folder / f"{name}.so"
     subprocess.run([compiler, "-std=c99", "-shared", "-fPIC", "-O1", "-I", str(headers),
-                    *[str(ROOT / "tests" / "c" / s) for s in sources], "-o", str(binary), "-lm"],
+                    *[str(ROOT / "tests" / "c" / s) for s in sources], "-o", str(binary), "-lm", *link],
                    check=True)
     fmu = folder / f"{name}.fmu"
     with zipfile.ZipFile(fmu, "w") as z:
@@ -159,6 +160,14 @@ def limiter(tmp_path_factory):
     """Limiter.fmu: tests/c/limiter2.c (FMI 2.0 Co-Simulation, y integrates the held input u and
     the FMU asks to terminate where y reaches `limit`) with tests/c/limiter2.xml."""
     return c_fmu(tmp_path_factory, "Limiter", ["limiter2.c"], "limiter2.xml")
+
+
+@pytest.fixture(scope="session")
+def limiter_aborting_at_exit(tmp_path_factory):
+    """Limiter.fmu whose library stays mapped when closed (-z nodelete) and aborts in its ELF
+    destructor at process exit (tests/c/abort_at_exit.c): pythonfmu3's binaries' bug, every time."""
+    return c_fmu(tmp_path_factory, "Limiter", ["limiter2.c", "abort_at_exit.c"], "limiter2.xml",
+                 link=["-Wl,-z,nodelete"])
 
 
 @pytest.fixture(scope="session")

@@ -129,6 +129,15 @@ def test_the_host_refuses_an_array_of_the_wrong_length_before_the_fmu_sees_it(si
             "each of its elements), but 2 values were given") in p.stderr, p.stderr
 
 
+def test_the_simulate_example_ends_with_its_own_exit_code_when_the_fmus_library_would_crash_at_exit(
+        simulate, limiter_aborting_at_exit):
+    """tests/c/abort_at_exit.c aborts at process exit, as pythonfmu3's Masses.fmu above does now
+    and then: the example ends its process without the loaded libraries' finalizers."""
+    p = run(simulate, limiter_aborting_at_exit, "--set", "u=1", "--step", "0.125", check=False)
+    assert p.returncode == 0, (p.returncode, p.stderr)
+    assert table(p.stdout)[1][-1].tolist() == [1.0, 1.0], p.stdout
+
+
 @pytest.mark.parametrize("fmi_version", ["2.0", "3.0"])
 def test_fmpys_container_runs_as_fmpy_runs_it(simulate, corner, body, tmp_path, fmi_version):
     step = 1e-3

@@ -294,6 +294,17 @@ def test_an_fmi2_discard_with_fmi2terminated_ends_the_run_at_the_last_successful
             "fmi2DoStep returned Discard (the FMU logged nothing)\n") in p.stderr, p.stderr
 
 
+def test_a_run_ends_with_its_own_exit_code_when_the_fmus_library_would_crash_the_process_at_exit(
+        cargo_fmu, limiter_aborting_at_exit):
+    """The library of this FMU aborts in its finalizer when the process exits, as pythonfmu3's
+    do now and then; cargo fmu ends the process without running it, after writing every row."""
+    p = simulate(cargo_fmu, limiter_aborting_at_exit, "--set", "u=1", check=False)
+    assert p.returncode == 0, (p.returncode, p.stderr)
+    assert np.allclose(numbers(p.stdout)["y"], np.linspace(0, 1, 11), rtol=0, atol=1e-12), p.stdout
+    p = simulate(cargo_fmu, limiter_aborting_at_exit, "--set", "nothing=1", check=False)
+    assert p.returncode == 1 and "nothing" in p.stderr, (p.returncode, p.stderr)
+
+
 @pytest.mark.parametrize("n", [1, 3, 8])
 def test_a_structural_parameter_set_in_configuration_mode_sizes_its_array(cargo_fmu, sized, n):
     """tests/c/sized3.c: y[i] = i t, its n elements a column each; the FMU takes n only in
