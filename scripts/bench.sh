@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs every benchmark on this tree and on a baseline commit, side by side in one run (the machine
 # is shared and noisy: only a ratio measured in the same run means anything), and prints the table
-# of the README's Speed section: the median of each criterion benchmark (the median over the rounds
+# of the book's Speed page (docs/speed.md): the median of each criterion benchmark (the median over the rounds
 # of criterion's medians), the ride study's whole sweep, and after/before ratios. Then fmpy's
 # whole-simulation time on this tree.
 #

@@ -9,7 +9,7 @@ if [ ! -f target/fmu/VehicleBody.fmu ] || [ ! -f target/fmu/ZenerCorner.fmu ]; t
     echo "campaign.sh: building the FMUs (cargo run --release -p cargo-fmu -- build)" >&2
     cargo run --release -q -p cargo-fmu -- build >&2
 fi
-# The README's command, from the workspace root: the same features, so the binary that
+# The book's command (docs/campaigns.md), from the workspace root: the same features, so the binary that
 # `cargo run --release --example ride` built is up to date here (`-p ride` would unify the
 # features of ride's dependencies alone, a different build). Cargo's progress shows on stderr.
 echo "campaign.sh: the ride binary (cargo build --release --example ride)" >&2

@@ -11,7 +11,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # Each stage's wall time and the CPU time of its programs (user + system, from bash's `times`),
-# printed as the next one starts and at the end (the README's figures): CPU near twice the wall
+# printed as the next one starts and at the end (the figures of docs/test-suite.md): CPU near twice the wall
 # time means both cores were busy, near the wall time that one of them waited.
 times_file=$(mktemp)
 children_cpu() {   # sets cpu; `times` in this shell, as a subshell's would count only its own children
@@ -38,10 +38,15 @@ stop_fuzz_build() {
 }
 trap 'stop_fuzz_build; stage ""; echo "   (scripts/test.sh: $SECONDS s in all, CPU $cpu s)"; rm -f "$times_file"' EXIT
 
-if ! command -v valgrind >/dev/null 2>&1; then
-    stage "installing valgrind (apt)"
+# valgrind runs the C hosts; Chromium (headless) opens the book and the FMUs' documentation pages
+# (tests/python/test_browser.py).
+debian=()
+command -v valgrind >/dev/null 2>&1 || debian+=(valgrind)
+command -v chromium >/dev/null 2>&1 || debian+=(chromium)
+if [ ${#debian[@]} -gt 0 ]; then
+    stage "installing ${debian[*]} (apt)"
     SUDO=$(command -v sudo || true)
-    $SUDO apt-get update -qq && $SUDO apt-get install -y -qq valgrind >/dev/null
+    $SUDO apt-get update -qq && $SUDO apt-get install -y -qq --no-install-recommends "${debian[@]}" >/dev/null
 fi
 
 stage "the platforms' toolchains (scripts/toolchains.sh)"

@@ -15,6 +15,7 @@ mod check;
 mod cross_check;
 mod new;
 mod package;
+mod pictures;
 mod platforms;
 mod plot;
 mod simulate;
@@ -28,7 +29,8 @@ use std::path::PathBuf;
 /// Each command's usage, as `cargo fmu COMMAND --help` prints it.
 const NEW_USAGE: &str = "  cargo fmu new NAME [--fmu-export PATH]
       Writes the crate NAME/: a model written with #[derive(FmuModel)] (Cargo.toml, src/lib.rs),
-      depending on fmu-export at PATH (default: the sources this cargo fmu was built from).";
+      depending on fmu-export at PATH (default: the checkout's sources this cargo fmu was built
+      from, or, for a cargo fmu installed from the registry, fmu-export of its own version).";
 const BUILD_USAGE: &str = "  cargo fmu build [--out DIR] [--platforms LIST] [--require-platforms]
       Builds the FMU crate of the current folder, or every crate of the workspace with
       [package.metadata.fmu], and writes DIR/<modelIdentifier>.fmu (FMI 2.0),

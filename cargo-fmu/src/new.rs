@@ -2,11 +2,25 @@
 
 use std::path::{Path, PathBuf};
 
-/// The fmu-export sources this cargo fmu was built from (until the crates are published).
-fn default_fmu_export() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .map_or_else(|| PathBuf::from("fmu-export"), |p| p.join("fmu-export"))
+/// Where the new crate gets fmu-export from.
+#[derive(Debug, PartialEq)]
+enum FmuExport {
+    /// The sources in a checkout of the repository (`fmu-export = { path = ... }`).
+    Path(PathBuf),
+    /// The registry's release of the version this cargo fmu belongs to (`fmu-export = "0.1.0"`):
+    /// cargo-fmu and fmu-export share the workspace's version.
+    Registry(&'static str),
+}
+
+/// The fmu-export sources beside the cargo-fmu sources this cargo fmu was built from, when it was
+/// installed from a checkout (`cargo install --path cargo-fmu`); the registry's fmu-export of the
+/// same version when it was installed from the registry, whose unpacked crates have no
+/// `fmu-export` directory beside them.
+fn default_fmu_export(cargo_fmu_sources: &Path) -> FmuExport {
+    match cargo_fmu_sources.parent().map(|p| p.join("fmu-export")) {
+        Some(checkout) if checkout.join("Cargo.toml").is_file() => FmuExport::Path(checkout),
+        _ => FmuExport::Registry(env!("CARGO_PKG_VERSION")),
+    }
 }
 
 /// `my-model` -> `MyModel`.
@@ -22,7 +36,11 @@ fn camel_case(name: &str) -> String {
         .collect()
 }
 
-fn manifest(name: &str, identifier: &str, fmu_export: &Path) -> String {
+fn manifest(name: &str, identifier: &str, fmu_export: &FmuExport) -> String {
+    let dependency = match fmu_export {
+        FmuExport::Path(path) => format!("{{ path = {:?} }}", path.display().to_string()),
+        FmuExport::Registry(version) => format!("{version:?}"),
+    };
     format!(
         r#"[package]
 name = "{name}"
@@ -39,7 +57,7 @@ crate-type = ["cdylib", "rlib"]
 model-identifier = "{identifier}"
 
 [dependencies]
-fmu-export = {{ path = {path:?} }}
+fmu-export = {dependency}
 serde = {{ version = "1", features = ["derive"] }}
 
 # `cargo fmu build` builds the FMU's binaries with this profile (`cargo build --release` keeps
@@ -55,8 +73,7 @@ codegen-units = 1
 
 # A crate of its own, not a member of an enclosing workspace.
 [workspace]
-"#,
-        path = fmu_export.display().to_string()
+"#
     )
 }
 
@@ -132,17 +149,23 @@ pub fn run(args: &[String]) -> Result<(), String> {
     if dir.exists() {
         return Err(format!("{} exists already", dir.display()));
     }
-    let fmu_export = fmu_export.unwrap_or_else(default_fmu_export);
-    let fmu_export = fmu_export
-        .canonicalize()
-        .ok()
-        .filter(|p| p.join("Cargo.toml").is_file())
-        .ok_or_else(|| {
-            format!(
-                "no fmu-export sources at {}: pass --fmu-export PATH",
-                fmu_export.display()
-            )
-        })?;
+    let fmu_export = match fmu_export
+        .map(FmuExport::Path)
+        .unwrap_or_else(|| default_fmu_export(Path::new(env!("CARGO_MANIFEST_DIR"))))
+    {
+        FmuExport::Path(path) => FmuExport::Path(
+            path.canonicalize()
+                .ok()
+                .filter(|p| p.join("Cargo.toml").is_file())
+                .ok_or_else(|| {
+                    format!(
+                        "no fmu-export sources at {}: pass --fmu-export PATH",
+                        path.display()
+                    )
+                })?,
+        ),
+        registry => registry,
+    };
     let identifier = camel_case(&name);
     std::fs::create_dir_all(dir.join("src")).map_err(|e| format!("{}: {e}", dir.display()))?;
     for (file, text) in [
@@ -156,7 +179,10 @@ pub fn run(args: &[String]) -> Result<(), String> {
     println!(
         "wrote {dir}/ ({identifier}.fmu, fmu-export from {src}); next: cd {dir} && cargo fmu build",
         dir = dir.display(),
-        src = fmu_export.display()
+        src = match &fmu_export {
+            FmuExport::Path(path) => path.display().to_string(),
+            FmuExport::Registry(version) => format!("the registry, version {version}"),
+        }
     );
     Ok(())
 }
@@ -170,5 +196,45 @@ mod tests {
         assert_eq!(camel_case("my-model"), "MyModel");
         assert_eq!(camel_case("tyre_2"), "Tyre2");
         assert_eq!(camel_case("valve"), "Valve");
+    }
+
+    #[test]
+    fn a_cargo_fmu_from_a_checkout_depends_on_its_fmu_export_and_one_from_the_registry_on_the_release(
+    ) {
+        let checkout = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let beside = checkout.parent().unwrap().join("fmu-export");
+        assert_eq!(
+            default_fmu_export(checkout),
+            FmuExport::Path(beside.clone())
+        );
+        let path = manifest("m", "M", &FmuExport::Path(beside.clone()));
+        assert!(
+            path.contains(&format!(
+                "fmu-export = {{ path = {:?} }}",
+                beside.display().to_string()
+            )),
+            "{path}"
+        );
+
+        // As `cargo install cargo-fmu` unpacks it: cargo-fmu-0.1.0/ beside fmu-export-0.1.0/.
+        let registry = std::env::temp_dir().join(format!("cargo-fmu-new-{}", std::process::id()));
+        let unpacked = registry.join(format!("cargo-fmu-{}", env!("CARGO_PKG_VERSION")));
+        std::fs::create_dir_all(registry.join(format!("fmu-export-{}", env!("CARGO_PKG_VERSION"))))
+            .unwrap();
+        std::fs::create_dir_all(&unpacked).unwrap();
+        let chosen = default_fmu_export(&unpacked);
+        std::fs::remove_dir_all(&registry).unwrap();
+        assert_eq!(chosen, FmuExport::Registry(env!("CARGO_PKG_VERSION")));
+        let released = manifest("m", "M", &chosen);
+        assert!(
+            released.contains(&format!("fmu-export = \"{}\"\n", env!("CARGO_PKG_VERSION"))),
+            "{released}"
+        );
+        // The version it names is fmu-export's own.
+        let fmu_export_manifest = std::fs::read_to_string(beside.join("Cargo.toml")).unwrap();
+        assert!(
+            fmu_export_manifest.contains("version.workspace = true"),
+            "{fmu_export_manifest}"
+        );
     }
 }

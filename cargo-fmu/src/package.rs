@@ -28,6 +28,8 @@ pub struct FmuCrate {
     pub dir: PathBuf,
     /// Its license (the package's `license`).
     pub license: Option<String>,
+    /// The pictures of its documentation page (metadata `pictures`, pictures.rs).
+    pub pictures: crate::pictures::Pictures,
     /// Its FMI Cross-Check scenario (metadata `cross-check`, read by cross_check.rs).
     pub cross_check: Option<serde_json::Value>,
 }
@@ -107,6 +109,7 @@ pub fn discover(cargo: &str) -> PackageResult<(Vec<FmuCrate>, Binaries, Vec<Path
             .map(Path::to_path_buf)
             .unwrap_or_default();
         let resources = fmu["resources"].as_str().map(|r| dir.join(r));
+        let pictures = crate::pictures::Pictures::from_metadata(&package, fmu)?;
         crates.push(FmuCrate {
             package,
             lib_name,
@@ -115,6 +118,7 @@ pub fn discover(cargo: &str) -> PackageResult<(Vec<FmuCrate>, Binaries, Vec<Path
             dir,
             license: p["license"].as_str().map(String::from),
             cross_check: fmu.get("cross-check").cloned(),
+            pictures,
         });
     }
     crates.sort_by(|a, b| a.model_identifier.cmp(&b.model_identifier));
@@ -401,9 +405,60 @@ pub fn package(
     std::fs::create_dir_all(out_dir.join("fmi3"))
         .map_err(|e| format!("{}: {e}", out_dir.display()))?;
     let path = out_dir.join(format!("{id}.fmu"));
-    write_archive(&path, &entries(xml, html, &binaries2))?;
     let path3 = out_dir.join("fmi3").join(format!("{id}.fmu"));
-    write_archive(&path3, &entries(xml3, html3, &binaries3))?;
+    let write = |pictures: &[crate::pictures::Picture]| -> PackageResult<()> {
+        let section = crate::pictures::html(pictures);
+        let marker = fmu_export::docs::PICTURES_MARKER;
+        let files: Vec<(String, Vec<u8>, u32)> = pictures
+            .iter()
+            .flat_map(|p| {
+                [
+                    (
+                        format!("documentation/{}.svg", p.name),
+                        p.svg.clone().into_bytes(),
+                        0o644,
+                    ),
+                    (
+                        format!("documentation/{}.csv", p.name),
+                        p.csv.clone().into_bytes(),
+                        0o644,
+                    ),
+                ]
+            })
+            .collect();
+        for (archive, xml, html, binaries) in [
+            (&path, &xml, &html, &binaries2),
+            (&path3, &xml3, &html3, &binaries3),
+        ] {
+            let mut all = entries(xml.clone(), html.replacen(marker, &section, 1), binaries);
+            all.extend(files.iter().cloned());
+            write_archive(archive, &all)?;
+        }
+        Ok(())
+    };
+    write(&[])?;
+    // The pictures are drawn by the FMU just packaged; the archives are written again with them.
+    let folder = out_dir.join(format!("{id}.pictures"));
+    if !c.pictures.any() && folder.is_dir() {
+        // Those of an earlier build that asked for pictures: no longer the FMU's.
+        std::fs::remove_dir_all(&folder).map_err(|e| format!("{}: {e}", folder.display()))?;
+    }
+    if c.pictures.any() {
+        let fmu = fmu_host::Fmu::load(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let pictures = c
+            .pictures
+            .draw(&fmu)
+            .map_err(|e| format!("package {}: metadata.fmu.pictures.{e}", c.package))?;
+        drop(fmu);
+        std::fs::create_dir_all(&folder).map_err(|e| format!("{}: {e}", folder.display()))?;
+        for p in &pictures {
+            for (ext, text) in [("svg", &p.svg), ("csv", &p.csv)] {
+                let file = folder.join(format!("{}.{ext}", p.name));
+                std::fs::write(&file, text).map_err(|e| format!("{}: {e}", file.display()))?;
+            }
+        }
+        write(&pictures)?;
+    }
     let table = fmu_export::docs::variable_table_markdown(&description);
     let md_path = out_dir.join(format!("{}.variables.md", c.model_identifier));
     std::fs::write(&md_path, table).map_err(|e| format!("{}: {e}", md_path.display()))?;

@@ -151,7 +151,7 @@ pub fn optimal_damping_closed_form(p: &Params) -> f64 {
 /// Divided by `m_u c_s`, the body-fixed characteristic polynomial is
 /// `s^3 + tau s^2 + w_inf^2 s + tau w_0^2` with `tau = (k_s + k_tm) / c_s`; the hub damping ratio of its
 /// complex pair is largest at `tau = sqrt(w_inf^3 / w_0)`. Equivalently, this is eq 9 evaluated at
-/// `w_inf` instead of eq 12's `w_n`, which is why eq 13 overestimates the optimum (see the README).
+/// `w_inf` instead of eq 12's `w_n`, which is why eq 13 overestimates the optimum (see docs/physics.md).
 /// We found this form while checking eq 13 and verify it against the eigenvalue search in the tests.
 pub fn optimal_damping_modal_closed_form(p: &Params) -> f64 {
     let (f_0, f_inf) = hub_frequency_limits(p, Configuration::BodyFixed);

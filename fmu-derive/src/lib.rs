@@ -6,6 +6,59 @@
 //! states through serde. fmu-export re-exports it; its documentation has the attribute reference.
 //!
 //! A wrong attribute is a compile error at the attribute or the field, naming what is allowed.
+//!
+//! ```
+//! use fmu_export::derive::Continuous;
+//! use fmu_export::{FmuEnum, FmuModel};
+//! use serde::{Deserialize, Serialize};
+//!
+//! /// How the heater is run
+//! #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, FmuEnum)]
+//! pub enum Mode {
+//!     /// Never on
+//!     Off,
+//!     /// On all the time
+//!     Boost,
+//! }
+//!
+//! /// A heated room: c der(T) = p_heat [mode = Boost] - g (T - t_out)
+//! #[derive(Clone, Debug, Serialize, Deserialize, FmuModel)]
+//! pub struct Room {
+//!     /// Room temperature
+//!     #[variable(causality = output, state, unit = "K", display_unit = "degC", start = 288.15, name = "T")]
+//!     temperature: f64,
+//!     /// How the heater is run
+//!     #[variable(causality = parameter, start = Mode::Boost)]
+//!     mode: Mode,
+//!     /// Heater power
+//!     #[variable(causality = parameter, unit = "kW", min = 0.0, start = 2.0)]
+//!     p_heat: f64,
+//!     /// Heat capacity of the room
+//!     #[variable(causality = parameter, unit = "kJ/K", min = 0.0, min_exclusive, start = 500.0)]
+//!     c: f64,
+//!     /// Thermal conductance of the walls
+//!     #[variable(causality = parameter, unit = "W/K", min = 0.0, start = 50.0)]
+//!     g: f64,
+//!     /// Outside temperature
+//!     #[variable(causality = parameter, unit = "K", display_unit = "degC", start = 273.15)]
+//!     t_out: f64,
+//! }
+//!
+//! impl Continuous for Room {
+//!     fn derivatives(&self, der: &mut [f64]) {
+//!         // The values are in the declared units: kW and kJ/K, W/K.
+//!         let heat = if self.mode == Mode::Boost { self.p_heat } else { 0.0 };
+//!         der[0] = (heat - 1e-3 * self.g * (self.temperature - self.t_out)) / self.c;
+//!     }
+//! }
+//!
+//! // The variable table: the fields in order, then der(T), made for the state (in K/s).
+//! let names: Vec<_> = Room::info().variables.iter().map(|v| v.name).collect();
+//! assert_eq!(names, ["T", "mode", "p_heat", "c", "g", "t_out", "der(T)"]);
+//! let xml = fmu_export::describe::description_xml::<Room>().unwrap();
+//! assert!(xml.contains(r#"<Item name="Boost""#) && xml.contains(r#"displayUnit="degC""#));
+//! assert!(xml.contains(r#"<Unit name="K/s">"#));
+//! ```
 
 use model_description::units::{not_a_display_unit, parse_unit};
 use proc_macro::TokenStream;

@@ -1,7 +1,7 @@
 //! The C ABI of FMI 2.0 Model Exchange and Co-Simulation: the types of `fmi2TypesPlatform.h` and `fmi2FunctionTypes.h`,
 //! and one generic implementation per entry point. This is the only module with `unsafe`: every
 //! host pointer is checked (NULL, alignment, length) before a reference or slice is made, and every
-//! entry point runs inside [`boundary`], which catches panics and turns errors into a status and one
+//! entry point runs inside `boundary`, which catches panics and turns errors into a status and one
 //! log line. [`crate::export_fmu!`] instantiates these functions for a model as `#[no_mangle]` symbols.
 
 #![allow(non_camel_case_types)] // The C type names of the standard.
@@ -148,7 +148,7 @@ unsafe fn instance<'a, M: FmuModel>(c: fmi2Component) -> Option<&'a mut Instance
 /// The common path of every FMI 2.0 entry point that takes an instance: see [`call_in`].
 ///
 /// # Safety
-/// As for [`instance`].
+/// As for `instance`.
 #[inline]
 unsafe fn call<M: FmuModel>(
     c: fmi2Component,
@@ -165,7 +165,7 @@ unsafe fn call<M: FmuModel>(
 /// state-machine check, panic catch, and the error log line.
 ///
 /// # Safety
-/// As for [`instance`].
+/// As for `instance`.
 pub(crate) unsafe fn call_in<M: FmuModel>(
     standard: Standard,
     c: fmi2Component,
@@ -428,7 +428,7 @@ pub unsafe fn instantiate<M: FmuModel>(
 /// every state, also after a fatal error; NULL is ignored.
 ///
 /// # Safety
-/// As for [`instance`]; `c` is not used afterwards.
+/// As for `instance`; `c` is not used afterwards.
 pub unsafe fn free_instance<M: FmuModel>(c: fmi2Component) {
     boundary((), || {
         if c.is_null() {
@@ -446,7 +446,7 @@ pub unsafe fn free_instance<M: FmuModel>(c: fmi2Component) {
 /// fmi2SetDebugLogging.
 ///
 /// # Safety
-/// As for [`instance`]; `categories` NULL or `n` valid strings.
+/// As for `instance`; `categories` NULL or `n` valid strings.
 pub unsafe fn set_debug_logging<M: FmuModel>(
     standard: Standard,
     c: fmi2Component,
@@ -479,7 +479,7 @@ pub unsafe fn set_debug_logging<M: FmuModel>(
 /// fmi2SetupExperiment.
 ///
 /// # Safety
-/// As for [`instance`].
+/// As for `instance`.
 pub unsafe fn setup_experiment<M: FmuModel>(
     c: fmi2Component,
     tolerance_defined: fmi2Boolean,
@@ -507,7 +507,7 @@ macro_rules! simple_call {
         $(#[$doc])*
         ///
         /// # Safety
-        /// As for [`instance`].
+        /// As for `instance`.
         pub unsafe fn $fn_name<M: FmuModel>(standard: Standard, c: fmi2Component) -> Status {
             // SAFETY: forwarded contract.
             unsafe { call_in::<M>(standard, c, $func, String::new, |inst| ok(inst.$method())) }
@@ -539,7 +539,7 @@ macro_rules! get_set_in_place {
         /// fmi2Get* of this type.
         ///
         /// # Safety
-        /// As for [`instance`]; `vr` and `value` NULL or `n` valid elements.
+        /// As for `instance`; `vr` and `value` NULL or `n` valid elements.
         pub unsafe fn $get<M: FmuModel>(
             standard: Standard,
             c: fmi2Component,
@@ -566,7 +566,7 @@ macro_rules! get_set_in_place {
         /// fmi2Set* of this type.
         ///
         /// # Safety
-        /// As for [`instance`]; `vr` and `value` NULL or `n` valid elements.
+        /// As for `instance`; `vr` and `value` NULL or `n` valid elements.
         pub unsafe fn $set<M: FmuModel>(
             standard: Standard,
             c: fmi2Component,
@@ -613,7 +613,7 @@ get_set_in_place!(
 /// fmi2GetBoolean.
 ///
 /// # Safety
-/// As for [`instance`]; `vr` and `value` NULL or `n` valid elements.
+/// As for `instance`; `vr` and `value` NULL or `n` valid elements.
 pub unsafe fn get_boolean<M: FmuModel>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -643,7 +643,7 @@ pub unsafe fn get_boolean<M: FmuModel>(
 /// fmi2SetBoolean: values other than fmi2True and fmi2False are refused.
 ///
 /// # Safety
-/// As for [`instance`]; `vr` and `value` NULL or `n` valid elements.
+/// As for `instance`; `vr` and `value` NULL or `n` valid elements.
 pub unsafe fn set_boolean<M: FmuModel>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -671,7 +671,7 @@ pub unsafe fn set_boolean<M: FmuModel>(
 /// fmi2GetString: the pointers stay valid until the next fmi2GetString on this instance.
 ///
 /// # Safety
-/// As for [`instance`]; `vr` and `value` NULL or `n` valid elements.
+/// As for `instance`; `vr` and `value` NULL or `n` valid elements.
 pub unsafe fn get_string<M: FmuModel>(
     standard: Standard,
     c: fmi2Component,
@@ -702,7 +702,7 @@ pub unsafe fn get_string<M: FmuModel>(
 /// fmi2SetString.
 ///
 /// # Safety
-/// As for [`instance`]; `vr` and `value` NULL or `n` valid elements, each string NUL-terminated.
+/// As for `instance`; `vr` and `value` NULL or `n` valid elements, each string NUL-terminated.
 pub unsafe fn set_string<M: FmuModel>(
     standard: Standard,
     c: fmi2Component,
@@ -733,7 +733,7 @@ pub unsafe fn set_string<M: FmuModel>(
 /// fmi2GetFMUstate.
 ///
 /// # Safety
-/// As for [`instance`]; `state` NULL or valid for reading and writing one pointer.
+/// As for `instance`; `state` NULL or valid for reading and writing one pointer.
 pub unsafe fn get_fmu_state<M: FmuModel>(
     standard: Standard,
     c: fmi2Component,
@@ -755,7 +755,7 @@ pub unsafe fn get_fmu_state<M: FmuModel>(
 /// fmi2SetFMUstate: only states this instance handed out are accepted.
 ///
 /// # Safety
-/// As for [`instance`]. `state` is only compared, never dereferenced unless it is one of ours.
+/// As for `instance`. `state` is only compared, never dereferenced unless it is one of ours.
 pub unsafe fn set_fmu_state<M: FmuModel>(
     standard: Standard,
     c: fmi2Component,
@@ -776,7 +776,7 @@ pub unsafe fn set_fmu_state<M: FmuModel>(
 /// fmi2FreeFMUstate: frees and sets `*state` to NULL.
 ///
 /// # Safety
-/// As for [`instance`]; `state` NULL or valid for one pointer.
+/// As for `instance`; `state` NULL or valid for one pointer.
 pub unsafe fn free_fmu_state<M: FmuModel>(
     standard: Standard,
     c: fmi2Component,
@@ -799,7 +799,7 @@ pub unsafe fn free_fmu_state<M: FmuModel>(
 /// fmi2SerializedFMUstateSize.
 ///
 /// # Safety
-/// As for [`instance`]; `size` valid for one `size_t`.
+/// As for `instance`; `size` valid for one `size_t`.
 pub unsafe fn serialized_fmu_state_size<M: FmuModel>(
     standard: Standard,
     c: fmi2Component,
@@ -825,7 +825,7 @@ pub unsafe fn serialized_fmu_state_size<M: FmuModel>(
 /// fmi2SerializeFMUstate.
 ///
 /// # Safety
-/// As for [`instance`]; `bytes` NULL or valid for `size` bytes.
+/// As for `instance`; `bytes` NULL or valid for `size` bytes.
 pub unsafe fn serialize_fmu_state<M: FmuModel>(
     standard: Standard,
     c: fmi2Component,
@@ -859,7 +859,7 @@ pub unsafe fn serialize_fmu_state<M: FmuModel>(
 /// fmi2DeSerializeFMUstate.
 ///
 /// # Safety
-/// As for [`instance`]; `bytes` NULL or `size` readable bytes; `state` valid for one pointer.
+/// As for `instance`; `bytes` NULL or `size` readable bytes; `state` valid for one pointer.
 pub unsafe fn deserialize_fmu_state<M: FmuModel>(
     standard: Standard,
     c: fmi2Component,
@@ -890,7 +890,7 @@ pub unsafe fn deserialize_fmu_state<M: FmuModel>(
 /// fmi2DoStep.
 ///
 /// # Safety
-/// As for [`instance`].
+/// As for `instance`.
 pub unsafe fn do_step<M: FmuModel>(
     c: fmi2Component,
     current_communication_point: fmi2Real,
@@ -929,7 +929,7 @@ fn c_bool(b: bool) -> fmi2Boolean {
 /// fmi2NewDiscreteStates.
 ///
 /// # Safety
-/// As for [`instance`]; `info` valid for one fmi2EventInfo.
+/// As for `instance`; `info` valid for one fmi2EventInfo.
 pub unsafe fn new_discrete_states<M: FmuModel>(
     c: fmi2Component,
     info: *mut fmi2EventInfo,
@@ -955,7 +955,7 @@ pub unsafe fn new_discrete_states<M: FmuModel>(
 /// fmi2CompletedIntegratorStep.
 ///
 /// # Safety
-/// As for [`instance`]; both out pointers valid for one fmi2Boolean.
+/// As for `instance`; both out pointers valid for one fmi2Boolean.
 pub unsafe fn completed_integrator_step<M: FmuModel>(
     c: fmi2Component,
     no_set_prior: fmi2Boolean,
@@ -984,7 +984,7 @@ pub unsafe fn completed_integrator_step<M: FmuModel>(
 /// fmi2SetTime.
 ///
 /// # Safety
-/// As for [`instance`].
+/// As for `instance`.
 pub unsafe fn set_time<M: FmuModel>(
     standard: Standard,
     c: fmi2Component,
@@ -1005,7 +1005,7 @@ pub unsafe fn set_time<M: FmuModel>(
 /// fmi2SetContinuousStates.
 ///
 /// # Safety
-/// As for [`instance`]; `x` NULL or `nx` readable values.
+/// As for `instance`; `x` NULL or `nx` readable values.
 pub unsafe fn set_continuous_states<M: FmuModel>(
     standard: Standard,
     c: fmi2Component,
@@ -1030,7 +1030,7 @@ macro_rules! real_array_out {
         $(#[$doc])*
         ///
         /// # Safety
-        /// As for [`instance`]; the array NULL or `n` writable values.
+        /// As for `instance`; the array NULL or `n` writable values.
         pub unsafe fn $fn_name<M: FmuModel>(
             standard: Standard,
             c: fmi2Component,
@@ -1074,7 +1074,7 @@ real_array_out!(
 /// fmi2GetDirectionalDerivative.
 ///
 /// # Safety
-/// As for [`instance`]; each array NULL or of the length given.
+/// As for `instance`; each array NULL or of the length given.
 #[allow(clippy::too_many_arguments)] // The standard's arguments and which standard's.
 pub unsafe fn get_directional_derivative<M: FmuModel>(
     standard: Standard,
@@ -1107,7 +1107,7 @@ pub unsafe fn get_directional_derivative<M: FmuModel>(
 /// fmi2SetRealInputDerivatives.
 ///
 /// # Safety
-/// As for [`instance`]; each array NULL or `n` values.
+/// As for `instance`; each array NULL or `n` values.
 pub unsafe fn set_real_input_derivatives<M: FmuModel>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -1133,7 +1133,7 @@ pub unsafe fn set_real_input_derivatives<M: FmuModel>(
 /// fmi2GetRealOutputDerivatives.
 ///
 /// # Safety
-/// As for [`instance`]; each array NULL or `n` values.
+/// As for `instance`; each array NULL or `n` values.
 pub unsafe fn get_real_output_derivatives<M: FmuModel>(
     standard: Standard,
     c: fmi2Component,
@@ -1161,7 +1161,7 @@ pub unsafe fn get_real_output_derivatives<M: FmuModel>(
 /// An entry point of a capability this FMU does not declare: fmi2Error with the reason.
 ///
 /// # Safety
-/// As for [`instance`].
+/// As for `instance`.
 pub unsafe fn unsupported<M: FmuModel>(c: fmi2Component, func: Func, why: &'static str) -> Status {
     // SAFETY: forwarded contract.
     unsafe { call::<M>(c, func, String::new, |_| Err(why.to_string())) }
@@ -1171,7 +1171,7 @@ pub unsafe fn unsupported<M: FmuModel>(c: fmi2Component, func: Func, why: &'stat
 /// without asynchronous steps.
 ///
 /// # Safety
-/// As for [`instance`].
+/// As for `instance`.
 pub unsafe fn no_status<M: FmuModel>(c: fmi2Component, func: Func, kind: c_int) -> Status {
     // SAFETY: forwarded contract.
     unsafe {
@@ -1191,7 +1191,7 @@ pub unsafe fn no_status<M: FmuModel>(c: fmi2Component, func: Func, kind: c_int) 
 /// fmi2GetRealStatus: fmi2LastSuccessfulTime is the FMU's time.
 ///
 /// # Safety
-/// As for [`instance`]; `value` valid for one value.
+/// As for `instance`; `value` valid for one value.
 pub unsafe fn get_real_status<M: FmuModel>(
     c: fmi2Component,
     kind: c_int,
@@ -1217,7 +1217,7 @@ pub unsafe fn get_real_status<M: FmuModel>(
 /// fmi2GetBooleanStatus: fmi2Terminated is false (the FMU never ends a simulation by itself).
 ///
 /// # Safety
-/// As for [`instance`]; `value` valid for one value.
+/// As for `instance`; `value` valid for one value.
 pub unsafe fn get_boolean_status<M: FmuModel>(
     c: fmi2Component,
     kind: c_int,

@@ -157,6 +157,10 @@ fn call_matrix_html(standard: crate::state_machine::Standard) -> String {
 /// carries, puts them there (a page read from the binary alone has only this comment).
 pub const PLATFORMS_MARKER: &str = "<!-- platforms -->";
 
+/// Where the page shows the pictures of the model's responses: the packager, which draws them from
+/// the packaged FMU, puts them there (`[package.metadata.fmu.pictures]`), or takes the marker out.
+pub const PICTURES_MARKER: &str = "<!-- pictures -->";
+
 /// The whole page.
 pub fn documentation<M: FmuModel>(
     d: &md::ModelDescription,
@@ -184,6 +188,7 @@ code, pre {{ background: #f4f4f4; }}
 <p>FMU for {interfaces}, model version {version}, in two archives from one build: FMI 2.0
 (GUID <code>{guid}</code>) and FMI 3.0 (instantiation token <code>{token}</code>).{platforms}</p>
 {model_html}
+{pictures}
 <h2>Variables</h2>
 <p>Every Real carries its SI unit. Value references are those of FMI 2.0: per type, in table order
 (FMI 3.0 numbers them together: see <a href='#fmi3'>FMI 2.0 or FMI 3.0</a>).</p>
@@ -251,6 +256,7 @@ FMI 2.0:</p>
             "Co-Simulation"
         },
         platforms = PLATFORMS_MARKER,
+        pictures = PICTURES_MARKER,
         model_html = info.documentation_html,
         table = variable_table(d, |name| {
             info.variables.iter().any(|v| {

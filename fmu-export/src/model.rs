@@ -511,7 +511,7 @@ pub struct ModelInfo<M> {
 /// What a model offers beyond plain Co-Simulation stepping.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Capabilities {
-    /// Number of event indicators ([`FmuModel::event_indicators`]) for Model Exchange.
+    /// Number of event indicators ([`FmuModel::event_indicator`]) for Model Exchange.
     pub event_indicators: usize,
     /// [`FmuModel::partial_derivative`] is exact for every output and state derivative with
     /// respect to every continuous state and Real input: `providesDirectionalDerivative`.

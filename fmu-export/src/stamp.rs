@@ -11,7 +11,7 @@
 //! of that computation, never a second source of truth.
 
 /// The stamp's first bytes, by which the packager finds it. No other constant of the binary holds
-/// them: they are only ever read here as the start of [`STAMP`], never compared with.
+/// them: they are only ever read here as the start of `STAMP`, never compared with.
 pub const MARKER: [u8; 24] = *b"fmu-export:identity:v1\0\x7f";
 
 /// The longest text a stamp field holds (a GUID or token of [`crate::describe`] has 38 bytes).

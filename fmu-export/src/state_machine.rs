@@ -556,7 +556,7 @@ impl Func {
     /// The states in which `standard` allows the call on an instance of `interface`: none for a
     /// function of the other interface or of the other standard. fmi2CancelStep is allowed only
     /// in StepInProgress, which this exporter never enters (no asynchronous steps). A lookup in
-    /// a table that the compiler builds from [`Func::rule`], so that every entry point pays one
+    /// a table that the compiler builds from `Func::rule`, so that every entry point pays one
     /// load for its check.
     #[inline]
     pub fn allowed(self, standard: Standard, interface: Interface) -> Mask {

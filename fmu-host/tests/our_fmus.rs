@@ -338,8 +338,9 @@ fn the_unpacked_folder_lives_as_long_as_the_fmu() {
 }
 
 #[test]
-fn the_readme_shows_this_crates_example() {
-    // The README's example is this crate's doc test (fmu-host/README.md), minus its hidden line.
+fn the_book_shows_this_crates_example() {
+    // The book's example (docs/fmu-host.md) is this crate's doc test (fmu-host/README.md),
+    // minus its hidden line.
     let ours = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
     let block = |text: &str| -> String {
         let start = text.find("```rust\nuse fmu_host::").expect("the example") + 8;
@@ -350,7 +351,7 @@ fn the_readme_shows_this_crates_example() {
             .map(|l| format!("{l}\n"))
             .collect()
     };
-    let main =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../README.md")).unwrap();
+    let main = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/fmu-host.md"))
+        .unwrap();
     assert_eq!(block(&main), block(&ours));
 }

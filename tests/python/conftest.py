@@ -326,3 +326,25 @@ def new_crate(cargo_fmu, tmp_path_factory):
     # The model `cargo fmu new` wrote, for a test that builds it after others wrote theirs.
     (folder / "template.rs").write_text((crate / "src" / "lib.rs").read_text())
     return crate
+
+
+def mdbook():
+    """scripts/toolchains.sh's mdBook, or one on PATH."""
+    ours = ROOT / ".toolchain" / "bin" / "mdbook"
+    found = str(ours) if ours.is_file() else shutil.which("mdbook")
+    if found is None:
+        pytest.fail("no mdbook: bash scripts/toolchains.sh installs it into .toolchain/bin")
+    return found
+
+
+@pytest.fixture(scope="session")
+def book(tmp_path_factory):
+    out = tmp_path_factory.mktemp("book")
+    p = subprocess.run([mdbook(), "build", str(ROOT / "docs"), "--dest-dir", str(out)], capture_output=True,
+                       text=True)
+    assert p.returncode == 0, p.stderr
+    # mdBook reports what it could not do (a missing file, a broken include) as a warning and
+    # goes on; a page with one is a broken page.
+    warnings = [line for line in p.stderr.splitlines() if "WARN" in line or "ERROR" in line]
+    assert warnings == [], "\n".join(warnings)
+    return out

@@ -1,7 +1,7 @@
 """Ride campaigns on Dask (examples/ride/campaign): the campaign file's rules, the same numbers to the
 bit in the Rust sweep, a LocalCluster and a separate `dask scheduler` with two `dask worker`
 processes on loopback, a worker killed in the middle of a run, an interrupted runner resumed, and
-the README's command. Every process is bounded in time and killed at the end."""
+the book's command. Every process is bounded in time and killed at the end."""
 import csv
 import itertools
 import json
@@ -17,6 +17,8 @@ import time
 import numpy as np
 import psutil
 import pytest
+
+import docs
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 CAMPAIGN_DIR = ROOT / "examples" / "ride" / "campaign"
@@ -229,10 +231,9 @@ def test_the_sweep_a_local_cluster_and_a_separate_cluster_give_the_same_bits(clu
     file = write_campaign(tmp_path / "c.toml", settings=settings, vehicles={"unladen": {}, "laden": LADEN})
     local = runner(file, tmp_path / "local")
     assert "6 tasks, 0 already in" in local.stdout
-    # The README's cluster command, with this cluster's address and the test's file and folder.
-    readme = (ROOT / "README.md").read_text()
+    # The book's cluster command, with this cluster's address and the test's file and folder.
     shown = re.findall(r"^bash scripts/campaign.sh \S+ --scheduler tcp://SCHEDULER:8786$",
-                       readme[readme.index("### On a cluster"):], re.M)
+                       docs.section("## On a cluster"), re.M)
     assert shown == ["bash scripts/campaign.sh examples/ride/campaign/example.toml --scheduler tcp://SCHEDULER:8786"]
     argv = shown[0].replace("examples/ride/campaign/example.toml", str(file)).replace(
         "tcp://SCHEDULER:8786", cluster.address).split()
@@ -349,8 +350,7 @@ def test_an_interrupted_campaign_resumes_running_only_what_the_table_lacks(ride_
 
 
 def test_readme_campaign_file_is_a_valid_campaign(tmp_path):
-    readme = (ROOT / "README.md").read_text()
-    section = readme[readme.index("### The campaign file"):]
+    section = docs.section("## The campaign file")
     path = tmp_path / "shown.toml"
     path.write_text(re.search(r"```toml\n(.*?)```", section, re.S).group(1))
     c = rc.load_campaign(path, FMUS)
@@ -371,8 +371,7 @@ def pareto(points):
 
 
 def test_readme_campaign_command_writes_the_table_the_summary_and_the_plot(ride_binary):
-    readme = (ROOT / "README.md").read_text()
-    section = readme[readme.index("### A campaign on this machine"):]
+    section = docs.section("## A campaign on this machine")
     command = re.search(r"```sh\n(.*?)\n```", section, re.S).group(1).split("#")[0].strip()
     assert command == "bash scripts/campaign.sh"
     out = ROOT / "target" / "campaign" / "example"
@@ -412,7 +411,7 @@ def test_readme_campaign_command_writes_the_table_the_summary_and_the_plot(ride_
                              rf"{re.escape(s['pareto_settings'])}\s", proc.stdout, re.M), s
         printed = proc.stdout[proc.stdout.index("variant "):].splitlines()[:2 + len(summary)]
         assert printed == re.search(r"```text\n(.*?)```", section, re.S).group(1).splitlines(), \
-            "the README shows another summary than the command prints"
+            "the page shows another summary than the command prints"
         png = (out / "pareto.png").read_bytes()
         assert png.startswith(b"\x89PNG") and len(png) > 20_000
     finally:

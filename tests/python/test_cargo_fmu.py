@@ -5,13 +5,15 @@ whose start contradicts its mode (settled alike at t = 0 in both interfaces and 
 import pathlib
 import re
 import shutil
+import zipfile
 
 import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-from author import PLATFORMS, ROOT, build, cargo
+import docs
+from author import LINUX, PLATFORMS, ROOT, build, cargo
 
 OSCILLATOR = '''//! A mass on a spring with viscous damping, written outside the fmu-export repository.
 
@@ -172,6 +174,63 @@ def test_cargo_fmu_new_build_check_and_simulate_outside_the_repository(cargo_fmu
     # The calculated parameter follows the parameters the host sets.
     r = simulate_fmu(str(fmu), start_values={"k": 9.0, "m": 4.0}, stop_time=0.1, output=["f_n"])
     assert np.all(r["f_n"] == np.sqrt(9.0 / 4.0) / (2 * np.pi))
+
+
+def test_the_readmes_and_the_guides_new_crate_recipe_is_what_these_tests_run(cargo_fmu, template_fmus, tmp_path):
+    """The front page's quick start and the guide's first step are one recipe, these fixtures' steps:
+    the install is cargo_fmu's (`--path` this repository's cargo-fmu), the new crate new_crate's,
+    the build author.build's (which adds only a shared target folder, where the archives go and
+    which platforms); its last command runs here as written, where a plain build leaves them."""
+    readme = docs.sh_commands("<!-- recipe:new-crate -->")
+    assert readme == docs.sh_commands("## 1. A crate")
+    assert readme == ["cargo install --path PATH/TO/THIS/REPOSITORY/cargo-fmu",
+                      "cargo fmu new my-model && cd my-model",
+                      "cargo fmu build",
+                      "cargo fmu check target/fmu/MyModel.fmu target/fmu/fmi3/MyModel.fmu"]
+    fmu, fmu3 = template_fmus
+    (tmp_path / "target" / "fmu" / "fmi3").mkdir(parents=True)
+    shutil.copy(fmu, tmp_path / "target" / "fmu")
+    shutil.copy(fmu3, tmp_path / "target" / "fmu" / "fmi3")
+    code, out = cargo(cargo_fmu, tmp_path, *readme[-1].split()[1:])
+    assert code == 0, out
+    assert out.startswith("ok: target/fmu/MyModel.fmu: FMI 2.0 MyModel"), out
+    assert "ok: target/fmu/fmi3/MyModel.fmu: FMI 3.0 MyModel" in out, out
+
+
+STEP_PICTURE = """
+[package.metadata.fmu.pictures.step-response]
+title = "u stepping to 2 at t = 0"
+inputs = { u = 2.0 }
+outputs = [OUTPUTS]
+"""
+
+
+def test_an_authors_crate_gets_the_pictures_it_asks_for_drawn_from_its_fmu(cargo_fmu, new_crate, template_fmus):
+    """[package.metadata.fmu.pictures] in a crate of `cargo fmu new`: the template's lag (tau = 1 s)
+    after u steps to 2, drawn from its FMU, against y = 2 (1 - exp(-t)); a name the FMU has not
+    stops the build with the key and the name."""
+    manifest = new_crate / "Cargo.toml"
+    text = manifest.read_text()
+    ask = lambda outputs: manifest.write_text(
+        text.replace("\n[dependencies]", STEP_PICTURE.replace("OUTPUTS", outputs) + "\n[dependencies]", 1))
+    try:
+        ask('"y"')
+        fmu, _ = build(cargo_fmu, new_crate, (new_crate.parent / "template.rs").read_text())
+        folder = fmu.parent / "MyModel.pictures"
+        rows = np.loadtxt(folder / "step-response.csv", delimiter=",", skiprows=1)
+        t, y = rows[:, 0], rows[:, 1]
+        assert len(t) == 501 and t[-1] == pytest.approx(5.0)  # the default experiment: 5 s, 10 ms
+        assert np.max(np.abs(y - 2 * (1 - np.exp(-t)))) < 1e-8
+        with zipfile.ZipFile(fmu) as z:
+            assert z.read("documentation/step-response.svg") == (folder / "step-response.svg").read_bytes()
+            assert '<img src="step-response.svg"' in z.read("documentation/index.html").decode()
+        ask('"y", "w"')
+        env = dict(cargo_fmu, CARGO_NET_OFFLINE="true", CARGO_TARGET_DIR=str(ROOT / "target"))
+        code, out = cargo(env, new_crate, "fmu", "build", "--out", str(fmu.parent), *LINUX)
+        assert code != 0 and ("package my-model: metadata.fmu.pictures.step-response: "
+                              "the FMU has no variable named 'w'") in out, out
+    finally:
+        manifest.write_text(text)
 
 
 def test_cargo_fmu_says_what_is_wrong(cargo_fmu, tmp_path):

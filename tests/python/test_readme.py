@@ -1,6 +1,6 @@
-"""Every fmpy recipe in the README and in the guide (docs/export-your-own-model.md) runs as written,
-prints what the page shows, and computes what the tests' own scipy solutions say; the README's
-variable tables are the generated ones, the sources shown are the ones built."""
+"""Every fmpy recipe of the README and of the book (docs/*.md, the guide among them) runs as
+written, prints what the page shows, and computes what the tests' own scipy solutions say; the
+variable tables on the pages are the generated ones, the sources shown are the ones built."""
 import contextlib
 import io
 import os
@@ -10,18 +10,19 @@ import re
 import numpy as np
 import pytest
 
+import docs
 import reference as ref
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-README = (ROOT / "README.md").read_text()
-GUIDE = (ROOT / "docs" / "export-your-own-model.md").read_text()
+GUIDE = docs.PAGES["docs/export-your-own-model.md"]
 
 
-def run_recipe(start, page=README):
-    """Runs the first ```python block after `start` from the repository root, as a reader would;
-    returns the lines it printed (without fmpy's warnings about inputs a signal leaves out), its
-    namespace, and the lines of the ```text block that follows it on the page."""
-    section = page[page.index(start):]
+def run_recipe(start):
+    """Runs the first ```python block after `start` (on the one page that has it) from the
+    repository root, as a reader would; returns the lines it printed (without fmpy's warnings
+    about inputs a signal leaves out), its namespace, and the lines of the ```text block that
+    follows it on the page."""
+    section = docs.section(start)
     block = re.search(r"```python\n(.*?)```(.*?)```text\n(.*?)```", section, re.S)
     code, shown = block.group(1), block.group(3).splitlines()
     out = io.StringIO()
@@ -30,7 +31,7 @@ def run_recipe(start, page=README):
     try:
         os.chdir(ROOT)
         with contextlib.redirect_stdout(out):
-            exec(compile(code, "README recipe", "exec"), namespace)
+            exec(compile(code, start, "exec"), namespace)
     finally:
         os.chdir(cwd)
     lines = [l for l in out.getvalue().splitlines() if not l.startswith("Warning: missing input")]
@@ -38,7 +39,7 @@ def run_recipe(start, page=README):
 
 
 def test_readme_snippet_prints_the_step_response_it_shows(zqc):
-    lines, _, shown = run_recipe("## Using ZenerQuarterCar.fmu")
+    lines, _, shown = run_recipe("# Using ZenerQuarterCar.fmu")
     assert lines == shown
     # Every figure it prints is the exact step response, computed here from the equations.
     for line in lines[:-1]:
@@ -56,7 +57,7 @@ def test_readme_model_exchange_recipe(zqc):
     exact = ref.first_order_hold_response(ref.TABLE_1, False, t, 0.01 * np.sin(2 * np.pi * 5 * t))
     times, first = np.unique(result["time"], return_index=True)
     hub = np.interp(t, times, result["hub.z"][first])
-    # The README's promise for time-varying inputs at its tolerance: within 5e-3 of the range.
+    # The page's promise for time-varying inputs at its tolerance: within 5e-3 of the range.
     assert np.max(np.abs(hub - exact[:, 0])) < 5e-3 * np.max(np.abs(exact[:, 0]))
 
 
@@ -66,18 +67,31 @@ def test_readme_input_derivatives_recipe_is_exact(zqc):
     exact = ref.first_order_hold_response(ref.TABLE_1, False, ns["t"], ns["road"])
     assert np.max(np.abs(np.array(ns["hub"]) - exact[:, 0])) < 1e-12
     assert np.max(np.abs(np.array(ns["body"]) - exact[:, 3])) < 1e-12
-    # And the README's sentence on the exact response and the Model Exchange run's distance from it.
+    # And the page's sentence on the exact response and the Model Exchange run's distance from it.
     hub, body = exact[-1, 0] * 1e3, exact[-1, 3] * 1e3
-    assert f"The exact response to that road is hub.z = {hub:.3f} mm, body.z = {body:.3f} mm" in README
+    page = docs.page_with("<!-- recipe:input-derivatives -->")[1]
+    assert f"The exact response to that road is hub.z = {hub:.3f} mm, body.z = {body:.3f} mm" in page
 
 
-def test_every_python_block_of_the_readme_and_the_guide_is_run_by_a_test():
-    assert len(re.findall(r"```python\n", README)) == 7, "a new recipe in the README needs a test here"
-    assert len(re.findall(r"```python\n", GUIDE)) == 1, "a new recipe in the guide needs a test here"
+def test_every_python_block_of_the_readme_and_the_book_is_run_by_a_test():
+    blocks = {name: len(re.findall(r"```python\n", text)) for name, text in docs.PAGES.items()}
+    assert {name: n for name, n in blocks.items() if n} == {
+        "README.md": 1, "docs/quarter-car.md": 1, "docs/model-exchange.md": 2,
+        "docs/fmi2-or-fmi3.md": 1, "docs/lift-off.md": 1, "docs/ssp.md": 2,
+        "docs/export-your-own-model.md": 1}, "a new recipe on a page needs a test here"
+
+
+def test_the_readmes_quick_start_prints_the_peak_of_the_exact_step_response(zqc):
+    lines, ns, shown = run_recipe("<!-- recipe:quick-start -->")
+    assert lines == shown
+    t = np.arange(1001) * 1e-3
+    body = ref.step_response(ref.TABLE_1, False, t)[:, 3]
+    m = re.match(r"body.z peaks at (\S+) mm, (\S+) s after the step", lines[0])
+    assert abs(float(m.group(1)) - body.max() * 1e3) <= 5.001e-4 and float(m.group(2)) == round(t[body.argmax()], 3)
 
 
 def test_the_guides_recipe_tests_the_derived_oscillator(damped):
-    lines, ns, shown = run_recipe("## 3. Test it in fmpy", GUIDE)
+    lines, ns, shown = run_recipe("## 3. Test it in fmpy")
     assert lines == shown
     # Its closed form, checked against an independent one: scipy's DOP853 at 1e-12.
     from scipy.integrate import solve_ivp
@@ -98,12 +112,12 @@ def test_the_guide_and_the_readme_show_the_oscillator_as_it_is_built_with_its_li
     derived, by_hand = line_count("examples/damped-oscillator/src/lib.rs"), line_count("examples/exact-oscillator/src/lib.rs")
     assert derived <= 60
     assert f"`examples/exact-oscillator/src/lib.rs`, {by_hand} lines" in GUIDE
-    assert f"DampedOscillator.fmu in {derived} lines" in README
-    assert f"ExactOscillator.fmu, {by_hand} lines" in README
+    docs.page_with(f"DampedOscillator.fmu in {derived} lines")
+    docs.page_with(f"ExactOscillator.fmu, {by_hand} lines")
 
 
 def test_the_readmes_line_counts_of_the_derived_examples_are_true():
-    counts = {name: int(n) for name, n in re.findall(r"(\w+)\.fmu(?: the same way)? \((\d+) lines", README)}
+    counts = {name: int(n) for name, n in re.findall(r"(\w+)\.fmu(?: the same way)? \((\d+) lines", docs.page_with("is Robertson.fmu (")[1])}
     folders = {"Robertson": "robertson", "VanDerPol": "van-der-pol", "BouncingBall": "bouncing-ball",
                "Room": "room"}
     assert set(counts) == set(folders), counts
@@ -114,18 +128,20 @@ def test_the_readmes_line_counts_of_the_derived_examples_are_true():
 @pytest.mark.parametrize("name", ["ZenerQuarterCar", "ZenerCorner", "VehicleBody", "IsoRoad"])
 def test_readme_variable_tables_are_the_generated_ones(name, zqc):
     marker = f"<!-- variables:{name} -->\n"
-    start = README.index(marker) + len(marker)
-    end = README.index("<!-- end variables -->", start)
+    page, text = docs.page_with(marker)
+    start = text.index(marker) + len(marker)
+    end = text.index("<!-- end variables -->", start)
     generated = (ROOT / f"target/fmu/{name}.variables.md").read_text()
-    assert README[start:end] == generated, f"regenerate: copy target/fmu/{name}.variables.md into README.md"
+    assert text[start:end] == generated, f"regenerate: copy target/fmu/{name}.variables.md into {page}"
 
 
 def test_the_readme_shows_the_derived_model_as_it_is_built_and_tested():
     marker = "<!-- source:examples/dahlquist/src/lib.rs -->\n```rust\n"
-    start = README.index(marker) + len(marker)
-    shown = README[start:README.index("```", start)]
+    text = docs.page_with(marker)[1]
+    start = text.index(marker) + len(marker)
+    shown = text[start:text.index("```", start)]
     assert shown == (ROOT / "examples/dahlquist/src/lib.rs").read_text()
-    error = README[README.index("error: unknown causality `paramter`"):]
+    error = docs.section("error: unknown causality `paramter`")
     stderr = (ROOT / "fmu-export/tests/derive_errors/unknown_causality.stderr").read_text()
     assert error.startswith(stderr.rstrip("\n") + "\n```")
 
@@ -211,3 +227,16 @@ def test_a_crate_whose_library_has_no_test_harness_has_no_unit_tests_nor_doc_tes
         for source in (ROOT / member / "src").rglob("*.rs"):
             found = re.findall(r"#\[(?:test|cfg\(test\))\]", source.read_text())
             assert not found, f"{source.relative_to(ROOT)} has {found}, but its crate's [lib] says test = false"
+
+
+def test_the_readmes_ride_quick_start_is_what_the_test_command_runs_and_writes_what_it_says():
+    command, = docs.sh_commands("## Quick start: the full-vehicle ride study")
+    script = (docs.ROOT / "scripts" / "test.sh").read_text().splitlines()
+    assert command in script
+    assert script.index(command) < next(i for i, line in enumerate(script) if "-m pytest" in line)
+    out = docs.ROOT / "target" / "ride"
+    if not (out / "ride.csv").is_file():
+        pytest.fail(f"{out / 'ride.csv'} is missing: run `{command}` first")
+    assert (out / "ride.png").read_bytes().startswith(b"\x89PNG\r\n\x1a\n")
+    rows = (out / "ride.csv").read_text().splitlines()
+    assert len(rows) > 2 and all(len(r.split(",")) == len(rows[0].split(",")) for r in rows)

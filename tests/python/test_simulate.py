@@ -463,12 +463,13 @@ def test_an_input_that_is_no_value_of_its_variable_is_refused_before_the_run(car
     assert p.returncode == 1 and "none.fmu" in p.stderr, p.stderr
 
 
-def test_the_readmes_command_runs_as_written_and_the_ball_falls_as_its_closed_form_says(cargo_fmu):
+def test_the_books_command_runs_as_written_and_the_ball_falls_as_its_closed_form_says(cargo_fmu):
     import re
     import shlex
     from author import ROOT
+    import docs
     command = re.search(r"^cargo fmu simulate target/fmu/BouncingBall\.fmu .*$",
-                        (ROOT / "README.md").read_text(), re.M).group(0)
+                        docs.section("cargo fmu simulate target/fmu/BouncingBall.fmu "), re.M).group(0)
     p = subprocess.run(shlex.split(command), capture_output=True, text=True, env=cargo_fmu, cwd=ROOT)
     assert p.returncode == 0, p.stderr
     ours = numbers(p.stdout)

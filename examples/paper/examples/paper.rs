@@ -30,7 +30,7 @@ fn print_closed_forms(p: &Params) {
         k_sub_4(p).powf(0.25)
     );
     println!(
-        "  eq 11  k_eff at the optimum       = {:.1} N/m (corrected; see the README)",
+        "  eq 11  k_eff at the optimum       = {:.1} N/m (corrected; see docs/physics.md)",
         effective_stiffness_at_optimum(p)
     );
     println!(

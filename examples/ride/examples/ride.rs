@@ -28,7 +28,7 @@ use std::path::{Path, PathBuf};
 // The default step: the coupling error falls with the step (first order), and at 0.25 ms the
 // metrics of the settings whose wheels stay on the road are within 0.1 % of their limit; where
 // they leave it a quarter of the time, the landings make them scatter by about 2 % between steps
-// (README, "The ride study").
+// (docs/full-vehicle.md).
 
 struct Options {
     class: RoadClass,

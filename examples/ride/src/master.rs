@@ -19,7 +19,7 @@
 //! every output is read once, right after the step, and only then are the inputs set; a corner's
 //! `mount.force`, which feeds through from its `body.z` input, then reaches the body computed with
 //! the body motion of the previous point, one step late (the two schemes' results differ by a
-//! quantity that falls as h^2: README, "The full vehicle in SSP tools").
+//! quantity that falls as h^2: docs/ssp.md).
 
 use crate::road::Road;
 use fmu_host::{Fmu, Instance, Interface};

@@ -90,7 +90,7 @@ fn same_length(n_values: usize, nvr: usize, what: &str) -> CallResult {
 /// with `check`'s reason.
 ///
 /// # Safety
-/// As for [`super::instance`].
+/// As for `instance`.
 unsafe fn lengths_refused<M: FmuModel>(
     c: fmi3Instance,
     func: Func,
@@ -296,7 +296,7 @@ pub unsafe fn instantiate_scheduled_execution(
 /// fmi3SetDebugLogging.
 ///
 /// # Safety
-/// As for [`super::instance`]; `categories` NULL or `n` valid strings.
+/// As for `instance`; `categories` NULL or `n` valid strings.
 pub unsafe fn set_debug_logging<M: FmuModel>(
     c: fmi3Instance,
     logging_on: fmi3Boolean,
@@ -313,7 +313,7 @@ pub unsafe fn set_debug_logging<M: FmuModel>(
 /// in one call.
 ///
 /// # Safety
-/// As for [`super::instance`].
+/// As for `instance`.
 pub unsafe fn enter_initialization_mode<M: FmuModel>(
     c: fmi3Instance,
     tolerance_defined: fmi3Boolean,
@@ -350,7 +350,7 @@ macro_rules! get_set_in_place3 {
         /// fmi3Get* of this type.
         ///
         /// # Safety
-        /// As for [`super::instance`]; `vr` NULL or `nvr` and `value` NULL or `n_values` elements.
+        /// As for `instance`; `vr` NULL or `nvr` and `value` NULL or `n_values` elements.
         pub unsafe fn $get<M: FmuModel>(
             c: fmi3Instance,
             vr: *const fmi3ValueReference,
@@ -378,7 +378,7 @@ macro_rules! get_set_in_place3 {
         /// fmi3Set* of this type.
         ///
         /// # Safety
-        /// As for [`super::instance`]; `vr` NULL or `nvr` and `value` NULL or `n_values` elements.
+        /// As for `instance`; `vr` NULL or `nvr` and `value` NULL or `n_values` elements.
         pub unsafe fn $set<M: FmuModel>(
             c: fmi3Instance,
             vr: *const fmi3ValueReference,
@@ -426,7 +426,7 @@ get_set_in_place3!(
 /// fmi3GetString.
 ///
 /// # Safety
-/// As for [`super::instance`]; `vr` NULL or `nvr` and `value` NULL or `n_values` elements.
+/// As for `instance`; `vr` NULL or `nvr` and `value` NULL or `n_values` elements.
 pub unsafe fn get_string<M: FmuModel>(
     c: fmi3Instance,
     vr: *const fmi3ValueReference,
@@ -449,7 +449,7 @@ pub unsafe fn get_string<M: FmuModel>(
 /// fmi3SetString.
 ///
 /// # Safety
-/// As for [`super::instance`]; `vr` NULL or `nvr` and `value` NULL or `n_values` elements.
+/// As for `instance`; `vr` NULL or `nvr` and `value` NULL or `n_values` elements.
 pub unsafe fn set_string<M: FmuModel>(
     c: fmi3Instance,
     vr: *const fmi3ValueReference,
@@ -472,7 +472,7 @@ pub unsafe fn set_string<M: FmuModel>(
 /// fmi3GetBoolean.
 ///
 /// # Safety
-/// As for [`super::instance`]; `vr` NULL or `nvr` and `value` NULL or `n_values` elements.
+/// As for `instance`; `vr` NULL or `nvr` and `value` NULL or `n_values` elements.
 pub unsafe fn get_boolean<M: FmuModel>(
     c: fmi3Instance,
     vr: *const fmi3ValueReference,
@@ -505,7 +505,7 @@ pub unsafe fn get_boolean<M: FmuModel>(
 /// fmi3SetBoolean: bytes other than 0 and 1 are refused.
 ///
 /// # Safety
-/// As for [`super::instance`]; `vr` NULL or `nvr` and `value` NULL or `n_values` elements.
+/// As for `instance`; `vr` NULL or `nvr` and `value` NULL or `n_values` elements.
 pub unsafe fn set_boolean<M: FmuModel>(
     c: fmi3Instance,
     vr: *const fmi3ValueReference,
@@ -536,7 +536,7 @@ pub unsafe fn set_boolean<M: FmuModel>(
 /// fmi3GetInt64: the values of enumerations (FMI 3.0 reads an Enumeration as an Int64).
 ///
 /// # Safety
-/// As for [`super::instance`]; `vr` NULL or `nvr` and `value` NULL or `n_values` elements.
+/// As for `instance`; `vr` NULL or `nvr` and `value` NULL or `n_values` elements.
 pub unsafe fn get_int64<M: FmuModel>(
     c: fmi3Instance,
     vr: *const fmi3ValueReference,
@@ -565,7 +565,7 @@ pub unsafe fn get_int64<M: FmuModel>(
 /// fmi3SetInt64: the values of enumerations, each refused unless it is an item.
 ///
 /// # Safety
-/// As for [`super::instance`]; `vr` NULL or `nvr` and `value` NULL or `n_values` elements.
+/// As for `instance`; `vr` NULL or `nvr` and `value` NULL or `n_values` elements.
 pub unsafe fn set_int64<M: FmuModel>(
     c: fmi3Instance,
     vr: *const fmi3ValueReference,
@@ -594,7 +594,7 @@ pub unsafe fn set_int64<M: FmuModel>(
 /// integers but Int64, Binary): no reference is valid, so only an empty call succeeds.
 ///
 /// # Safety
-/// As for [`super::instance`]; `vr` NULL or `nvr` elements.
+/// As for `instance`; `vr` NULL or `nvr` elements.
 pub unsafe fn no_variables<M: FmuModel>(
     c: fmi3Instance,
     func: Func,
@@ -629,7 +629,7 @@ pub unsafe fn no_variables<M: FmuModel>(
 /// fmi3Error with the reason of [`always_refused`].
 ///
 /// # Safety
-/// As for [`super::instance`].
+/// As for `instance`.
 pub unsafe fn not_provided<M: FmuModel>(c: fmi3Instance, func: Func) -> Status {
     let why = always_refused(func).unwrap_or("not provided by this FMU");
     // SAFETY: forwarded contract.
@@ -640,7 +640,7 @@ pub unsafe fn not_provided<M: FmuModel>(c: fmi3Instance, func: Func) -> Status {
 /// elements in both lists.
 ///
 /// # Safety
-/// As for [`super::instance`]; each array NULL or of the length given.
+/// As for `instance`; each array NULL or of the length given.
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn get_directional_derivative<M: FmuModel>(
     c: fmi3Instance,
@@ -682,7 +682,7 @@ pub unsafe fn get_directional_derivative<M: FmuModel>(
 /// would).
 ///
 /// # Safety
-/// As for [`super::instance`]; each array NULL or of the length given.
+/// As for `instance`; each array NULL or of the length given.
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn get_adjoint_derivative<M: FmuModel>(
     c: fmi3Instance,
@@ -734,7 +734,7 @@ pub unsafe fn get_adjoint_derivative<M: FmuModel>(
 /// elements.
 ///
 /// # Safety
-/// As for [`super::instance`]; each array NULL or of the length given.
+/// As for `instance`; each array NULL or of the length given.
 pub unsafe fn get_output_derivatives<M: FmuModel>(
     c: fmi3Instance,
     vr: *const fmi3ValueReference,
@@ -769,7 +769,7 @@ pub unsafe fn get_output_derivatives<M: FmuModel>(
 /// fmi3DoStep: the whole step, never early, no event to handle, nothing terminates.
 ///
 /// # Safety
-/// As for [`super::instance`]; each out pointer valid for one value.
+/// As for `instance`; each out pointer valid for one value.
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn do_step<M: FmuModel>(
     c: fmi3Instance,
@@ -806,7 +806,7 @@ pub unsafe fn do_step<M: FmuModel>(
 /// fmi3UpdateDiscreteStates: FMI 2.0's fmi2NewDiscreteStates with its fields as out pointers.
 ///
 /// # Safety
-/// As for [`super::instance`]; each out pointer valid for one value.
+/// As for `instance`; each out pointer valid for one value.
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn update_discrete_states<M: FmuModel>(
     c: fmi3Instance,
@@ -847,7 +847,7 @@ pub unsafe fn update_discrete_states<M: FmuModel>(
 /// fmi3CompletedIntegratorStep.
 ///
 /// # Safety
-/// As for [`super::instance`]; both out pointers valid for one value.
+/// As for `instance`; both out pointers valid for one value.
 pub unsafe fn completed_integrator_step<M: FmuModel>(
     c: fmi3Instance,
     no_set_prior: fmi3Boolean,
@@ -877,7 +877,7 @@ pub unsafe fn completed_integrator_step<M: FmuModel>(
 /// fmi3GetNumberOfContinuousStates and fmi3GetNumberOfEventIndicators.
 ///
 /// # Safety
-/// As for [`super::instance`]; `n` valid for one `size_t`.
+/// As for `instance`; `n` valid for one `size_t`.
 pub unsafe fn get_number_of<M: FmuModel>(c: fmi3Instance, func: Func, n: *mut usize) -> Status {
     // SAFETY: forwarded contract.
     unsafe {
@@ -896,7 +896,7 @@ pub unsafe fn get_number_of<M: FmuModel>(c: fmi3Instance, func: Func, n: *mut us
 /// functions that no state of this FMU allows: refused by the state machine with the state named.
 ///
 /// # Safety
-/// As for [`super::instance`].
+/// As for `instance`.
 pub unsafe fn never_allowed<M: FmuModel>(c: fmi3Instance, func: Func) -> Status {
     // SAFETY: forwarded contract. The body is reached only if the table allows the call.
     unsafe { call_in::<M>(Standard::Fmi3, c, func, String::new, |_| Ok(Status::Ok)) }

@@ -3,7 +3,7 @@
 //! discretization's lookup), the car's step (the finite-state check, the damper's branch), the binding's `FmuModel::do_step` (input rates), and the instance's `do_step` (the
 //! time, stop-time and finiteness rules, the logging check, the time's update). fmi2DoStep through
 //! the C ABI (`tests/benches/do_step.rs`) adds the entry point: NULL and state-mask checks and the
-//! panic boundary. The differences of the medians are each layer's cost (README, Speed).
+//! panic boundary. The differences of the medians are each layer's cost (docs/speed.md).
 #![allow(missing_docs)] // criterion_group! generates undocumented public functions.
 
 use criterion::{criterion_group, criterion_main, Criterion};

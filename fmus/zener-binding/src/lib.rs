@@ -705,7 +705,8 @@ fn find_roles<K: Kind>() -> Vec<Roles> {
 
 /// A kind's `Kind` impl: its facts (the rest of the ModelInfo is common) and its statics.
 macro_rules! kind {
-    ($kind:ty, corner: $corner:expr, $name:literal, $description:literal, $docs:literal) => {
+    ($kind:ty, corner: $corner:expr, $name:literal, $description:literal, $docs:literal,
+     schematic: [$($schematic:literal)?]) => {
         impl Kind for $kind {
             const CORNER: bool = $corner;
 
@@ -726,7 +727,12 @@ macro_rules! kind {
                     },
                     variables: variables(),
                     // Lift-off and the stops are the same in both FMUs: one section, after each page.
-                    documentation_html: concat!(include_str!($docs), include_str!("contacts.html")),
+                    // The schematic is the book's picture (docs/), inline: the page is one file.
+                    documentation_html: concat!(
+                        $("<figure>\n", include_str!($schematic), "</figure>\n",)?
+                        include_str!($docs),
+                        include_str!("contacts.html")
+                    ),
                     capabilities: Capabilities {
                         event_indicators: SWITCHES,
                         directional_derivatives: true,
@@ -753,7 +759,8 @@ kind!(
     corner: false,
     "ZenerQuarterCar",
     "Relaxation-type (Zener) quarter car with a top mount in series with the shock absorber (Thite et al.)",
-    "quarter_car.html"
+    "quarter_car.html",
+    schematic: ["../../../docs/quarter-car.svg"]
 );
 
 kind!(
@@ -761,7 +768,8 @@ kind!(
     corner: true,
     "ZenerCorner",
     "Zener suspension corner (tyre, hub, spring and shock absorber, top mount) whose body motion is an input, for vehicle co-simulation",
-    "corner.html"
+    "corner.html",
+    schematic: ["../../../docs/corner.svg"]
 );
 
 impl<K: Kind> FmuModel for Zener<K> {
