@@ -380,7 +380,10 @@ pub fn package(
     };
     // The same binaries, documentation and resources in both archives; the description and the
     // platform folders are each standard's.
-    let entries = |xml: String, html: String, binaries: &[(String, &str, Vec<u8>)]| {
+    let entries = |xml: String,
+                   html: String,
+                   binaries: &[(String, &str, Vec<u8>)],
+                   pictures: &[(String, Vec<u8>, u32)]| {
         let mut entries = vec![("modelDescription.xml".to_string(), xml.into_bytes(), 0o644)];
         entries.extend(binaries.iter().map(|(platform, ext, bytes)| {
             (
@@ -394,6 +397,7 @@ pub fn package(
             html.into_bytes(),
             0o644,
         ));
+        entries.extend(pictures.iter().cloned());
         entries.extend(resources.iter().cloned());
         entries
     };
@@ -430,9 +434,8 @@ pub fn package(
             (&path, &xml, &html, &binaries2),
             (&path3, &xml3, &html3, &binaries3),
         ] {
-            let mut all = entries(xml.clone(), html.replacen(marker, &section, 1), binaries);
-            all.extend(files.iter().cloned());
-            write_archive(archive, &all)?;
+            let html = html.replacen(marker, &section, 1);
+            write_archive(archive, &entries(xml.clone(), html, binaries, &files))?;
         }
         Ok(())
     };

@@ -54,6 +54,13 @@ fn layout_timestamps_and_stripped_binary() {
             want.push(dylib);
         }
         want.push("documentation/index.html".to_string());
+        // The pictures its crate asks for ([package.metadata.fmu.pictures]), and their numbers.
+        if name.starts_with("Zener") {
+            for picture in ["step-response", "frequency-response"] {
+                want.push(format!("documentation/{picture}.svg"));
+                want.push(format!("documentation/{picture}.csv"));
+            }
+        }
         if name.starts_with("Zener") {
             want.push("resources/damper_map.csv".to_string());
         }
