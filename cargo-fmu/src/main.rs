@@ -13,6 +13,7 @@
 
 mod check;
 mod cross_check;
+mod link_order;
 mod new;
 mod package;
 mod pictures;
@@ -25,6 +26,24 @@ mod stamp;
 use package::{build, discover, package, run_build, summary, windows_toolchain, WINDOWS_TARGET};
 use platforms::{Linker, Platform};
 use std::path::PathBuf;
+
+/// The profile run of link_order.rs's child process.
+fn trace(order: &std::path::Path, args: &[String]) -> u8 {
+    #[cfg(all(target_os = "linux", target_arch = "x86_64"))]
+    let result = link_order::trace::run(order, args);
+    #[cfg(not(all(target_os = "linux", target_arch = "x86_64")))]
+    let result: Result<(), String> = Err(format!(
+        "no profile on this platform ({} {args:?})",
+        order.display()
+    ));
+    match result {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("cargo fmu: profile: {e}");
+            1
+        }
+    }
+}
 
 /// Each command's usage, as `cargo fmu COMMAND --help` prints it.
 const NEW_USAGE: &str = "  cargo fmu new NAME [--fmu-export PATH]
@@ -132,6 +151,17 @@ fn build_command(mut it: std::slice::Iter<'_, String>) -> Result<(), String> {
     for c in &crates {
         let p = package(c, &binaries, &out, &built).map_err(|e| format!("{}: {e}", c.package))?;
         println!("{}", summary(&p));
+        // What the ordered link of this machine's binary did (link_order.rs).
+        let host = platforms::HOST.built(&binaries, &c.lib_name);
+        match link_order::note(&host) {
+            Some(n) if n.starts_with("ordered ") => println!(
+                "  {}: code laid out in the order of its first run ({} functions first)",
+                platforms::HOST.name,
+                n.trim_start_matches("ordered ")
+            ),
+            Some(n) => eprintln!("cargo fmu: warning: {}: {n}", c.package),
+            None => {}
+        }
         packaged.push(p);
     }
     let built = packaged
@@ -267,7 +297,16 @@ fn run(args: &[String]) -> Result<(), String> {
 }
 
 fn main() {
+    // Started by rustc as the linker of an FMU build (link_order.rs): rustc's arguments, as given.
+    if let Some(linker) = std::env::var_os(link_order::LINKER_ENV) {
+        let code = link_order::link(linker, std::env::args_os().skip(1).collect());
+        std::process::exit(code);
+    }
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if let Some(order) = std::env::var_os(link_order::TRACE_ENV) {
+        let code = trace(std::path::Path::new(&order), &args);
+        fmu_host::exit_skipping_finalizers(code)
+    }
     let code = match run(&args) {
         Ok(()) => 0,
         Err(e) => {

@@ -157,6 +157,21 @@ pub fn build(
     if let Some(t) = target {
         cmd.args(["--target", t]);
     }
+    // This machine's binaries are linked in the order of their first run (link_order.rs); a
+    // cross build links its build scripts and proc macros through the same wrapper, so that cargo
+    // finds them built with the linker of the last build and builds nothing again.
+    cmd.envs(crate::link_order::wrapper_env(&binaries.target_dir)?);
+    if target.is_none() {
+        // The profile runs each model with its resources, as a host does.
+        let resources: serde_json::Map<String, serde_json::Value> = crates
+            .iter()
+            .filter_map(|c| Some((c.lib_name.clone(), c.resources.as_ref()?.to_str()?.into())))
+            .collect();
+        cmd.env(
+            crate::link_order::RESOURCES_ENV,
+            serde_json::Value::Object(resources).to_string(),
+        );
+    }
     if target == Some(WINDOWS_TARGET) {
         // For crates anywhere: Debian's cross linker, and no timestamp in the PE header, so that
         // two builds agree. Only here: cargo joins these flags to any a config file gives, and
@@ -248,7 +263,7 @@ pub fn self_description(binary: &Path) -> PackageResult<SelfDescription> {
 }
 
 /// Files below `dir`, as (path inside `prefix`, contents), sorted by name.
-fn folder_entries(dir: &Path, prefix: &str) -> PackageResult<Vec<(String, Vec<u8>, u32)>> {
+pub fn folder_entries(dir: &Path, prefix: &str) -> PackageResult<Vec<(String, Vec<u8>, u32)>> {
     let mut out = vec![];
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {

@@ -414,6 +414,8 @@ pub fn zig_build_command(
     for p in platforms.iter().filter(|p| p.linker == Linker::Zig) {
         cmd.args(["--target", p.target]);
     }
+    // The build scripts and proc macros: linked as in the host's build (package::build).
+    cmd.envs(crate::link_order::wrapper_env(&binaries.target_dir)?);
     Ok(cmd)
 }
 

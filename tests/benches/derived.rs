@@ -615,12 +615,12 @@ fn pair_ns(vdp: &Fmu, h: f64, fmu_first: bool) -> (f64, f64) {
 /// beforehand (as a host loads it once), and prints `cold/fmu/H <ns>` and `cold/textbook/H <ns>`,
 /// and `cold/instantiate/H <ns>`, the part of the FMU's run that was its first fmi2Instantiate,
 /// and the minor page faults of each (`cold/faults/{fmu,textbook,instantiate}/H`); with
-/// `--populated`, the library's pages all mapped beforehand (see [`populate`]).
+/// `--populated`, the library's pages all mapped beforehand (see [`populate`]); with `--fmu FILE`,
+/// that build of VanDerPol instead of the packaged one (scripts/bench_link_order.sh).
 /// The FMU's first run pays what a host's first pays: the model's tables and GUID built on first
 /// use, the first page faults of its code. scripts/bench.sh runs it in fresh processes, each
 /// order as often.
-fn cold(h: f64, fmu_first: bool, populated: bool) {
-    let vdp = Fmu::packaged("VanDerPol");
+fn cold(vdp: &Fmu, h: f64, fmu_first: bool, populated: bool) {
     if populated {
         populate(&vdp.binary);
     }
@@ -646,7 +646,7 @@ fn cold(h: f64, fmu_first: bool, populated: bool) {
     };
     let book_timed = || {
         let before = minor_faults();
-        let t = whole_run_ns(&vdp, false, h);
+        let t = whole_run_ns(vdp, false, h);
         (t, minor_faults() - before)
     };
     let ((fmu, instantiate, (instantiate_faults, fmu_faults)), (book, book_faults)) = if fmu_first {
@@ -712,8 +712,11 @@ fn minor_faults() -> u64 {
 /// prints `paired/<fmu|textbook>/H <ns>` (the medians) and `paired/ratio/H <r>` (the median of
 /// the N ratios of a pair). The machine drifts between slower and faster phases that last longer
 /// than one of criterion's benchmarks, which moves criterion's FMU / textbook ratio by 0.1 and
-/// more from one run to the next; the two runs of a pair see the same phase.
-fn paired(h: f64, n: usize) {
+/// more from one run to the next; the two runs of a pair see the same phase. With `--instance`
+/// it also prints `paired/instance_ratio/H`, fmu-export's `Instance` run in this executable
+/// against the textbook, and `paired/stack_offset/H`, where the stack lies within its page
+/// (scripts/bench_processes.sh).
+fn paired(h: f64, n: usize, instance: bool) {
     let vdp = Fmu::packaged("VanDerPol");
     // Warm: code, caches and the model's tables.
     for _ in 0..3 {
@@ -733,6 +736,23 @@ fn paired(h: f64, n: usize) {
     println!("paired/fmu/{h} {}", median(&mut fmus));
     println!("paired/textbook/{h} {}", median(&mut books));
     println!("paired/ratio/{h} {}", median(&mut ratios));
+    if instance {
+        // The same code without the C ABI, in this executable: whether a slow process is slow
+        // there too (docs/speed.md), and where this process's stack lies within its page.
+        let mut ratios = vec![];
+        for _ in 0..n {
+            let start = std::time::Instant::now();
+            black_box(instance_run(20.0, h));
+            let i = start.elapsed().as_nanos() as f64;
+            ratios.push(i / whole_run_ns(&vdp, false, h));
+        }
+        println!("paired/instance_ratio/{h} {}", median(&mut ratios));
+        let local = 0u64;
+        println!(
+            "paired/stack_offset/{h} {}",
+            black_box(&local as *const u64 as usize) % 4096
+        );
+    }
 }
 
 /// The argument after `--flag` at `at` in `args`, parsed and accepted by `ok`; else the usage.
@@ -754,20 +774,33 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let step = |h: &f64| *h > 0.0 && h.is_finite();
     if let Some(i) = args.iter().position(|a| a == "--cold") {
-        let usage = "usage: derived --cold STEP fmu-first|textbook-first [--populated]";
+        let usage =
+            "usage: derived --cold STEP fmu-first|textbook-first [--populated] [--fmu FILE]";
         let h = argument(&args, i + 1, usage, step);
         let fmu_first = match args.get(i + 2).map(String::as_str) {
             Some("fmu-first") => true,
             Some("textbook-first") => false,
             _ => panic!("{usage}"),
         };
-        cold(h, fmu_first, args.iter().any(|a| a == "--populated"));
+        let fmu = match args.iter().position(|a| a == "--fmu") {
+            Some(k) => {
+                let path = args.get(k + 1).unwrap_or_else(|| panic!("{usage}"));
+                Fmu::load(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{path}: {e}"))
+            }
+            None => Fmu::packaged("VanDerPol"),
+        };
+        cold(&fmu, h, fmu_first, args.iter().any(|a| a == "--populated"));
         return;
     }
     if let Some(i) = args.iter().position(|a| a == "--paired") {
-        let usage = "usage: derived --paired STEP PAIRS";
+        let usage = "usage: derived --paired STEP PAIRS [--instance]";
         let h = argument(&args, i + 1, usage, step);
-        paired(h, argument(&args, i + 2, usage, |&n: &usize| n > 0));
+        let instance = args.iter().any(|a| a == "--instance");
+        paired(
+            h,
+            argument(&args, i + 2, usage, |&n: &usize| n > 0),
+            instance,
+        );
         return;
     }
     benches();

@@ -45,7 +45,21 @@ def build(env, crate, source=None, identifier="MyModel", every_platform=False):
     code, out = cargo(shared, crate, "fmu", "build", "--out", str(out_dir),
                       *(PLATFORMS if every_platform else LINUX))
     assert code == 0, out
+    # This machine's binary is linked again in the order of its first run (link_order.rs).
+    assert re.search(r"^  x86_64-linux: code laid out in the order of its first run \(\d+ functions first\)$",
+                     out, re.M), out
     return out_dir / f"{identifier}.fmu", out_dir / "fmi3" / f"{identifier}.fmu"
+
+
+def first_run_layout(fmu):
+    """Where the linux64 library of `fmu` has each exported function: {name: address}, read with
+    binutils' nm, not with the packager's own reader."""
+    import tempfile, zipfile
+    with zipfile.ZipFile(fmu) as z, tempfile.TemporaryDirectory() as tmp:
+        name = next(n for n in z.namelist() if n.startswith("binaries/linux64/"))
+        path = z.extract(name, tmp)
+        out = subprocess.run(["nm", "-D", "--defined-only", path], capture_output=True, text=True, check=True).stdout
+    return {f[2]: int(f[0], 16) for f in (line.split() for line in out.splitlines()) if len(f) == 3}
 
 
 def cargo(env, cwd, *args):

@@ -13,7 +13,7 @@ from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
 import docs
-from author import LINUX, PLATFORMS, ROOT, build, cargo
+from author import first_run_layout, LINUX, PLATFORMS, ROOT, build, cargo
 
 OSCILLATOR = '''//! A mass on a spring with viscous damping, written outside the fmu-export repository.
 
@@ -146,6 +146,14 @@ def test_cargo_fmu_new_build_check_and_simulate_outside_the_repository(cargo_fmu
         assert out.rstrip().endswith(
             "platforms: x86_64-linux, aarch64-linux, x86_64-windows, x86_64-darwin, aarch64-darwin"), out
     assert validate_fmu(str(fmu)) == [] and validate_fmu(str(fmu3)) == []
+    # The functions of a host's first run come first in the library, those of no first run after
+    # them: an unordered link had fmi2Instantiate 260 KiB into VanDerPol's code.
+    at = first_run_layout(fmu)
+    first_run = [at[f] for f in ["fmi2Instantiate", "fmi2SetupExperiment", "fmi2EnterInitializationMode",
+                                 "fmi2ExitInitializationMode", "fmi2DoStep", "fmi2GetReal", "fmi2FreeInstance"]]
+    assert max(first_run) - min(first_run) < 128 * 1024, {f: hex(a) for f, a in at.items()}
+    assert all(at[f] > max(first_run) for f in ["fmi2GetFMUstate", "fmi2SerializeFMUstate", "fmi2Reset",
+                                                "fmi2SetDebugLogging", "fmi2GetDirectionalDerivative"])
     # The FMI 3.0 archive of the same build gives the same numbers, bit for bit.
     for fmi_type in ["CoSimulation", "ModelExchange"]:
         a = simulate_fmu(str(fmu), fmi_type=fmi_type, output_interval=1e-2)

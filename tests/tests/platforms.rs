@@ -11,6 +11,9 @@
 //!
 //! These binaries are built and checked here, never run: no Mach-O runs on Linux; the aarch64
 //! Linux ones run under qemu-user in tests/python/test_aarch64.py.
+//!
+//! The x86_64 Linux library's layout is read here too: the code of a host's first run comes
+//! first (cargo fmu's ordered link, cargo-fmu/src/link_order.rs).
 
 use fmu_host_tests::{fmu_dir, ALL_FMUS};
 use goblin::mach::{load_command::CommandVariant, Mach, MachO};
@@ -155,6 +158,75 @@ fn every_binary_this_machine_cannot_run_is_of_its_platform_and_exports_what_linu
             assert!(
                 slice.slice(&universal) == bytes.as_slice(),
                 "{name}: darwin64's slice of CPU type {cpu:#x} is FMI 3.0's binary"
+            );
+        }
+    }
+}
+
+/// The functions of a host's first Co-Simulation run, as fmpy calls them.
+const FIRST_RUN: [&str; 8] = [
+    "fmi2Instantiate",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2DoStep",
+    "fmi2GetReal",
+    "fmi2Terminate",
+    "fmi2FreeInstance",
+];
+
+/// Functions no first run calls, of either interface.
+const NOT_RUN: [&str; 8] = [
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2SetDebugLogging",
+    "fmi2Reset",
+    "fmi2CancelStep",
+    "fmi2GetDirectionalDerivative",
+];
+
+#[test]
+fn each_linux_librarys_first_run_is_laid_out_together_at_the_start_of_its_code() {
+    for name in ALL_FMUS {
+        let bytes = member(
+            &format!("{name}.fmu"),
+            &format!("binaries/linux64/{name}.so"),
+        )
+        .expect("a linux64 binary");
+        let elf = goblin::elf::Elf::parse(&bytes).expect("an ELF");
+        let text = elf
+            .section_headers
+            .iter()
+            .find(|h| elf.shdr_strtab.get_at(h.sh_name) == Some(".text"))
+            .expect("a .text section");
+        let address = |f: &str| {
+            elf.dynsyms
+                .iter()
+                .find(|s| s.st_shndx != 0 && elf.dynstrtab.get_at(s.st_name) == Some(f))
+                .unwrap_or_else(|| panic!("{name} exports {f}"))
+                .st_value
+        };
+        let run: Vec<u64> = FIRST_RUN.iter().map(|f| address(f)).collect();
+        let last = *run.iter().max().unwrap();
+        let into = |a: u64| (a - text.sh_addr) / 1024;
+        // A first run's code is some 50 KiB in a derived model, 190 KiB in the quarter car (its
+        // instantiate reads the damper map, its step has the contacts): together, first. The
+        // plain link had VanDerPol's fmi2Instantiate 260 KiB into its code.
+        assert!(
+            into(last) < 256 && into(*run.iter().min().unwrap()) < 16,
+            "{name}: a first run's functions lie {} to {} KiB into the {} KiB of code",
+            into(*run.iter().min().unwrap()),
+            into(last),
+            text.sh_size / 1024
+        );
+        for f in NOT_RUN {
+            assert!(
+                address(f) > last,
+                "{name}: {f} ({} KiB into the code) lies among a first run's (up to {} KiB)",
+                into(address(f)),
+                into(last)
             );
         }
     }
