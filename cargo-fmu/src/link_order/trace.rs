@@ -140,22 +140,45 @@ fn functions(library: &Path) -> Result<Vec<Function>, String> {
         .collect())
 }
 
-/// Where the library at `path` is loaded: the start of its mapping at file offset 0.
-fn base_of(path: &Path) -> Result<usize, String> {
+/// One mapping of a file into this process, as /proc/self/maps lists it.
+struct Mapping {
+    start: usize,
+    end: usize,
+    executable: bool,
+    /// Its offset in the file.
+    offset: usize,
+}
+
+/// The mappings of the file at `path` in this process.
+fn mappings(path: &Path) -> Result<Vec<Mapping>, String> {
     let path = path
         .canonicalize()
         .map_err(|e| format!("{}: {e}", path.display()))?;
     let maps = std::fs::read_to_string("/proc/self/maps").map_err(|e| e.to_string())?;
-    maps.lines()
+    let hex = |t: &str| usize::from_str_radix(t, 16).ok();
+    Ok(maps
+        .lines()
         .filter(|l| l.ends_with(&*path.to_string_lossy()))
-        .find_map(|l| {
+        .filter_map(|l| {
             let mut f = l.split_whitespace();
-            let range = f.next()?;
-            let offset = f.nth(1)?;
-            (usize::from_str_radix(offset, 16).ok()? == 0)
-                .then(|| usize::from_str_radix(range.split_once('-')?.0, 16).ok())
-                .flatten()
+            let (start, end) = f.next()?.split_once('-')?;
+            let perms = f.next()?;
+            Some(Mapping {
+                start: hex(start)?,
+                end: hex(end)?,
+                executable: perms.contains('x'),
+                offset: hex(f.next()?)?,
+            })
         })
+        .collect())
+}
+
+/// Where the library at `path` is loaded: the start of its mapping at file offset 0.
+fn base_of(path: &Path) -> Result<usize, String> {
+    mappings(path)?
+        .iter()
+        .find(|m| m.offset == 0)
+        .map(|m| m.start)
         .ok_or_else(|| format!("{} is not mapped", path.display()))
 }
 
@@ -216,32 +239,14 @@ fn arm(sorted: Vec<(usize, usize)>, libraries: &[&Path]) -> Result<(), String> {
 
 /// The executable mappings of the `libraries` in this process.
 fn executable_regions(libraries: &[&Path]) -> Result<Vec<(usize, usize)>, String> {
-    let maps = std::fs::read_to_string("/proc/self/maps").map_err(|e| e.to_string())?;
-    let paths = libraries
-        .iter()
-        .map(|p| {
-            p.canonicalize()
-                .map_err(|e| format!("{}: {e}", p.display()))
-        })
-        .collect::<Result<Vec<_>, _>>()?;
     let mut regions = vec![];
-    for l in maps
-        .lines()
-        .filter(|l| paths.iter().any(|p| l.ends_with(&*p.to_string_lossy())))
-    {
-        let mut f = l.split_whitespace();
-        let (Some(range), Some(perms)) = (f.next(), f.next()) else {
-            continue;
-        };
-        let Some((a, b)) = range.split_once('-') else {
-            continue;
-        };
-        let (Ok(a), Ok(b)) = (usize::from_str_radix(a, 16), usize::from_str_radix(b, 16)) else {
-            continue;
-        };
-        if perms.contains('x') {
-            regions.push((a, b));
-        }
+    for library in libraries {
+        regions.extend(
+            mappings(library)?
+                .into_iter()
+                .filter(|m| m.executable)
+                .map(|m| (m.start, m.end)),
+        );
     }
     Ok(regions)
 }
