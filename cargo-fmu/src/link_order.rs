@@ -342,7 +342,8 @@ fn resources_of(
 }
 
 /// Stamps the library, packs it into an FMI 2.0 and an FMI 3.0 archive with its `resources`, and
-/// runs both in a child process that writes the order of the functions it called into `order`.
+/// runs both in a child process that writes into `order` the stamp's symbol and the functions
+/// it called, in the order it first called them.
 fn profile(
     library: &Path,
     resources: &[(String, Vec<u8>, u32)],
@@ -393,7 +394,8 @@ fn profile(
         ));
     }
     let text = std::fs::read_to_string(order).map_err(|e| format!("{}: {e}", order.display()))?;
-    Ok(text.lines().count())
+    // The first line names the stamp (see trace::run), the rest the functions.
+    Ok(text.lines().count().saturating_sub(1))
 }
 
 use model_description as md;

@@ -456,8 +456,7 @@ fn chart(
     rows: &[(f64, Vec<f64>)],
     axes: Axes,
 ) -> Result<String, String> {
-    plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())
-        .map_err(|_| "the embedded font does not load".to_string())?;
+    crate::plot::embedded_font()?;
     let fail = |e: &dyn std::fmt::Display| format!("drawing '{title}': {e}");
     let values = rows.iter().flat_map(|(_, v)| v.iter().copied());
     let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| {

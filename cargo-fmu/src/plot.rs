@@ -24,8 +24,7 @@ pub(crate) fn plot(run: &Run, file: &Path) -> Result<(), String> {
     if numeric.is_empty() {
         return Err(fail(&"the run has no numeric output to plot"));
     }
-    plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())
-        .map_err(|_| fail(&"the embedded font does not load"))?;
+    embedded_font().map_err(|e| fail(&e))?;
     let height = PANEL * numeric.len() as u32;
     let root = BitMapBackend::new(file, (WIDTH, height)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(&e))?;
@@ -76,4 +75,11 @@ pub(crate) fn plot(run: &Run, file: &Path) -> Result<(), String> {
             .map_err(|e| fail(&e))?;
     }
     root.present().map_err(|e| fail(&e))
+}
+
+/// Registers the embedded DejaVu Sans as plotters' sans-serif, which every picture of the
+/// packager is drawn with (the same bytes on every machine, whatever fonts it has).
+pub(crate) fn embedded_font() -> Result<(), String> {
+    plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())
+        .map_err(|_| "the embedded font does not load".to_string())
 }

@@ -48,8 +48,8 @@ fn slices(binary: &[u8]) -> Result<Vec<Range<usize>>, String> {
         .collect()
 }
 
-/// The offset of the one stamp in `slice`.
-fn find(slice: &[u8]) -> Result<usize, String> {
+/// The offset of the one stamp in `slice` (a thin binary, or one slice of a universal one).
+pub fn find(slice: &[u8]) -> Result<usize, String> {
     let mut hits = slice
         .windows(MARKER.len())
         .enumerate()

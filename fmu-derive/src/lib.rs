@@ -1419,6 +1419,9 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
                     })
                 }
 
+                // A derived model starts from its Default: no file of the FMU's.
+                const READS_RESOURCES: bool = false;
+
                 fn instantiate(
                     _resources: ::core::option::Option<&::std::path::Path>,
                 ) -> ::fmu_export::ModelResult<Self> {

@@ -401,8 +401,7 @@ pub unsafe fn instantiate<M: FmuModel>(
                 Err(e) => return fail(&logger, e),
             };
             match crate::resources::file_uri_to_path(uri) {
-                // A folder that does not exist is no resource folder: FMUs without resources get one.
-                Ok(p) => p.is_dir().then_some(p),
+                Ok(p) => crate::resources::folder::<M>(p),
                 // Hosts with nothing to pass pass "" as often as NULL: no resources either. A model
                 // that needs one says so when it looks for it.
                 Err(_) if uri.is_empty() => None,

@@ -659,8 +659,15 @@ pub trait FmuModel: Clone + Sized + 'static {
     /// The model's static facts; built once.
     fn info() -> &'static ModelInfo<Self>;
 
+    /// Whether the model reads the FMU's resources folder. Where it does not (the derive's models),
+    /// instantiation does not ask the file system whether the host's folder exists, which is the
+    /// largest part of a process's first fmi2Instantiate after the code's first faults (some
+    /// 10 us here), and [`Self::instantiate`] and [`Self::restore`] get None.
+    const READS_RESOURCES: bool = true;
+
     /// A new model with every variable at its start value. `resources` is the FMU's resources
-    /// folder, when the host gave one.
+    /// folder, when the host gave one that exists (and the model [reads
+    /// one](Self::READS_RESOURCES)).
     fn instantiate(resources: Option<&Path>) -> ModelResult<Self>;
 
     /// Brings computed values up to date after parameters or discrete inputs were set (called, when

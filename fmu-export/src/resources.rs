@@ -48,6 +48,13 @@ pub fn file_uri_to_path(uri: &str) -> Result<PathBuf, String> {
     }))
 }
 
+/// The resources folder a model of type `M` gets from the host's `path`: None where the folder
+/// does not exist (an FMU without resources gets a location all the same) and where `M` reads
+/// none, which then costs no file-system call ([`crate::FmuModel::READS_RESOURCES`]).
+pub fn folder<M: crate::FmuModel>(path: PathBuf) -> Option<PathBuf> {
+    (M::READS_RESOURCES && path.is_dir()).then_some(path)
+}
+
 /// `/C:/dir` is how a `file:` URI writes the Windows path `C:/dir`.
 fn without_slash_before_drive(path: &str) -> &str {
     let b = path.as_bytes();

@@ -141,3 +141,12 @@ fn each_pass_that_changes_something_counts_and_a_quiet_one_ends_the_iteration() 
     assert!(!fmu_export::model::settle_events(0.0, || m.event_update(0.0)).unwrap());
     assert_eq!(m.passes, 1);
 }
+
+#[test]
+fn a_derived_model_reads_no_resources_so_instantiation_looks_none_up() {
+    const { assert!(!<Heated as FmuModel>::READS_RESOURCES) };
+    // The host's folder exists, and the model gets None all the same: its instantiate starts
+    // from Default and never opens a file.
+    let existing = std::env::temp_dir();
+    assert_eq!(fmu_export::resources::folder::<Heated>(existing), None);
+}

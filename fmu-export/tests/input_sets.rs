@@ -140,3 +140,15 @@ fn a_refused_input_sets_none_of_its_call() {
         assert_eq!(read(&mut i), [4.0, 3.0]);
     }
 }
+
+#[test]
+fn a_model_that_reads_resources_gets_the_hosts_folder_where_it_exists() {
+    const { assert!(<Valve as FmuModel>::READS_RESOURCES, "the trait's default") };
+    let existing = std::env::temp_dir();
+    assert_eq!(
+        fmu_export::resources::folder::<Valve>(existing.clone()),
+        Some(existing.clone())
+    );
+    let missing = existing.join("no folder of fmu-export's input_sets test");
+    assert_eq!(fmu_export::resources::folder::<Valve>(missing), None);
+}

@@ -62,6 +62,19 @@ def first_run_layout(fmu):
     return {f[2]: int(f[0], 16) for f in (line.split() for line in out.splitlines()) if len(f) == 3}
 
 
+def stamp_and_read_only_data(fmu):
+    """Where the linux64 library of `fmu` holds fmu-export's identity stamp (found by its marker)
+    and where its .rodata starts, as file offsets, the second read with binutils' readelf."""
+    import re, tempfile, zipfile
+    with zipfile.ZipFile(fmu) as z, tempfile.TemporaryDirectory() as tmp:
+        name = next(n for n in z.namelist() if n.startswith("binaries/linux64/"))
+        path = z.extract(name, tmp)
+        out = subprocess.run(["readelf", "-SW", path], capture_output=True, text=True, check=True).stdout
+        stamp = open(path, "rb").read().find(b"fmu-export:identity:v1\0\x7f")
+    rodata = re.search(r"\s\.rodata\s+PROGBITS\s+[0-9a-f]+\s+([0-9a-f]+)", out)
+    return stamp, int(rodata.group(1), 16)
+
+
 def cargo(env, cwd, *args):
     r = subprocess.run(["cargo", *args], cwd=cwd, env=env, capture_output=True, text=True)
     return r.returncode, r.stdout + r.stderr

@@ -13,7 +13,7 @@ from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
 import docs
-from author import first_run_layout, LINUX, PLATFORMS, ROOT, build, cargo
+from author import first_run_layout, stamp_and_read_only_data, LINUX, PLATFORMS, ROOT, build, cargo
 
 OSCILLATOR = '''//! A mass on a spring with viscous damping, written outside the fmu-export repository.
 
@@ -154,6 +154,10 @@ def test_cargo_fmu_new_build_check_and_simulate_outside_the_repository(cargo_fmu
     assert max(first_run) - min(first_run) < 128 * 1024, {f: hex(a) for f, a in at.items()}
     assert all(at[f] > max(first_run) for f in ["fmi2GetFMUstate", "fmi2SerializeFMUstate", "fmi2Reset",
                                                 "fmi2SetDebugLogging", "fmi2GetDirectionalDerivative"])
+    # fmi2Instantiate's first read of its data, the identity stamp, opens the read-only data, in
+    # the window of the relocations that the loader read already.
+    stamp, rodata = stamp_and_read_only_data(fmu)
+    assert stamp == rodata, (hex(stamp), hex(rodata))
     # The FMI 3.0 archive of the same build gives the same numbers, bit for bit.
     for fmi_type in ["CoSimulation", "ModelExchange"]:
         a = simulate_fmu(str(fmu), fmi_type=fmi_type, output_interval=1e-2)

@@ -375,6 +375,33 @@ fn instantiation_refuses_what_it_cannot_work_with() {
     }
 }
 
+/// A derived model reads no resources (fmu-export's `READS_RESOURCES`), so its fmi2Instantiate
+/// does not look the folder up; the location is checked all the same.
+#[test]
+fn a_derived_model_checks_the_resource_location_it_does_not_read() {
+    let fmu = Fmu::packaged("VanDerPol");
+    for uri in [
+        "http://example.com/resources",
+        "file://remote-host/resources",
+    ] {
+        let log = fmu
+            .try_instantiate_with_uri("uri", uri)
+            .err()
+            .unwrap_or_else(|| panic!("{uri} accepted"));
+        assert!(
+            log.last().is_some_and(|l| l.message.contains(uri)),
+            "{uri}: {log:?}"
+        );
+    }
+    // A folder that exists (the temporary folder), one that does not, none.
+    let existing = format!("file://{}", std::env::temp_dir().display());
+    for uri in ["", "file:///nowhere/at/all", existing.as_str()] {
+        let inst = fmu.try_instantiate_with_uri("vdp", uri).expect("starts");
+        inst.initialize();
+        assert_eq!(inst.do_step(0.0, 1e-3), OK, "{uri:?}");
+    }
+}
+
 #[test]
 fn a_step_too_long_to_compute_is_refused_and_keeps_the_state() {
     let fmu = zqc();

@@ -187,20 +187,73 @@ const NOT_RUN: [&str; 8] = [
     "fmi2GetDirectionalDerivative",
 ];
 
+/// fmi2Instantiate's first read of the library's data is the identity stamp: first in the
+/// read-only data, it lies in the kernel's 64 KiB window of the dynamic relocations before it,
+/// which the loader has read (and so mapped) already; linked where it fell, it cost the first
+/// instantiate a page fault of its own.
+#[test]
+fn each_linux_librarys_identity_stamp_opens_its_read_only_data() {
+    for name in ALL_FMUS {
+        let bytes = linux_library(name);
+        let elf = goblin::elf::Elf::parse(&bytes).expect("an ELF");
+        let rodata = section(&elf, ".rodata");
+        let marker = fmu_export::stamp::MARKER;
+        let stamp = bytes
+            .windows(marker.len())
+            .position(|w| w == marker)
+            .expect("the stamp's marker") as u64;
+        assert_eq!(
+            stamp,
+            rodata.sh_offset,
+            "{name}: the stamp lies {} bytes into .rodata, not at its start",
+            stamp as i64 - rodata.sh_offset as i64
+        );
+        let relocations_end = elf
+            .section_headers
+            .iter()
+            .filter(|h| {
+                elf.shdr_strtab
+                    .get_at(h.sh_name)
+                    .is_some_and(|n| n.starts_with(".rela"))
+            })
+            .map(|h| h.sh_offset + h.sh_size)
+            .max()
+            .expect("dynamic relocations");
+        assert_eq!(
+            (relocations_end - 1) / WINDOW,
+            stamp / WINDOW,
+            "{name}: the stamp at {stamp:#x} is not in the 64 KiB window of the relocations' end \
+             ({relocations_end:#x})"
+        );
+    }
+}
+
+/// What the kernel maps around a page fault in a file's mapping (fault_around_bytes).
+const WINDOW: u64 = 64 * 1024;
+
+/// The linux64 library of the packaged FMU `name`.
+fn linux_library(name: &str) -> Vec<u8> {
+    member(
+        &format!("{name}.fmu"),
+        &format!("binaries/linux64/{name}.so"),
+    )
+    .expect("a linux64 binary")
+}
+
+/// The section `name` of `elf`.
+fn section<'a>(elf: &'a goblin::elf::Elf<'_>, name: &str) -> &'a goblin::elf::SectionHeader {
+    elf.section_headers
+        .iter()
+        .find(|h| elf.shdr_strtab.get_at(h.sh_name) == Some(name))
+        .unwrap_or_else(|| panic!("a {name} section"))
+}
+
 #[test]
 fn each_linux_librarys_first_run_is_laid_out_together_at_the_start_of_its_code() {
     for name in ALL_FMUS {
-        let bytes = member(
-            &format!("{name}.fmu"),
-            &format!("binaries/linux64/{name}.so"),
-        )
-        .expect("a linux64 binary");
+        let bytes = linux_library(name);
         let elf = goblin::elf::Elf::parse(&bytes).expect("an ELF");
-        let text = elf
-            .section_headers
-            .iter()
-            .find(|h| elf.shdr_strtab.get_at(h.sh_name) == Some(".text"))
-            .expect("a .text section");
+        let text = section(&elf, ".text");
         let address = |f: &str| {
             elf.dynsyms
                 .iter()

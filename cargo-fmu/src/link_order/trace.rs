@@ -89,7 +89,11 @@ pub fn run(order: &Path, args: &[String]) -> Result<(), String> {
         simulate3(&fmu3, settings).map_err(|e| format!("FMI 3.0 {interface:?}: {e}"))?;
     }
     let hits = disarm();
-    let mut text = String::new();
+    // The stamp first in its section: fmi2Instantiate reads it before anything else there, and
+    // at the start of the read-only data it shares the kernel's 64 KiB window with the dynamic
+    // relocations, which the loader has read by then; where it was linked, 40 KiB further on,
+    // its read cost the first instantiate a page fault of its own (some 4 us).
+    let mut text = format!("{}\n", stamp_symbol(Path::new(library))?);
     for k in hits {
         for name in &functions[k].names {
             text.push_str(name);
@@ -138,6 +142,27 @@ fn functions(library: &Path) -> Result<Vec<Function>, String> {
             }
         })
         .collect())
+}
+
+/// The name of the symbol of fmu-export's identity stamp ([`crate::stamp`] finds it by its
+/// marker) in `library`.
+fn stamp_symbol(library: &Path) -> Result<String, String> {
+    let bytes = std::fs::read(library).map_err(|e| format!("{}: {e}", library.display()))?;
+    let file = object::File::parse(&*bytes).map_err(|e| format!("{}: {e}", library.display()))?;
+    let offset = crate::stamp::find(&bytes)? as u64;
+    let address = file
+        .sections()
+        .find_map(|s| {
+            let (start, size) = s.file_range()?;
+            (start..start + size)
+                .contains(&offset)
+                .then(|| s.address() + offset - start)
+        })
+        .ok_or_else(|| format!("{}: the stamp lies in no section", library.display()))?;
+    file.symbols()
+        .find(|s| s.kind() == SymbolKind::Data && s.address() == address)
+        .and_then(|s| s.name().ok().map(str::to_string))
+        .ok_or_else(|| format!("{}: no symbol names the stamp", library.display()))
 }
 
 /// One mapping of a file into this process, as /proc/self/maps lists it.

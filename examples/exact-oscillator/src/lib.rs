@@ -312,6 +312,9 @@ impl FmuModel for ExactOscillator {
         })
     }
 
+    // The oscillator reads no file: instantiation need not look the host's resources folder up.
+    const READS_RESOURCES: bool = false;
+
     fn instantiate(_resources: Option<&Path>) -> ModelResult<Self> {
         Ok(ExactOscillator {
             m: 1.0,

@@ -174,7 +174,7 @@ unsafe fn instantiate<M: FmuModel>(
             // SAFETY: non-NULL and NUL-terminated per the contract.
             match unsafe { text(resource_path, "resourcePath") } {
                 Ok("") => None,
-                Ok(p) => Some(PathBuf::from(p)).filter(|p| p.is_dir()),
+                Ok(p) => crate::resources::folder::<M>(PathBuf::from(p)),
                 Err(e) => return fail(&logger, e),
             }
         };

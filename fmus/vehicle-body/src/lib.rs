@@ -337,6 +337,9 @@ impl FmuModel for VehicleBody {
         })
     }
 
+    // The body reads no file: instantiation need not look the host's resources folder up.
+    const READS_RESOURCES: bool = false;
+
     fn instantiate(_resources: Option<&Path>) -> ModelResult<Self> {
         let params = BodyParams::default();
         Ok(VehicleBody {
