@@ -2,10 +2,13 @@
 made by `cargo fmu new`, and `cargo fmu build` run offline in it (the fixtures `cargo_fmu` and
 `new_crate` of conftest.py give the first two, once a session). Only its target folder is not
 its own (see `build`)."""
+import contextlib
 import os
 import re
 import pathlib
 import subprocess
+import tempfile
+import zipfile
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
@@ -51,13 +54,17 @@ def build(env, crate, source=None, identifier="MyModel", every_platform=False):
     return out_dir / f"{identifier}.fmu", out_dir / "fmi3" / f"{identifier}.fmu"
 
 
+@contextlib.contextmanager
+def linux_library(fmu):
+    """The linux64 library of `fmu`, extracted to a temporary file for as long as the block runs."""
+    with zipfile.ZipFile(fmu) as z, tempfile.TemporaryDirectory() as tmp:
+        yield z.extract(next(n for n in z.namelist() if n.startswith("binaries/linux64/")), tmp)
+
+
 def first_run_layout(fmu):
     """Where the linux64 library of `fmu` has each exported function: {name: address}, read with
     binutils' nm, not with the packager's own reader."""
-    import tempfile, zipfile
-    with zipfile.ZipFile(fmu) as z, tempfile.TemporaryDirectory() as tmp:
-        name = next(n for n in z.namelist() if n.startswith("binaries/linux64/"))
-        path = z.extract(name, tmp)
+    with linux_library(fmu) as path:
         out = subprocess.run(["nm", "-D", "--defined-only", path], capture_output=True, text=True, check=True).stdout
     return {f[2]: int(f[0], 16) for f in (line.split() for line in out.splitlines()) if len(f) == 3}
 
@@ -65,10 +72,7 @@ def first_run_layout(fmu):
 def stamp_and_read_only_data(fmu):
     """Where the linux64 library of `fmu` holds fmu-export's identity stamp (found by its marker)
     and where its .rodata starts, as file offsets, the second read with binutils' readelf."""
-    import re, tempfile, zipfile
-    with zipfile.ZipFile(fmu) as z, tempfile.TemporaryDirectory() as tmp:
-        name = next(n for n in z.namelist() if n.startswith("binaries/linux64/"))
-        path = z.extract(name, tmp)
+    with linux_library(fmu) as path:
         out = subprocess.run(["readelf", "-SW", path], capture_output=True, text=True, check=True).stdout
         stamp = open(path, "rb").read().find(b"fmu-export:identity:v1\0\x7f")
     rodata = re.search(r"\s\.rodata\s+PROGBITS\s+[0-9a-f]+\s+([0-9a-f]+)", out)

@@ -154,8 +154,9 @@ def test_cargo_fmu_new_build_check_and_simulate_outside_the_repository(cargo_fmu
     assert max(first_run) - min(first_run) < 128 * 1024, {f: hex(a) for f, a in at.items()}
     assert all(at[f] > max(first_run) for f in ["fmi2GetFMUstate", "fmi2SerializeFMUstate", "fmi2Reset",
                                                 "fmi2SetDebugLogging", "fmi2GetDirectionalDerivative"])
-    # fmi2Instantiate's first read of its data, the identity stamp, opens the read-only data, in
-    # the window of the relocations that the loader read already.
+    # fmi2Instantiate's first read of its data, the identity stamp, opens the read-only data, just
+    # after the relocations that the loader read already (platforms.rs checks the packaged FMUs'
+    # 64 KiB window too).
     stamp, rodata = stamp_and_read_only_data(fmu)
     assert stamp == rodata, (hex(stamp), hex(rodata))
     # The FMI 3.0 archive of the same build gives the same numbers, bit for bit.

@@ -35,7 +35,11 @@ pub fn run(order: &Path, args: &[String]) -> Result<(), String> {
     let [archive2, archive3, library] = args else {
         return Err("the profile takes two archives and a library".into());
     };
-    let functions = functions(Path::new(library))?;
+    // The library is read once for its functions and the stamp, both before the run.
+    let bytes = std::fs::read(library).map_err(|e| format!("{library}: {e}"))?;
+    let file = object::File::parse(&*bytes).map_err(|e| format!("{library}: {e}"))?;
+    let functions = functions(&file, library)?;
+    let stamp = stamp_symbol(&file, &bytes, library)?;
     let fmu2 = fmu_host::Fmu::load(archive2).map_err(|e| format!("{archive2}: {e}"))?;
     let fmu3 = fmu_host::fmi3::Fmu::load(archive3).map_err(|e| format!("{archive3}: {e}"))?;
     let loaded = [
@@ -93,7 +97,7 @@ pub fn run(order: &Path, args: &[String]) -> Result<(), String> {
     // at the start of the read-only data it shares the kernel's 64 KiB window with the dynamic
     // relocations, which the loader has read by then; where it was linked, 40 KiB further on,
     // its read cost the first instantiate a page fault of its own (some 4 us).
-    let mut text = format!("{}\n", stamp_symbol(Path::new(library))?);
+    let mut text = format!("{stamp}\n");
     for k in hits {
         for name in &functions[k].names {
             text.push_str(name);
@@ -110,13 +114,12 @@ struct Function {
     names: Vec<String>,
 }
 
-/// The library's functions in its code section, one entry per address.
-fn functions(library: &Path) -> Result<Vec<Function>, String> {
-    let bytes = std::fs::read(library).map_err(|e| format!("{}: {e}", library.display()))?;
-    let file = object::File::parse(&*bytes).map_err(|e| format!("{}: {e}", library.display()))?;
+/// The functions in the code section of the library `file` (read from `library`), one entry per
+/// address.
+fn functions(file: &object::File<'_>, library: &str) -> Result<Vec<Function>, String> {
     let text = file
         .section_by_name(".text")
-        .ok_or_else(|| format!("{} has no .text section", library.display()))?;
+        .ok_or_else(|| format!("{library} has no .text section"))?;
     let code = text.address()..text.address() + text.size();
     let mut by_address = std::collections::BTreeMap::<u64, Vec<String>>::new();
     for s in file.symbols() {
@@ -130,7 +133,7 @@ fn functions(library: &Path) -> Result<Vec<Function>, String> {
         }
     }
     if by_address.is_empty() {
-        return Err(format!("{} has no function symbols", library.display()));
+        return Err(format!("{library} has no function symbols"));
     }
     Ok(by_address
         .into_iter()
@@ -145,11 +148,9 @@ fn functions(library: &Path) -> Result<Vec<Function>, String> {
 }
 
 /// The name of the symbol of fmu-export's identity stamp ([`crate::stamp`] finds it by its
-/// marker) in `library`.
-fn stamp_symbol(library: &Path) -> Result<String, String> {
-    let bytes = std::fs::read(library).map_err(|e| format!("{}: {e}", library.display()))?;
-    let file = object::File::parse(&*bytes).map_err(|e| format!("{}: {e}", library.display()))?;
-    let offset = crate::stamp::find(&bytes)? as u64;
+/// marker) in the library `file`, parsed from `bytes` (read from `library`).
+fn stamp_symbol(file: &object::File<'_>, bytes: &[u8], library: &str) -> Result<String, String> {
+    let offset = crate::stamp::find(bytes)? as u64;
     let address = file
         .sections()
         .find_map(|s| {
@@ -158,11 +159,11 @@ fn stamp_symbol(library: &Path) -> Result<String, String> {
                 .contains(&offset)
                 .then(|| s.address() + offset - start)
         })
-        .ok_or_else(|| format!("{}: the stamp lies in no section", library.display()))?;
+        .ok_or_else(|| format!("{library}: the stamp lies in no section"))?;
     file.symbols()
         .find(|s| s.kind() == SymbolKind::Data && s.address() == address)
         .and_then(|s| s.name().ok().map(str::to_string))
-        .ok_or_else(|| format!("{}: no symbol names the stamp", library.display()))
+        .ok_or_else(|| format!("{library}: no symbol names the stamp"))
 }
 
 /// One mapping of a file into this process, as /proc/self/maps lists it.
