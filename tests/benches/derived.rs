@@ -729,10 +729,6 @@ fn paired(h: f64, n: usize, instance: bool) {
         books.push(b);
         ratios.push(f / b);
     }
-    let median = |v: &mut Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
     println!("paired/fmu/{h} {}", median(&mut fmus));
     println!("paired/textbook/{h} {}", median(&mut books));
     println!("paired/ratio/{h} {}", median(&mut ratios));
@@ -741,10 +737,7 @@ fn paired(h: f64, n: usize, instance: bool) {
         // there too (docs/speed.md), and where this process's stack lies within its page.
         let mut ratios = vec![];
         for _ in 0..n {
-            let start = std::time::Instant::now();
-            black_box(instance_run(20.0, h));
-            let i = start.elapsed().as_nanos() as f64;
-            ratios.push(i / whole_run_ns(&vdp, false, h));
+            ratios.push(instance_run_ns(h) / whole_run_ns(&vdp, false, h));
         }
         println!("paired/instance_ratio/{h} {}", median(&mut ratios));
         let local = 0u64;
@@ -753,6 +746,65 @@ fn paired(h: f64, n: usize, instance: bool) {
             black_box(&local as *const u64 as usize) % 4096
         );
     }
+}
+
+/// The FMU's speed over one process's life: `--phases H R` runs R rounds of 5 interleaved pairs
+/// (FMU and textbook, whole runs at communication step H) and 5 runs of fmu-export's `Instance`
+/// in this executable, and prints for each round `phases/<round> <pages> <fmu / textbook>
+/// <Instance / textbook> <textbook ns> <chain ns>` (the medians of the round; the chain is
+/// [`chain_ns`], timed at the round's start). Before each round a padding of `pages` pages (0 to
+/// 28, in a scattered order) is taken from the heap and kept, so that each round's instances lie
+/// on other heap pages than the round's before: whether a slow round follows where an instance
+/// lies or when it runs, and whether the processor as a whole is slower then (docs/speed.md).
+/// With `--fmu FILE`, that build of VanDerPol instead of the packaged one.
+fn phases(vdp: &Fmu, h: f64, rounds: usize) {
+    for _ in 0..3 {
+        pair_ns(vdp, h, true);
+    }
+    let mut paddings = Vec::with_capacity(rounds);
+    for round in 0..rounds {
+        let pages = round * 7919 % 29;
+        paddings.push(black_box(vec![1u8; pages * 4096 + 200]));
+        let chain = chain_ns();
+        let (mut fmu, mut instance, mut books) = ([0.0; 5], [0.0; 5], [0.0; 5]);
+        for k in 0..5 {
+            let (f, b) = pair_ns(vdp, h, k % 2 == 0);
+            fmu[k] = f / b;
+            books[k] = b;
+            instance[k] = instance_run_ns(h) / b;
+        }
+        println!(
+            "phases/{round} {pages} {:.3} {:.3} {:.0} {chain:.0}",
+            median(&mut fmu),
+            median(&mut instance),
+            median(&mut books)
+        );
+    }
+}
+
+/// The middle value of `v` (sorted in place).
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// The time of one [`instance_run`] over 20 s at communication step `h`.
+fn instance_run_ns(h: f64) -> f64 {
+    let start = std::time::Instant::now();
+    black_box(instance_run(20.0, h));
+    start.elapsed().as_nanos() as f64
+}
+
+/// The time of 300 000 steps of one multiply-add chain, each waiting on the last: the processor's
+/// speed on code whose data never leaves its registers.
+fn chain_ns() -> f64 {
+    let start = std::time::Instant::now();
+    let mut s = 1.0f64;
+    for i in 0..300_000u32 {
+        s = black_box(s) * 0.999_999 + f64::from(i & 7) * 1e-9;
+    }
+    black_box(s);
+    start.elapsed().as_nanos() as f64
 }
 
 /// The argument after `--flag` at `at` in `args`, parsed and accepted by `ok`; else the usage.
@@ -766,6 +818,17 @@ fn argument<T: std::str::FromStr>(
         .and_then(|a| a.parse().ok())
         .filter(ok)
         .unwrap_or_else(|| panic!("{usage}"))
+}
+
+/// The VanDerPol.fmu of `--fmu FILE` in `args`, else the packaged one.
+fn vanderpol(args: &[String], usage: &str) -> Fmu {
+    match args.iter().position(|a| a == "--fmu") {
+        Some(k) => {
+            let path = args.get(k + 1).unwrap_or_else(|| panic!("{usage}"));
+            Fmu::load(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{path}: {e}"))
+        }
+        None => Fmu::packaged("VanDerPol"),
+    }
 }
 
 criterion_group!(benches, derived);
@@ -782,14 +845,19 @@ fn main() {
             Some("textbook-first") => false,
             _ => panic!("{usage}"),
         };
-        let fmu = match args.iter().position(|a| a == "--fmu") {
-            Some(k) => {
-                let path = args.get(k + 1).unwrap_or_else(|| panic!("{usage}"));
-                Fmu::load(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{path}: {e}"))
-            }
-            None => Fmu::packaged("VanDerPol"),
-        };
-        cold(&fmu, h, fmu_first, args.iter().any(|a| a == "--populated"));
+        cold(
+            &vanderpol(&args, usage),
+            h,
+            fmu_first,
+            args.iter().any(|a| a == "--populated"),
+        );
+        return;
+    }
+    if let Some(i) = args.iter().position(|a| a == "--phases") {
+        let usage = "usage: derived --phases STEP ROUNDS [--fmu FILE]";
+        let h = argument(&args, i + 1, usage, step);
+        let rounds = argument(&args, i + 2, usage, |&n: &usize| n > 0);
+        phases(&vanderpol(&args, usage), h, rounds);
         return;
     }
     if let Some(i) = args.iter().position(|a| a == "--paired") {
