@@ -6,10 +6,11 @@
 # a register-only multiply-add chain, the instances on other heap pages each round), and prints a
 # line per process, a mark per round in time order (S: the FMU above 1.2 times the textbook, f:
 # not), then the medians of the slow and the fast rounds: FMU / textbook, Instance / textbook,
-# the textbook's run and the chain's. Each further FMU (another build of VanDerPol) runs N
-# processes too, the builds in turns, and is summed up on its own, its rounds also split by the
-# Instance's ratio (slow above 1.05: the same code in every process, so a mark of the phase that
-# does not depend on the build). docs/speed.md reads them.
+# the textbook's run, the chain's, and one call and its return nested 4, 12, 28 and 60 deep.
+# Each further FMU (another build of VanDerPol) runs N processes too, the builds in turns, and is
+# summed up on its own, its rounds also split by the Instance's ratio (slow above 1.05: the same
+# code in every process, so a mark of the phase that does not depend on the build).
+# docs/speed.md reads them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 n=${1:-6}
@@ -32,7 +33,7 @@ order = []
 for line in sys.stdin:
     build, *rest = line.split()
     values = [float(x) for x in rest]
-    rounds = [values[i:i + 5] for i in range(0, len(values), 5)]
+    rounds = [values[i:i + 9] for i in range(0, len(values), 9)]
     marks = ["S" if r[1] > 1.2 else "f" for r in rounds]
     print(build, "".join(marks))
     order += [build] if build not in order else []
@@ -40,10 +41,12 @@ for line in sys.stdin:
         kinds[build][mark].append(r)
 def summary(name, rs):
     if rs:
-        m = [statistics.median(r[i] for r in rs) for i in range(1, 5)]
-        print(f"  {name}: {len(rs)}, {m[0]:.2f}, {m[1]:.2f}, {m[2] / 1e6:.3f}, {m[3] / 1e6:.3f}")
+        m = [statistics.median(r[i] for r in rs) for i in range(1, 9)]
+        calls = "/".join(f"{x:.2f}" for x in m[4:])
+        print(f"  {name}: {len(rs)}, {m[0]:.2f}, {m[1]:.2f}, {m[2] / 1e6:.3f}, {m[3] / 1e6:.3f}, {calls}")
 for build in order:
-    print(f"{build}: rounds, FMU / textbook, Instance / textbook, textbook ms, chain ms (medians)")
+    print(f"{build}: rounds, FMU / textbook, Instance / textbook, textbook ms, chain ms, "
+          "ns a call at depth 4/12/28/60 (medians)")
     everything = kinds[build]["S"] + kinds[build]["f"]
     summary("slow (the FMU above 1.2)", kinds[build]["S"])
     summary("fast", kinds[build]["f"])

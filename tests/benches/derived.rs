@@ -751,8 +751,9 @@ fn paired(h: f64, n: usize, instance: bool) {
 /// The FMU's speed over one process's life: `--phases H R` runs R rounds of 5 interleaved pairs
 /// (FMU and textbook, whole runs at communication step H) and 5 runs of fmu-export's `Instance`
 /// in this executable, and prints for each round `phases/<round> <pages> <fmu / textbook>
-/// <Instance / textbook> <textbook ns> <chain ns>` (the medians of the round; the chain is
-/// [`chain_ns`], timed at the round's start). Before each round a padding of `pages` pages (0 to
+/// <Instance / textbook> <textbook ns> <chain ns> <call ns at each of CALL_DEPTHS>` (the medians
+/// of the round; the chain is [`chain_ns`], the calls [`call_ns`], both timed at the round's
+/// start). Before each round a padding of `pages` pages (0 to
 /// 28, in a scattered order) is taken from the heap and kept, so that each round's instances lie
 /// on other heap pages than the round's before: whether a slow round follows where an instance
 /// lies or when it runs, and whether the processor as a whole is slower then (docs/speed.md).
@@ -766,6 +767,7 @@ fn phases(vdp: &Fmu, h: f64, rounds: usize) {
         let pages = round * 7919 % 29;
         paddings.push(black_box(vec![1u8; pages * 4096 + 200]));
         let chain = chain_ns();
+        let calls = CALL_DEPTHS.map(call_ns);
         let (mut fmu, mut instance, mut books) = ([0.0; 5], [0.0; 5], [0.0; 5]);
         for k in 0..5 {
             let (f, b) = pair_ns(vdp, h, k % 2 == 0);
@@ -774,12 +776,44 @@ fn phases(vdp: &Fmu, h: f64, rounds: usize) {
             instance[k] = instance_run_ns(h) / b;
         }
         println!(
-            "phases/{round} {pages} {:.3} {:.3} {:.0} {chain:.0}",
+            "phases/{round} {pages} {:.3} {:.3} {:.0} {chain:.0} {:.2} {:.2} {:.2} {:.2}",
             median(&mut fmu),
             median(&mut instance),
-            median(&mut books)
+            median(&mut books),
+            calls[0],
+            calls[1],
+            calls[2],
+            calls[3]
         );
     }
+}
+
+/// The call depths [`call_ns`] is timed at in each round of [`phases`].
+const CALL_DEPTHS: [u32; 4] = [4, 12, 28, 60];
+
+/// Calls itself `depth` times and returns through every level: a chain of calls and returns
+/// with next to no work between them (`black_box` keeps each call a call).
+#[inline(never)]
+fn nested(depth: u32, x: u64) -> u64 {
+    if depth == 0 {
+        black_box(x)
+    } else {
+        black_box(nested(black_box(depth - 1), x.wrapping_add(1))).wrapping_mul(3)
+    }
+}
+
+/// The time of one call and its return, nested `depth` deep ([`nested`]), over about 200 000 of
+/// them: the processor's speed on calls and returns, which fmu-export's solver has many more of
+/// than the textbook's loop.
+fn call_ns(depth: u32) -> f64 {
+    let repeats = 200_000 / depth;
+    let start = std::time::Instant::now();
+    let mut x = 0u64;
+    for _ in 0..repeats {
+        x = x.wrapping_add(nested(black_box(depth), x));
+    }
+    black_box(x);
+    start.elapsed().as_nanos() as f64 / f64::from(repeats * depth)
 }
 
 /// The middle value of `v` (sorted in place).
