@@ -64,6 +64,18 @@ elif [ "${FMU_REQUIRE_WINDOWS:-}" = 1 ]; then
     windows=(--require-windows)
 fi
 
+# The fuzz target builds beside everything from here to the fuzzing, at the lowest priority, on
+# what the stages leave idle: the links at the end of each build, the test binaries that run one
+# at a time, the fmpy tests' two workers (CPU 881 s in 616 s in CI's run of 13d4bb5). Started
+# before the fmpy tests only, what was left of it took about 100 s of the fuzzing stage's 157 to
+# 170 (the clean-clone runs of d533f10 and e7e2783). The fuzz crate has a target folder of its own
+# (fuzz/target), so no cargo waits for the other's lock.
+if [ "${FUZZ_SECONDS:-60}" != 0 ]; then
+    fuzz_log=$(mktemp)
+    nice -n 19 bash scripts/fuzz.sh --build > "$fuzz_log" 2>&1 &
+    fuzz_build=$!
+fi
+
 stage "building the FMUs"
 cargo run --release -p cargo-fmu -- build "${windows[@]}"
 
@@ -112,15 +124,6 @@ cargo run --release -p paper --example damper -- fmus/zener-quarter-car/resource
 
 stage "the full-vehicle ride study (every damper setting)"
 cargo run --release --example ride
-
-# The fuzz target builds beside the fmpy tests, at the lowest priority: their two workers leave a
-# core idle for minutes (CPU 881 s in 616 s in CI's run of 13d4bb5), and the fuzz crate has a target
-# folder of its own (fuzz/target), so no cargo waits for the other's lock.
-if [ "${FUZZ_SECONDS:-60}" != 0 ]; then
-    fuzz_log=$(mktemp)
-    nice -n 19 bash scripts/fuzz.sh --build > "$fuzz_log" 2>&1 &
-    fuzz_build=$!
-fi
 
 stage "fmpy tests"
 # On every core (pytest-xdist): the tests that share a costly fixture stay on one worker
