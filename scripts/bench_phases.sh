@@ -16,7 +16,12 @@ cd "$(dirname "$0")/.."
 n=${1:-6}
 rounds=${2:-40}
 step=${3:-0.001}
-builds=("packaged" "${@:4}")
+builds=("packaged")
+# The benchmark runs in its package's folder (tests/): each further FMU by its absolute path.
+for fmu in "${@:4}"; do
+    [ -f "$fmu" ] || { echo "bench_phases.sh: no file '$fmu'" >&2; exit 2; }
+    builds+=("$(realpath "$fmu")")
+done
 cpus=$(nproc)
 cargo bench -q -p fmu-host-tests --bench derived --no-run
 for k in $(seq "$n"); do

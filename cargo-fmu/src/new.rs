@@ -67,7 +67,8 @@ inherits = "release"
 # A panic must unwind to the FMU's panic boundary (fmi2Fatal), never abort the host.
 panic = "unwind"
 strip = "symbols"
-# The exporter's layers and the model inlined into one function per FMI call: faster steps.
+# The exporter's layers and the model inlined into one function per FMI call, in a library built
+# as the cdylib alone: Cargo applies no LTO to a library that is also an rlib, as this one is.
 lto = "fat"
 codegen-units = 1
 

@@ -46,7 +46,9 @@ pub struct Platform {
 
 /// The profile `cargo fmu build` builds the FMUs' binaries with where the workspace's manifest
 /// declares it (this repository and every crate `cargo fmu new` writes do): whole-program LTO for
-/// the FMUs, while `--release` keeps Cargo's defaults for the host's programs.
+/// the FMUs, while `--release` keeps Cargo's defaults for the host's programs. Cargo drops the LTO
+/// for a library that is also an rlib, as the FMU crates are (docs/speed.md, "The FMUs' libraries
+/// are linked without LTO").
 pub const FMU_PROFILE: &str = "fmu-release";
 
 /// Where cargo writes the FMUs' binaries: its target directory, and the profile they are built
