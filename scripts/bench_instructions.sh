@@ -17,6 +17,10 @@
 # FMUs' libraries are linked without LTO"). Needs valgrind (Debian's package; scripts/test.sh
 # installs it).
 set -euo pipefail
+# An FMU named relative to where the script is started, before it goes to the repository's root.
+if [ $# -eq 1 ] && [ -f "$1" ]; then
+    set -- "$(realpath "$1")"
+fi
 cd "$(dirname "$0")/.."
 usage="usage: bash scripts/bench_instructions.sh [FMU | --cdylib fat|thin|off]"
 python=$(bash scripts/venv.sh)

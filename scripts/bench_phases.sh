@@ -12,16 +12,17 @@
 # code in every process, so a mark of the phase that does not depend on the build).
 # docs/speed.md reads them.
 set -euo pipefail
-cd "$(dirname "$0")/.."
 n=${1:-6}
 rounds=${2:-40}
 step=${3:-0.001}
 builds=("packaged")
-# The benchmark runs in its package's folder (tests/): each further FMU by its absolute path.
+# Each further FMU by its absolute path: named relative to where the script is started, and the
+# benchmark runs in its package's folder (tests/).
 for fmu in "${@:4}"; do
     [ -f "$fmu" ] || { echo "bench_phases.sh: no file '$fmu'" >&2; exit 2; }
     builds+=("$(realpath "$fmu")")
 done
+cd "$(dirname "$0")/.."
 cpus=$(nproc)
 cargo bench -q -p fmu-host-tests --bench derived --no-run
 for k in $(seq "$n"); do

@@ -64,18 +64,6 @@ elif [ "${FMU_REQUIRE_WINDOWS:-}" = 1 ]; then
     windows=(--require-windows)
 fi
 
-# The fuzz target builds beside everything from here to the fuzzing, at the lowest priority, on
-# what the stages leave idle: the links at the end of each build, the test binaries that run one
-# at a time, the fmpy tests' two workers (CPU 881 s in 616 s in CI's run of 13d4bb5). Started
-# before the fmpy tests only, what was left of it took about 100 s of the fuzzing stage's 157 to
-# 170 (the clean-clone runs of d533f10 and e7e2783). The fuzz crate has a target folder of its own
-# (fuzz/target), so no cargo waits for the other's lock.
-if [ "${FUZZ_SECONDS:-60}" != 0 ]; then
-    fuzz_log=$(mktemp)
-    nice -n 19 bash scripts/fuzz.sh --build > "$fuzz_log" 2>&1 &
-    fuzz_build=$!
-fi
-
 stage "building the FMUs"
 cargo run --release -p cargo-fmu -- build "${windows[@]}"
 
@@ -91,6 +79,20 @@ for package in json.load(sys.stdin)["packages"]:
         print("-p"); print(package["name"])')
 cargo test --doc "${doctested[@]}"
 
+# The fuzz target builds beside the stages from here to the fuzzing, at the lowest priority, on
+# what they leave idle: the test binaries that run one at a time, the reproducibility rebuild's
+# links, the fmpy tests' two workers (CPU 881 s in 616 s in CI's run of 13d4bb5). Started before
+# the fmpy tests only, about 100 s of its build were left for the fuzzing stage (157 and 170 s in
+# the clean-clone runs of d533f10 and e7e2783); started before the FMUs' build, it was done by the
+# fmpy tests, but the Rust tests beside it took 526 s (CPU 885 s) against 408 s (784), one run
+# each (1acbb6d's and e7e2783's). The fuzz crate has a target folder of its own (fuzz/target), so no cargo
+# waits for the other's lock.
+if [ "${FUZZ_SECONDS:-60}" != 0 ]; then
+    fuzz_log=$(mktemp)
+    nice -n 19 bash scripts/fuzz.sh --build > "$fuzz_log" 2>&1 &
+    fuzz_build=$!
+fi
+
 # Every test binary again, the ones that count allocations, spawn threads or read memory or time
 # many times: a test that passes only sometimes fails here. REPEAT_RUNS=10 REPEAT_SENSITIVE_RUNS=200
 # (or bash scripts/repeat.sh 10 200) hunts longer.
@@ -98,8 +100,8 @@ stage "every test binary again (a flaky test fails here)"
 bash scripts/repeat.sh "${REPEAT_RUNS:-2}" "${REPEAT_SENSITIVE_RUNS:-20}"
 
 stage "two builds give byte-identical FMUs"
-# Every platform of two FMUs is built again from clean (each platform of each FMU is a fat-LTO
-# build of its own, so all of them again would double the build's time): the flagship, on the
+# Every platform of two FMUs is built again from clean (each platform of each FMU is a build of
+# its own, so all of them again would double the build's time): the flagship, on the
 # hand-written table, and Room, derived. The other archives are written again from their binaries.
 fmu_crates=(-p zener-quarter-car -p room)
 cargo clean --profile fmu-release "${fmu_crates[@]}"
